@@ -1,0 +1,68 @@
+//! Algorithm 1: detection by the screw motion deviation μ_k (eq 25).
+
+use super::{Detection, DetectionWindow, Detector, DetectorStep, SegmentObservation};
+use crate::kinematics::{ConstrainedSegment, KinematicsError};
+use crate::screw::isa;
+
+/// Algorithm 1 for one segment: μ_k = ‖r_k(σ = 0) − r̄_k‖ against ε_k, gated by the model's
+/// ‖ω‖ > ζ_k (optionally the sensed ‖ω̄‖ too), over a window of Q seconds.
+#[derive(Debug, Clone)]
+pub struct SmdDetector {
+    model: ConstrainedSegment,
+    epsilon_m: f64,
+    zeta_rad_s: f64,
+    gate_on_sensed: bool,
+    window: DetectionWindow,
+}
+
+impl SmdDetector {
+    pub fn new(
+        length_m: f64,
+        epsilon_m: f64,
+        zeta_rad_s: f64,
+        q_s: f64,
+        gate_on_sensed: bool,
+    ) -> Result<Self, KinematicsError> {
+        Ok(Self {
+            model: ConstrainedSegment::free(length_m)?,
+            epsilon_m,
+            zeta_rad_s,
+            gate_on_sensed,
+            window: DetectionWindow::new(q_s),
+        })
+    }
+}
+
+impl Detector for SmdDetector {
+    fn observe(&mut self, obs: &SegmentObservation) -> DetectorStep {
+        let expected_twist = self.model.twist(obs.psi, obs.psi_dot);
+        let omega_model = expected_twist.omega.norm();
+        let p_model = self.model.end_disk(obs.psi).p_g_in_b;
+        let isa_expected = isa(&p_model, &expected_twist);
+        let isa_sensed = isa(&obs.sensed.p_g_in_b, &obs.sensed.twist);
+        let score = isa_expected
+            .zip(isa_sensed)
+            .map(|(e, s)| (e.point - s.point).norm());
+        let gate_open = omega_model > self.zeta_rad_s
+            && (!self.gate_on_sensed || obs.sensed.twist.omega.norm() > self.zeta_rad_s);
+        let over = score.filter(|_| gate_open).map(|mu| mu > self.epsilon_m);
+        let event = self
+            .window
+            .step(obs.sensed.t_s, obs.sensed.available_s, over);
+        DetectorStep {
+            t_s: obs.sensed.t_s,
+            available_s: obs.sensed.available_s,
+            score,
+            threshold: self.epsilon_m,
+            gate_open,
+            omega_model_rad_s: omega_model,
+            isa_expected,
+            isa_sensed,
+            event,
+        }
+    }
+
+    fn detection(&self) -> Option<Detection> {
+        self.window.detection()
+    }
+}

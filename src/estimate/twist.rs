@@ -1,0 +1,81 @@
+//! The twist-estimator seam: how sensed end-disk poses become a sensed twist, and the delay that
+//! costs. DESIGN.md ("The sensed twist is the crux") explains why this is configurable.
+
+use super::{BackwardDifference, FitMode, RelativePose, SavitzkyGolay};
+use crate::math::{Mat3, Vec3};
+use crate::screw::Twist;
+
+/// A sensed twist of end disk k relative to {B_k}.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensedTwist {
+    /// The instant the estimate describes, s.
+    pub t_s: f64,
+    /// The instant it became available (the newest sample it used), s; ≥ `t_s`.
+    pub available_s: f64,
+    /// Estimated end-disk position at `t_s` in {B_k}, m.
+    pub p_g_in_b: Vec3,
+    /// Estimated end-disk orientation at `t_s` in {B_k}.
+    pub r_g_in_b: Mat3,
+    /// v of the end-disk origin and ω, in {B_k}.
+    pub twist: Twist,
+}
+
+/// A streaming estimator of an end disk's twist from its relative poses.
+pub trait TwistEstimator: Send {
+    /// Feeds one relative pose (time strictly after the previous one); returns the estimate that
+    /// this sample completes, if any.
+    fn push(&mut self, pose: &RelativePose) -> Option<SensedTwist>;
+    /// The look-ahead it needs: `available_s − t_s` of its estimates at a sample period `dt_s`.
+    /// It adds to every detection latency.
+    fn delay_s(&self, dt_s: f64) -> f64;
+    /// A short name for reports, e.g. `savitzky-golay(causal, order 2, 0.40 s)`.
+    fn describe(&self) -> String;
+}
+
+/// Why an estimator cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EstimatorError {
+    #[error("estimator window must be positive and finite, got {window_s} s")]
+    BadWindow { window_s: f64 },
+    #[error("polynomial order must be 1 to 4, got {order}")]
+    BadOrder { order: usize },
+}
+
+/// Which estimator to build, as a user configures it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum EstimatorConfig {
+    /// The paper's plain backward difference of consecutive samples.
+    Difference,
+    /// A local polynomial fit on SE(3) over a window.
+    SavitzkyGolay {
+        window_s: f64,
+        order: usize,
+        mode: FitMode,
+    },
+}
+
+impl Default for EstimatorConfig {
+    /// A causal quadratic fit over 0.4 s: DESIGN.md's measured choice (0.41 s at 80 Hz).
+    fn default() -> Self {
+        Self::SavitzkyGolay {
+            window_s: 0.4,
+            order: 2,
+            mode: FitMode::Causal,
+        }
+    }
+}
+
+impl EstimatorConfig {
+    pub fn build(&self) -> Result<Box<dyn TwistEstimator>, EstimatorError> {
+        Ok(match *self {
+            Self::Difference => Box::new(BackwardDifference::default()),
+            Self::SavitzkyGolay {
+                window_s,
+                order,
+                mode,
+            } => Box::new(SavitzkyGolay::new(window_s, order, mode)?),
+        })
+    }
+}

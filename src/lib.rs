@@ -1,0 +1,18 @@
+//! axode: a testbed for contact detection and localization on multi-segment continuum robots,
+//! after Bajo & Simaan, *Kinematics-Based Detection and Localization of Contacts Along
+//! Multisegment Continuum Robots* (IEEE T-RO 2012).
+//!
+//! The core (robot, kinematics, screw, estimate, detect, localize, pipeline) is independent of
+//! any simulator or viewer: it runs the same on a log recorded from a real tracker.
+
+pub mod detect;
+pub mod estimate;
+pub mod kinematics;
+pub mod localize;
+pub mod math;
+pub mod pipeline;
+pub mod replay;
+pub mod robot;
+pub mod sample;
+pub mod screw;
+pub mod synth;

@@ -1,0 +1,378 @@
+//! Per-segment detection and localization over a stream of samples (simulated or replayed).
+//!
+//! For each segment k whose base (sensor k−1, or the world origin when no base sensor is
+//! mounted) and end disk (sensor k) are tracked, every sample with both poses gives a relative
+//! pose (eqs 23–24), the segment's twist estimator turns those into sensed twists, and the
+//! segment's detector (Algorithm 1) watches them. When it detects, Algorithm 2 runs over the
+//! detection window. Dropouts are skipped.
+
+use crate::detect::{
+    Detection, Detector, DetectorStep, SegmentObservation, SmdDetector, WindowEvent,
+};
+use crate::estimate::{
+    disk_pose_from_sensor, relative_pose, EstimatorConfig, EstimatorError, TwistEstimator,
+};
+use crate::kinematics::KinematicsError;
+use crate::localize::{localize, Aggregate, Localization, WindowSample};
+use crate::math::Iso3;
+use crate::robot::Robot;
+use crate::sample::{Psi, PsiDot, Sample};
+use std::collections::VecDeque;
+
+/// How the pipeline is run, beyond what the robot file fixes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PipelineConfig {
+    pub estimator: EstimatorConfig,
+    pub aggregate: Aggregate,
+    /// Also require the sensed ‖ω̄‖ > ζ_k to enable detection.
+    pub gate_on_sensed: bool,
+    /// Overrides the robot file's detection window Q for every segment, s.
+    pub window_q_s: Option<f64>,
+    /// Overrides ε_k per segment (index k − 1), m.
+    pub epsilon_m: Option<Vec<f64>>,
+}
+
+impl Default for PipelineConfig {
+    fn default() -> Self {
+        Self {
+            estimator: EstimatorConfig::default(),
+            aggregate: Aggregate::Mean,
+            gate_on_sensed: false,
+            window_q_s: None,
+            epsilon_m: None,
+        }
+    }
+}
+
+/// Why a pipeline cannot be built or run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    #[error(transparent)]
+    Estimator(#[from] EstimatorError),
+    #[error("segment {segment}: {source}")]
+    Kinematics {
+        segment: usize,
+        source: KinematicsError,
+    },
+    #[error("epsilon overrides give {given} values for a robot of {segments} segments")]
+    EpsilonCount { given: usize, segments: usize },
+    #[error("detection window Q must be finite and ≥ 0, got {q_s} s")]
+    BadWindow { q_s: f64 },
+    #[error("sample at t = {t_s} s has {got} segment commands, the robot has {expected} segments")]
+    SampleShape {
+        t_s: f64,
+        got: usize,
+        expected: usize,
+    },
+}
+
+/// Something worth telling a user (or a viewer) the moment it happens.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PipelineEvent {
+    WindowStarted {
+        segment: usize,
+        t_s: f64,
+    },
+    WindowReset {
+        segment: usize,
+        t_s: f64,
+    },
+    Detected {
+        segment: usize,
+        detection: Detection,
+    },
+    Localized {
+        segment: usize,
+        localization: Localization,
+    },
+}
+
+/// One detector step with the commanded values it used: one row of μ_k(t).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmdRecord {
+    pub step: DetectorStep,
+    pub psi: Psi,
+    pub psi_dot: PsiDot,
+}
+
+/// What the pipeline found for one segment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentOutcome {
+    pub segment: usize,
+    /// False when the segment's base or end disk is not tracked.
+    pub monitored: bool,
+    pub detection: Option<Detection>,
+    pub localization: Option<Localization>,
+}
+
+struct Channel {
+    segment: usize,
+    length_m: f64,
+    disks: usize,
+    base_sensor: Option<(usize, Iso3)>,
+    end_sensor: Option<(usize, Iso3)>,
+    estimator: Box<dyn TwistEstimator>,
+    detector: SmdDetector,
+    /// Recent commanded (t, ψ, ψ̇), to read them at the instant an estimate describes.
+    commanded: VecDeque<(f64, Psi, PsiDot)>,
+    records: Vec<SmdRecord>,
+    localization: Option<Localization>,
+}
+
+/// The streaming pipeline over all segments.
+pub struct Pipeline {
+    channels: Vec<Channel>,
+    aggregate: Aggregate,
+    /// How much commanded history an estimate can reach back into, s.
+    history_s: f64,
+}
+
+impl Pipeline {
+    pub fn new(robot: &Robot, config: &PipelineConfig) -> Result<Self, PipelineError> {
+        let n = robot.n_segments();
+        if let Some(eps) = &config.epsilon_m {
+            if eps.len() != n {
+                return Err(PipelineError::EpsilonCount {
+                    given: eps.len(),
+                    segments: n,
+                });
+            }
+        }
+        if let Some(q_s) = config.window_q_s {
+            if !(q_s.is_finite() && q_s >= 0.0) {
+                return Err(PipelineError::BadWindow { q_s });
+            }
+        }
+        let mount = |id: usize| robot.sensor(id).map(|m| (id, m.offset));
+        let mut channels = Vec::with_capacity(n);
+        for (i, seg) in robot.segments.iter().enumerate() {
+            let k = i + 1;
+            let epsilon = config
+                .epsilon_m
+                .as_ref()
+                .map_or(seg.detection.epsilon_m, |e| e[i]);
+            let q_s = config.window_q_s.unwrap_or(seg.detection.window_s);
+            let detector = SmdDetector::new(
+                seg.length_m,
+                epsilon,
+                seg.detection.zeta_rad_s,
+                q_s,
+                config.gate_on_sensed,
+            )
+            .map_err(|source| PipelineError::Kinematics { segment: k, source })?;
+            channels.push(Channel {
+                segment: k,
+                length_m: seg.length_m,
+                disks: seg.disks,
+                base_sensor: mount(k - 1),
+                end_sensor: mount(k),
+                estimator: config.estimator.build()?,
+                detector,
+                commanded: VecDeque::new(),
+                records: Vec::new(),
+                localization: None,
+            });
+        }
+        let history_s = match config.estimator {
+            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
+            EstimatorConfig::Difference => 1.0,
+        };
+        Ok(Self {
+            channels,
+            aggregate: config.aggregate,
+            history_s,
+        })
+    }
+
+    /// Feeds one sample (in time order) and returns what happened.
+    pub fn push(&mut self, sample: &Sample) -> Result<Vec<PipelineEvent>, PipelineError> {
+        if sample.psi.len() != self.channels.len() || sample.psi_dot.len() != self.channels.len() {
+            return Err(PipelineError::SampleShape {
+                t_s: sample.t_s,
+                got: sample.psi.len().min(sample.psi_dot.len()),
+                expected: self.channels.len(),
+            });
+        }
+        let mut events = Vec::new();
+        for ch in &mut self.channels {
+            ch.push(sample, self.aggregate, self.history_s, &mut events)?;
+        }
+        Ok(events)
+    }
+
+    /// Each segment's μ_k(t) so far.
+    pub fn records(&self, segment: usize) -> &[SmdRecord] {
+        self.channels
+            .get(segment.wrapping_sub(1))
+            .map_or(&[], |c| &c.records)
+    }
+
+    pub fn outcomes(&self) -> Vec<SegmentOutcome> {
+        self.channels
+            .iter()
+            .map(|c| SegmentOutcome {
+                segment: c.segment,
+                monitored: c.monitored(),
+                detection: c.detector.detection(),
+                localization: c.localization.clone(),
+            })
+            .collect()
+    }
+
+    /// The estimator's declared look-ahead at sample period `dt_s`.
+    pub fn estimator_delay_s(&self, dt_s: f64) -> f64 {
+        self.channels
+            .first()
+            .map_or(0.0, |c| c.estimator.delay_s(dt_s))
+    }
+
+    pub fn estimator_name(&self) -> String {
+        self.channels
+            .first()
+            .map_or_else(String::new, |c| c.estimator.describe())
+    }
+}
+
+impl Channel {
+    fn monitored(&self) -> bool {
+        self.end_sensor.is_some() && (self.segment == 1 || self.base_sensor.is_some())
+    }
+
+    /// The base disk's pose in the tracker frame, or `None` on a dropout. Segment 1 without a
+    /// base sensor takes the tracker frame as its base.
+    fn base_pose(&self, sample: &Sample) -> Option<Iso3> {
+        match self.base_sensor {
+            Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
+            None if self.segment == 1 => Some(Iso3::identity()),
+            None => None,
+        }
+    }
+
+    fn push(
+        &mut self,
+        sample: &Sample,
+        aggregate: Aggregate,
+        history_s: f64,
+        events: &mut Vec<PipelineEvent>,
+    ) -> Result<(), PipelineError> {
+        let i = self.segment - 1;
+        self.commanded
+            .push_back((sample.t_s, sample.psi[i], sample.psi_dot[i]));
+        while self
+            .commanded
+            .front()
+            .is_some_and(|c| c.0 < sample.t_s - history_s)
+        {
+            self.commanded.pop_front();
+        }
+        let Some((end_id, end_offset)) = self.end_sensor else {
+            return Ok(());
+        };
+        let (Some(base), Some(end)) = (
+            self.base_pose(sample),
+            sensor_disk_pose(sample, end_id, &end_offset),
+        ) else {
+            return Ok(());
+        };
+        let rel = relative_pose(sample.t_s, &base, &end);
+        let Some(sensed) = self.estimator.push(&rel) else {
+            return Ok(());
+        };
+        let Some((psi, psi_dot)) = interpolate(&self.commanded, sensed.t_s) else {
+            return Ok(());
+        };
+        let step = self.detector.observe(&SegmentObservation {
+            psi,
+            psi_dot,
+            sensed,
+        });
+        self.records.push(SmdRecord { step, psi, psi_dot });
+        let segment = self.segment;
+        match step.event {
+            Some(WindowEvent::Started) => events.push(PipelineEvent::WindowStarted {
+                segment,
+                t_s: step.available_s,
+            }),
+            Some(WindowEvent::Reset) => events.push(PipelineEvent::WindowReset {
+                segment,
+                t_s: step.available_s,
+            }),
+            Some(WindowEvent::Detected(detection)) => {
+                events.push(PipelineEvent::Detected { segment, detection });
+                if let Some(loc) = self.localize(&detection, aggregate)? {
+                    events.push(PipelineEvent::Localized {
+                        segment,
+                        localization: loc.clone(),
+                    });
+                    self.localization = Some(loc);
+                }
+            }
+            None => {}
+        }
+        Ok(())
+    }
+
+    /// Algorithm 2 over the records of the detection window [t_c, t_f].
+    fn localize(
+        &self,
+        d: &Detection,
+        aggregate: Aggregate,
+    ) -> Result<Option<Localization>, PipelineError> {
+        let in_window: Vec<&SmdRecord> = self
+            .records
+            .iter()
+            .filter(|r| r.step.t_s >= d.window_start_t_s && r.step.t_s <= d.detected_t_s)
+            .collect();
+        let Some(first) = in_window.first() else {
+            return Ok(None);
+        };
+        let window: Vec<WindowSample> = in_window
+            .iter()
+            .filter_map(|r| {
+                r.step.isa_sensed.map(|s| WindowSample {
+                    psi: r.psi,
+                    psi_dot: r.psi_dot,
+                    sensed_isa_point: s.point,
+                })
+            })
+            .collect();
+        localize(self.length_m, self.disks, first.psi, &window, aggregate).map_err(|source| {
+            PipelineError::Kinematics {
+                segment: self.segment,
+                source,
+            }
+        })
+    }
+}
+
+fn sensor_disk_pose(sample: &Sample, id: usize, offset: &Iso3) -> Option<Iso3> {
+    sample
+        .sensors
+        .get(id)
+        .copied()
+        .flatten()
+        .map(|s| disk_pose_from_sensor(&s, offset))
+}
+
+/// Commanded ψ, ψ̇ at `t_s` by linear interpolation of the buffered samples (exact at a sample).
+fn interpolate(buf: &VecDeque<(f64, Psi, PsiDot)>, t_s: f64) -> Option<(Psi, PsiDot)> {
+    let after = buf.iter().position(|c| c.0 >= t_s)?;
+    let (t1, p1, d1) = buf[after];
+    if t1 == t_s || after == 0 {
+        return (t1 - t_s <= 1e-12).then_some((p1, d1));
+    }
+    let (t0, p0, d0) = buf[after - 1];
+    let a = (t_s - t0) / (t1 - t0);
+    let lerp = |x: f64, y: f64| x + a * (y - x);
+    Some((
+        Psi {
+            theta_l: lerp(p0.theta_l, p1.theta_l),
+            delta: lerp(p0.delta, p1.delta),
+        },
+        PsiDot {
+            theta_l_dot: lerp(d0.theta_l_dot, d1.theta_l_dot),
+            delta_dot: lerp(d0.delta_dot, d1.delta_dot),
+        },
+    ))
+}

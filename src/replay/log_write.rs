@@ -1,0 +1,232 @@
+//! Writing [`Sample`]s as a replay log that [`read_log`](super::read_log) reads back identically.
+//!
+//! Columns: `t`, then per segment k = 1..=n `theta_l.k`, `delta.k`, `theta_l_dot.k`,
+//! `delta_dot.k`, then per sensor that has a pose in at least one sample `sensor<s>.x`, `.y`,
+//! `.z`, `.qw`, `.qx`, `.qy`, `.qz`. A dropout is 7 empty cells.
+//!
+//! Numbers are written in Rust's shortest round-trip form: `{}` for magnitudes in
+//! [1e-5, 1e16) and zero, `{:e}` otherwise (so 1e-300 is `1e-300`, not 300 zeros); both parse
+//! back to the same bits.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::error::LogError;
+use super::log_read::{segment_columns, sensor_columns};
+use crate::sample::Sample;
+
+/// Writes the header and one row per sample to `w`.
+///
+/// The samples are checked first, so that nothing is written for a log that would not read
+/// back: each must have `psi` and `psi_dot` of length `n_segments`, at most `n_segments + 1`
+/// sensors (missing ones are absent), finite values, and strictly increasing `t_s`
+/// ([`LogError::InvalidSample`]). An empty slice writes a header only (which reads back as
+/// [`LogError::NoSamples`]).
+pub fn write_log<W: Write>(w: W, samples: &[Sample], n_segments: usize) -> Result<(), LogError> {
+    check(samples, n_segments)?;
+    write_checked(w, Path::new("<writer>"), samples, n_segments)
+}
+
+/// [`write_log`] to a file created (or truncated) at `path`.
+pub fn write_log_file(path: &Path, samples: &[Sample], n_segments: usize) -> Result<(), LogError> {
+    check(samples, n_segments)?;
+    let file = std::fs::File::create(path).map_err(|source| LogError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    write_checked(file, path, samples, n_segments)
+}
+
+/// Writes samples that passed [`check`].
+fn write_checked<W: Write>(
+    w: W,
+    destination: &Path,
+    samples: &[Sample],
+    n: usize,
+) -> Result<(), LogError> {
+    let present: Vec<usize> = (0..=n)
+        .filter(|&s| {
+            samples
+                .iter()
+                .any(|x| x.sensors.get(s).is_some_and(|p| p.is_some()))
+        })
+        .collect();
+
+    let io_error = |e: csv::Error| match e.into_kind() {
+        csv::ErrorKind::Io(source) => LogError::Io {
+            path: destination.to_path_buf(),
+            source,
+        },
+        other => LogError::Csv {
+            source_name: destination.display().to_string(),
+            line: None,
+            message: csv::Error::from(other).to_string(),
+        },
+    };
+    let mut wtr = csv::WriterBuilder::new().has_headers(false).from_writer(w);
+
+    let mut row: Vec<String> = vec!["t".to_owned()];
+    for k in 1..=n {
+        row.extend(segment_columns(k));
+    }
+    for &s in &present {
+        row.extend(sensor_columns(s));
+    }
+    wtr.write_record(&row).map_err(io_error)?;
+
+    for sample in samples {
+        row.clear();
+        row.push(number(sample.t_s));
+        for (psi, psi_dot) in sample.psi.iter().zip(&sample.psi_dot) {
+            row.push(number(psi.theta_l));
+            row.push(number(psi.delta));
+            row.push(number(psi_dot.theta_l_dot));
+            row.push(number(psi_dot.delta_dot));
+        }
+        for &s in &present {
+            match sample.sensors.get(s).copied().flatten() {
+                Some(pose) => {
+                    let p = pose.translation.vector;
+                    let q = pose.rotation;
+                    for v in [p.x, p.y, p.z, q.w, q.i, q.j, q.k] {
+                        row.push(number(v));
+                    }
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 7)),
+            }
+        }
+        wtr.write_record(&row).map_err(io_error)?;
+    }
+    wtr.flush().map_err(|source| LogError::Io {
+        path: destination.to_path_buf(),
+        source,
+    })
+}
+
+/// Shortest text that parses back to exactly `v` (finite).
+fn number(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-5..1e16).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn check(samples: &[Sample], n: usize) -> Result<(), LogError> {
+    let invalid = |index: usize, message: String| LogError::InvalidSample { index, message };
+    let mut previous: Option<f64> = None;
+    for (i, x) in samples.iter().enumerate() {
+        if x.psi.len() != n || x.psi_dot.len() != n {
+            return Err(invalid(
+                i,
+                format!(
+                    "has {} psi and {} psi_dot entries, the log has {n} segments",
+                    x.psi.len(),
+                    x.psi_dot.len()
+                ),
+            ));
+        }
+        if x.sensors.len() > n + 1 {
+            return Err(invalid(
+                i,
+                format!(
+                    "has {} sensors, a log of {n} segments has at most {}",
+                    x.sensors.len(),
+                    n + 1
+                ),
+            ));
+        }
+        if !x.t_s.is_finite() {
+            return Err(invalid(i, format!("t_s = {} is not finite", x.t_s)));
+        }
+        if let Some(p) = previous {
+            if x.t_s <= p {
+                return Err(invalid(
+                    i,
+                    format!("t_s = {} s is not after the previous sample's {p} s", x.t_s),
+                ));
+            }
+        }
+        previous = Some(x.t_s);
+        for (k, (psi, psi_dot)) in x.psi.iter().zip(&x.psi_dot).enumerate() {
+            let values = [
+                psi.theta_l,
+                psi.delta,
+                psi_dot.theta_l_dot,
+                psi_dot.delta_dot,
+            ];
+            if values.iter().any(|v| !v.is_finite()) {
+                return Err(invalid(
+                    i,
+                    format!(
+                        "segment {}: commanded values {values:?} are not all finite",
+                        k + 1
+                    ),
+                ));
+            }
+        }
+        for (s, pose) in x.sensors.iter().enumerate() {
+            if let Some(pose) = pose {
+                let p = pose.translation.vector;
+                let q = pose.rotation;
+                let values = [p.x, p.y, p.z, q.w, q.i, q.j, q.k];
+                if values.iter().any(|v| !v.is_finite()) {
+                    return Err(invalid(
+                        i,
+                        format!("sensor {s}: pose {values:?} is not all finite"),
+                    ));
+                }
+                let norm = q.quaternion().norm();
+                if !((norm - 1.0).abs() <= super::log_read::QUATERNION_NORM_TOLERANCE) {
+                    return Err(invalid(
+                        i,
+                        format!("sensor {s}: quaternion norm {norm} is not 1"),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip_and_stay_short() {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.5,
+            0.1,
+            1e-5,
+            9.99e-6,
+            1e16,
+            1e-300,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            std::f64::consts::PI,
+            123456789.123,
+        ] {
+            let s = number(v);
+            assert!(s.len() < 30, "{v}: {s}");
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{s}");
+        }
+        assert_eq!(number(1e-300), "1e-300");
+        assert_eq!(number(0.25), "0.25");
+    }
+
+    #[test]
+    fn empty_slice_writes_header_only() {
+        let mut out = Vec::new();
+        write_log(&mut out, &[], 1).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "t,theta_l.1,delta.1,theta_l_dot.1,delta_dot.1\n"
+        );
+    }
+}

@@ -1,0 +1,203 @@
+//! The immutable robot description, in SI units, as the rest of axode uses it.
+//!
+//! Frames and numbering follow DESIGN.md: segment k = 1..n is `segments[k - 1]`; disk j of a
+//! segment (j = 1..N) sits at arc length σ = j·L/N along its backbone, j = N is the end disk and
+//! "disk 0" is the segment's base (the previous end disk); sensor 0 is on the base of the robot,
+//! sensor k on the end disk of segment k.
+
+use std::path::Path;
+
+use crate::math::Iso3;
+
+use super::error::RobotError;
+
+/// A multi-segment continuum robot: rigid disks on elastic backbones, actuated by backbones or
+/// tendons, watched by electromagnetic trackers.
+///
+/// Built only by [`Robot::load`] / [`Robot::from_toml_str`], which validate it, so code that
+/// receives a `Robot` may rely on every invariant documented on its fields.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    /// Short name, by convention the robot file's stem (`bajo2012`); never empty.
+    pub name: String,
+    /// One line for people (reports, viewer titles); may be empty.
+    pub description: String,
+    /// Segments from the base outwards: `segments[0]` is segment 1. Never empty.
+    pub segments: Vec<Segment>,
+    /// Sensor mounts in file order, ids unique and each ≤ `segments.len()`. May be empty.
+    pub sensors: Vec<SensorMount>,
+}
+
+/// One continuum segment: N rigid disks spread evenly along a backbone of length L.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Backbone length L_k from the segment's base to its end disk, m (> 0).
+    pub length_m: f64,
+    /// Number of disks N_k (≥ 1), the end disk included and the base excluded: disk j sits at
+    /// σ = j·L/N, j = N is the end disk.
+    pub disks: usize,
+    /// Axial thickness of one disk, m; smaller than the disk pitch L/N so disks do not overlap.
+    pub disk_height_m: f64,
+    /// Outer radius of the disks, m (the collision radius).
+    pub disk_radius_m: f64,
+    /// Bending stiffness EI of the segment's backbone bundle (everything elastic that bends with
+    /// the segment), N·m². The simulator springs each gap with k ≈ EI/ℓ_gap.
+    pub bending_stiffness_n_m2: f64,
+    /// Largest bending angle one gap between consecutive disks can take, rad, in (0, π/2]
+    /// (DESectBot's disks touch at 16°); `None` means the geometry does not limit it.
+    pub gap_limit_rad: Option<f64>,
+    /// How the segment is bent: its backbones or tendons.
+    pub actuation: Actuation,
+    /// The thresholds Algorithm 1 uses on this segment.
+    pub detection: Detection,
+}
+
+/// What pulls (and maybe pushes) a segment into shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActuatorKind {
+    /// Superelastic secondary backbones, as in Bajo & Simaan's robot; can push and pull.
+    Backbone,
+    /// Tendons (cables), as in DESectBot; can only pull.
+    Tendon,
+}
+
+/// Where a segment's actuators run on their way from the actuation unit to the segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Routing {
+    /// The actuators run only through their own segment: proximal primary backbones are tubes
+    /// that carry them through, so bending a proximal segment does not change their lengths
+    /// (decoupled actuation, G = I).
+    Central,
+    /// The actuators also pass through every proximal segment, in holes at radius
+    /// `pitch_radius_m` at the same angles, so bending a proximal segment changes their lengths
+    /// (physical coupling; DESectBot's eq (14) compensates for it).
+    Offset,
+}
+
+/// Which way an actuator can apply force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Drive {
+    /// Pushes and pulls (backbones).
+    PushPull,
+    /// Pulls only; goes slack instead of pushing (tendons).
+    PullOnly,
+}
+
+/// A segment's actuators, evenly spaced on a circle in the disk frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Actuation {
+    /// Backbones or tendons.
+    pub kind: ActuatorKind,
+    /// Number of actuators m (≥ 3, so that eq (13)'s cosines cos(δ + β_i) span the bending
+    /// plane and every bending direction can be commanded).
+    pub count: usize,
+    /// Radius r of the circle of actuator holes, m, 0 < r < disk radius (and for `Offset`
+    /// routing, below every proximal disk radius too).
+    pub pitch_radius_m: f64,
+    /// Angle of actuator 0 in the disk frame, rad, measured from x about z. Actuator i sits at
+    /// `phase_rad + i·2π/count` (see [`Actuation::angle_rad`]).
+    pub phase_rad: f64,
+    /// Where the actuators run.
+    pub routing: Routing,
+    /// Push-pull or pull-only.
+    pub drive: Drive,
+}
+
+/// Per-segment thresholds of Algorithm 1 (Bajo & Simaan 2012).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detection {
+    /// Screw-motion-deviation threshold ε, m (> 0): a mean SMD above it over the window flags
+    /// a contact.
+    pub epsilon_m: f64,
+    /// Angular-velocity gate ζ, rad/s (≥ 0): the SMD is only trusted while the model's ‖ω‖
+    /// exceeds it, because the screw axis is ill-defined near rest.
+    pub zeta_rad_s: f64,
+    /// Length Q of the detection window, s (> 0).
+    pub window_s: f64,
+}
+
+/// Where an electromagnetic tracker sits and how fast it reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorMount {
+    /// 0 = on the robot's base, k = on the end disk of segment k.
+    pub id: usize,
+    /// Pose of the sensor in the frame of the disk it is fixed to (translation in m); identity
+    /// when the file gives none.
+    pub offset: Iso3,
+    /// Sample rate, Hz (> 0); `None` leaves it to the scenario or the tracker model.
+    pub rate_hz: Option<f64>,
+}
+
+impl Robot {
+    /// Reads and validates the robot file at `path` (TOML, units in the key names, see
+    /// `scenes/robots/bajo2012.toml`).
+    ///
+    /// # Errors
+    /// [`RobotError::Io`] if the file cannot be read, [`RobotError::Parse`] for TOML syntax,
+    /// type, unknown-key and missing-key errors, [`RobotError::Invalid`] for values that break a
+    /// rule; the last two point at a line and column. Never panics.
+    pub fn load(path: &Path) -> Result<Robot, RobotError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Robot::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates a robot description from `text`; `path` is used only in error
+    /// messages (pass the file the text came from, or a made-up name).
+    ///
+    /// # Errors
+    /// As [`Robot::load`], without `Io`.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
+        let raw = super::schema::parse(text, path)?;
+        super::validate::build(raw, text, path)
+    }
+
+    /// Number of segments n (≥ 1).
+    pub fn n_segments(&self) -> usize {
+        self.segments.len()
+    }
+
+    /// The sensor with this id (0 = base, k = end disk of segment k), if the robot has one.
+    pub fn sensor(&self, id: usize) -> Option<&SensorMount> {
+        self.sensors.iter().find(|s| s.id == id)
+    }
+
+    /// Segment k, 1-based as in the paper (`segment(1)` is the proximal one); `None` for 0 or
+    /// k > n.
+    pub fn segment(&self, k: usize) -> Option<&Segment> {
+        k.checked_sub(1).and_then(|i| self.segments.get(i))
+    }
+
+    /// Total backbone length Σ L_k, m.
+    pub fn total_length_m(&self) -> f64 {
+        self.segments.iter().map(|s| s.length_m).sum()
+    }
+}
+
+impl Segment {
+    /// Disk pitch L/N, m: the arc length from one disk to the next (and from the base to disk 1).
+    pub fn disk_pitch_m(&self) -> f64 {
+        self.length_m / self.disks as f64
+    }
+
+    /// Arc length σ = j·L/N of disk j, m; j = 0 is the segment's base, j = N the end disk.
+    /// Meant for j = 0..=N; a larger j extrapolates past the end disk (no panic).
+    pub fn sigma_of_disk_m(&self, j: usize) -> f64 {
+        j as f64 * self.disk_pitch_m()
+    }
+
+    /// Clear axial gap between consecutive disks of the straight segment, L/N − disk height, m
+    /// (> 0).
+    pub fn gap_m(&self) -> f64 {
+        self.disk_pitch_m() - self.disk_height_m
+    }
+}
+
+impl Actuation {
+    /// Angle of actuator i in the disk frame, `phase_rad + i·2π/count`, rad.
+    pub fn angle_rad(&self, i: usize) -> f64 {
+        self.phase_rad + i as f64 * std::f64::consts::TAU / self.count as f64
+    }
+}

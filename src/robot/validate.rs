@@ -1,0 +1,371 @@
+//! Checks the raw description against the rules a real robot obeys and converts it to SI.
+//!
+//! Rules are checked in file order and the first broken one is reported, pointing at the value
+//! that breaks it. Messages quote the value in the file's own units.
+
+use std::ops::Range;
+use std::path::Path;
+
+use toml::Spanned;
+
+use crate::math::{Iso3, Quat, Vec3};
+
+use super::error::{line_column, RobotError};
+use super::model::{
+    Actuation, ActuatorKind, Detection, Drive, Robot, Routing, Segment, SensorMount,
+};
+use super::schema::{RawActuation, RawDetection, RawRobot, RawSegment, RawSensor};
+
+const MM: f64 = 1e-3;
+
+/// Largest rotation-vector angle accepted for a sensor mount, degrees: one full turn. Anything
+/// larger is certainly a typo.
+const MAX_ROTATION_DEG: f64 = 360.0;
+
+/// Builds [`RobotError::Invalid`] values for one file.
+struct Ctx<'a> {
+    text: &'a str,
+    path: &'a Path,
+}
+
+impl Ctx<'_> {
+    fn err(&self, span: Range<usize>, field: &str, message: String) -> RobotError {
+        let (line, column) = line_column(self.text, span.start);
+        RobotError::Invalid {
+            path: self.path.to_path_buf(),
+            line,
+            column,
+            field: field.to_owned(),
+            message,
+        }
+    }
+
+    /// `value` finite and > 0.
+    fn positive(&self, v: &Spanned<f64>, field: &str) -> Result<f64, RobotError> {
+        let x = *v.get_ref();
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(v.span(), field, format!("must be positive, got {x}")))
+        }
+    }
+
+    /// `value` finite and ≥ 0.
+    fn non_negative(&self, v: &Spanned<f64>, field: &str) -> Result<f64, RobotError> {
+        let x = *v.get_ref();
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                field,
+                format!("must be zero or positive, got {x}"),
+            ))
+        }
+    }
+
+    fn finite(&self, v: &Spanned<f64>, field: &str) -> Result<f64, RobotError> {
+        let x = *v.get_ref();
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(v.span(), field, format!("must be a finite number, got {x}")))
+        }
+    }
+
+    fn finite3(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<Vec3, RobotError> {
+        let a = *v.get_ref();
+        if a.iter().all(|x| x.is_finite()) {
+            Ok(Vec3::new(a[0], a[1], a[2]))
+        } else {
+            Err(self.err(
+                v.span(),
+                field,
+                format!("must be three finite numbers, got {a:?}"),
+            ))
+        }
+    }
+}
+
+/// Validates `raw` (parsed from `text`) and converts it to the SI [`Robot`].
+pub(crate) fn build(raw: RawRobot, text: &str, path: &Path) -> Result<Robot, RobotError> {
+    let cx = Ctx { text, path };
+
+    if raw.name.get_ref().trim().is_empty() {
+        return Err(cx.err(
+            raw.name.span(),
+            "name",
+            "must not be empty (it names the robot in reports and recordings)".into(),
+        ));
+    }
+
+    let raw_segments = match raw.segment {
+        Some(s) if !s.get_ref().is_empty() => s.into_inner(),
+        Some(s) => {
+            return Err(cx.err(
+                s.span(),
+                "segment",
+                "a robot needs at least one [[segment]]".into(),
+            ))
+        }
+        None => {
+            return Err(cx.err(
+                0..0,
+                "segment",
+                "a robot needs at least one [[segment]] table, found none".into(),
+            ))
+        }
+    };
+
+    let mut segments: Vec<Segment> = Vec::with_capacity(raw_segments.len());
+    for (i, seg) in raw_segments.iter().enumerate() {
+        let s = segment(&cx, seg.get_ref(), i + 1, &segments)?;
+        segments.push(s);
+    }
+
+    let mut sensors: Vec<SensorMount> = Vec::with_capacity(raw.sensor.len());
+    for (i, s) in raw.sensor.iter().enumerate() {
+        let m = sensor(&cx, s.get_ref(), i + 1, segments.len(), &sensors)?;
+        sensors.push(m);
+    }
+
+    Ok(Robot {
+        name: raw.name.into_inner(),
+        description: raw.description.unwrap_or_default(),
+        segments,
+        sensors,
+    })
+}
+
+/// Segment k (1-based); `proximal` are the already validated segments 1..k.
+fn segment(
+    cx: &Ctx<'_>,
+    raw: &RawSegment,
+    k: usize,
+    proximal: &[Segment],
+) -> Result<Segment, RobotError> {
+    let f = |key: &str| format!("segment[{k}].{key}");
+
+    let length_mm = cx.positive(&raw.length_mm, &f("length_mm"))?;
+
+    let disks_i = *raw.disks.get_ref();
+    if disks_i < 1 {
+        return Err(cx.err(
+            raw.disks.span(),
+            &f("disks"),
+            format!("must be at least 1 (the end disk), got {disks_i}"),
+        ));
+    }
+    let disks = usize::try_from(disks_i).unwrap_or(usize::MAX);
+
+    let height_mm = cx.positive(&raw.disk_height_mm, &f("disk_height_mm"))?;
+    let pitch_mm = length_mm / disks as f64;
+    if height_mm >= pitch_mm {
+        return Err(cx.err(
+            raw.disk_height_mm.span(),
+            &f("disk_height_mm"),
+            format!(
+                "must be less than the disk pitch L/N = {length_mm}/{disks} = {pitch_mm:.4} mm \
+                 (disks must not overlap), got {height_mm}"
+            ),
+        ));
+    }
+
+    let radius_mm = cx.positive(&raw.disk_radius_mm, &f("disk_radius_mm"))?;
+    let ei = cx.positive(&raw.bending_stiffness_n_m2, &f("bending_stiffness_n_m2"))?;
+
+    let gap_limit_rad = match &raw.gap_limit_deg {
+        None => None,
+        Some(g) => {
+            let x = *g.get_ref();
+            if !(x > 0.0 && x <= 90.0) {
+                return Err(cx.err(
+                    g.span(),
+                    &f("gap_limit_deg"),
+                    format!("must be in (0, 90] degrees, got {x}"),
+                ));
+            }
+            Some(x.to_radians())
+        }
+    };
+
+    let actuation = actuation(cx, &raw.actuation, k, radius_mm, proximal)?;
+    let detection = detection(cx, &raw.detection, k)?;
+
+    Ok(Segment {
+        length_m: length_mm * MM,
+        disks,
+        disk_height_m: height_mm * MM,
+        disk_radius_m: radius_mm * MM,
+        bending_stiffness_n_m2: ei,
+        gap_limit_rad,
+        actuation,
+        detection,
+    })
+}
+
+fn actuation(
+    cx: &Ctx<'_>,
+    raw: &RawActuation,
+    k: usize,
+    disk_radius_mm: f64,
+    proximal: &[Segment],
+) -> Result<Actuation, RobotError> {
+    let f = |key: &str| format!("segment[{k}].actuation.{key}");
+    let kind: ActuatorKind = (*raw.kind.get_ref()).into();
+    let drive: Drive = (*raw.drive.get_ref()).into();
+    let routing: Routing = (*raw.routing.get_ref()).into();
+
+    let count_i = *raw.count.get_ref();
+    if count_i < 3 {
+        let why = match kind {
+            ActuatorKind::Backbone => {
+                "at least 3 backbones are needed so that eq (13)'s cosines cos(δ + β_i) span the \
+                 bending plane (with 2 at 180° the segment bends in one plane only)"
+            }
+            ActuatorKind::Tendon => {
+                "at least 3 tendons are needed so that eq (13)'s cosines cos(δ + β_i) span the \
+                 bending plane and every bending direction has a tendon on its inner side to \
+                 pull"
+            }
+        };
+        return Err(cx.err(
+            raw.count.span(),
+            &f("count"),
+            format!("{why}; got {count_i}"),
+        ));
+    }
+    let count = usize::try_from(count_i).unwrap_or(usize::MAX);
+
+    let r_mm = cx.positive(&raw.pitch_radius_mm, &f("pitch_radius_mm"))?;
+    if r_mm >= disk_radius_mm {
+        return Err(cx.err(
+            raw.pitch_radius_mm.span(),
+            &f("pitch_radius_mm"),
+            format!(
+                "must be less than the disk radius {disk_radius_mm} mm (the holes must lie \
+                 inside the disks), got {r_mm}"
+            ),
+        ));
+    }
+    if routing == Routing::Offset {
+        // The actuators pass through every proximal segment at the same radius.
+        if let Some((j, p)) = proximal
+            .iter()
+            .enumerate()
+            .find(|(_, p)| r_mm * MM >= p.disk_radius_m)
+        {
+            return Err(cx.err(
+                raw.pitch_radius_mm.span(),
+                &f("pitch_radius_mm"),
+                format!(
+                    "with routing \"offset\" the actuators pass through segment {} whose disk \
+                     radius is {} mm: the pitch radius must be less, got {r_mm}",
+                    j + 1,
+                    p.disk_radius_m / MM
+                ),
+            ));
+        }
+    }
+
+    let phase_deg = cx.finite(&raw.phase_deg, &f("phase_deg"))?;
+
+    if kind == ActuatorKind::Tendon && drive == Drive::PushPull {
+        return Err(cx.err(
+            raw.drive.span(),
+            &f("drive"),
+            "a tendon cannot push: use drive = \"pull-only\" or kind = \"backbone\"".into(),
+        ));
+    }
+
+    Ok(Actuation {
+        kind,
+        count,
+        pitch_radius_m: r_mm * MM,
+        phase_rad: phase_deg.to_radians(),
+        routing,
+        drive,
+    })
+}
+
+fn detection(cx: &Ctx<'_>, raw: &RawDetection, k: usize) -> Result<Detection, RobotError> {
+    let f = |key: &str| format!("segment[{k}].detection.{key}");
+    let eps_mm = cx.positive(&raw.epsilon_mm, &f("epsilon_mm"))?;
+    let zeta = cx.non_negative(&raw.zeta_rad_s, &f("zeta_rad_s"))?;
+    let window = cx.positive(&raw.window_s, &f("window_s"))?;
+    Ok(Detection {
+        epsilon_m: eps_mm * MM,
+        zeta_rad_s: zeta,
+        window_s: window,
+    })
+}
+
+/// The `i`-th `[[sensor]]` table (1-based); `earlier` are the sensors already accepted.
+fn sensor(
+    cx: &Ctx<'_>,
+    raw: &RawSensor,
+    i: usize,
+    n_segments: usize,
+    earlier: &[SensorMount],
+) -> Result<SensorMount, RobotError> {
+    let f = |key: &str| format!("sensor[{i}].{key}");
+
+    let id_i = *raw.id.get_ref();
+    let id = match usize::try_from(id_i) {
+        Ok(id) if id <= n_segments => id,
+        _ => {
+            return Err(cx.err(
+                raw.id.span(),
+                &f("id"),
+                format!(
+                    "must be 0 (base) to {n_segments} (end disk of segment {n_segments}), \
+                     got {id_i}"
+                ),
+            ))
+        }
+    };
+    if let Some(j) = earlier.iter().position(|s| s.id == id) {
+        return Err(cx.err(
+            raw.id.span(),
+            &f("id"),
+            format!("sensor id {id} is already used by sensor[{}]", j + 1),
+        ));
+    }
+
+    let t_mm = match &raw.offset_mm {
+        Some(v) => cx.finite3(v, &f("offset_mm"))?,
+        None => Vec3::zeros(),
+    };
+    let rot_deg = match &raw.rotation_deg {
+        Some(v) => {
+            let r = cx.finite3(v, &f("rotation_deg"))?;
+            let angle = r.norm();
+            if !(angle <= MAX_ROTATION_DEG) {
+                return Err(cx.err(
+                    v.span(),
+                    &f("rotation_deg"),
+                    format!(
+                        "the rotation vector's angle must be at most {MAX_ROTATION_DEG}°, \
+                         got {angle}°"
+                    ),
+                ));
+            }
+            r
+        }
+        None => Vec3::zeros(),
+    };
+    let rate_hz = match &raw.rate_hz {
+        Some(v) => Some(cx.positive(v, &f("rate_hz"))?),
+        None => None,
+    };
+
+    let offset = Iso3::from_parts(
+        (t_mm * MM).into(),
+        Quat::from_scaled_axis(rot_deg.map(f64::to_radians)),
+    );
+    Ok(SensorMount {
+        id,
+        offset,
+        rate_hz,
+    })
+}

@@ -1,0 +1,34 @@
+//! One time sample of what the pipeline consumes: the commanded configuration and its rate for
+//! every segment, and each tracker's measured pose (or a dropout). The same type comes from a
+//! replayed log or from the simulator's virtual trackers.
+
+use crate::math::Iso3;
+
+/// Configuration of one segment, ψ_k = (θ_L, δ) in rad, in the paper's convention
+/// (θ_L = θ0 = π/2 is straight).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Psi {
+    pub theta_l: f64,
+    pub delta: f64,
+}
+
+/// Rate of one segment's configuration, ψ̇_k = (θ̇_L, δ̇) in rad/s.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct PsiDot {
+    pub theta_l_dot: f64,
+    pub delta_dot: f64,
+}
+
+/// One sample of the stream.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Sample time, s.
+    pub t_s: f64,
+    /// Commanded ψ_k, index k − 1 for segment k.
+    pub psi: Vec<Psi>,
+    /// Commanded ψ̇_k, index k − 1 for segment k.
+    pub psi_dot: Vec<PsiDot>,
+    /// Measured pose of sensor s (index s: 0 = base, k = end disk of segment k) in the
+    /// tracker frame, m; `None` is a dropout or a sensor that is not mounted.
+    pub sensors: Vec<Option<Iso3>>,
+}
