@@ -13,6 +13,8 @@ pub mod math;
 pub mod pipeline;
 pub mod replay;
 pub mod robot;
+pub mod run;
 pub mod sample;
 pub mod screw;
+pub mod sinks;
 pub mod synth;

@@ -273,10 +273,10 @@ fn base_robot_loads_in_si() {
 fn display_names_file_line_column_field() {
     let (text, line, column) = with(In::Seg(2), "length_mm", "-5");
     let e = parse(&text).unwrap_err();
-    assert_eq!((line, column), (25, 13));
+    assert_eq!((line, column), (24, 13));
     assert_eq!(
         e.to_string(),
-        "scenes/robots/t.toml:25:13: segment[2].length_mm: must be positive, got -5"
+        "scenes/robots/t.toml:24:13: segment[2].length_mm: must be positive, got -5"
     );
 }
 
@@ -665,7 +665,7 @@ fn syntax_and_type_errors_have_line_and_column() {
         other => panic!("expected Parse, got {other:?}"),
     }
     let (text, line, column) = with(In::Seg(2), "disks", "\"seven\"");
-    assert_parse(&text, line, column, "integer");
+    assert_parse(&text, line, column, "\"seven\"");
     let (text, line, column) = with(In::Seg(1), "kind", "\"rope\"");
     assert_parse(&text, line, column, "rope");
     let (text, line, column) = with(In::Seg(2), "routing", "\"diagonal\"");

@@ -1,1 +1,270 @@
-fn main() {}
+//! The axode command line: parses arguments into a validated configuration, then calls the
+//! library. anyhow lives only here.
+
+use anyhow::{bail, Context, Result};
+use axode::estimate::{EstimatorConfig, FitMode};
+use axode::localize::Aggregate;
+use axode::pipeline::{PipelineConfig, PipelineEvent};
+use axode::replay::{read_log, write_log_file};
+use axode::robot::Robot;
+use axode::run::{run_stream, StreamSource};
+use axode::synth::{synthesize, ContactSpec, SynthConfig};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(
+    name = "axode",
+    version,
+    about = "Contact detection and localization on multi-segment continuum robots (Bajo & Simaan 2012)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run detection (Algorithm 1) and localization (Algorithm 2) on a recorded tracker log.
+    Replay(ReplayArgs),
+    /// Write a synthetic tracker log from the constant-curvature model: the paper's quintic,
+    /// contacts held per assumption A4, white jitter and dropouts from a seeded generator.
+    Synth(SynthArgs),
+}
+
+#[derive(Args)]
+struct ReplayArgs {
+    /// Robot description (scenes/robots/*.toml).
+    #[arg(long)]
+    robot: PathBuf,
+    /// Tracker log (CSV, SI; see DESIGN.md "Replay log").
+    #[arg(long)]
+    log: PathBuf,
+    /// Write the results document (JSON) here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    #[command(flatten)]
+    pipeline: PipelineArgs,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum EstimatorKind {
+    /// Local polynomial fit on SE(3) (the default).
+    #[value(alias = "sg")]
+    SavitzkyGolay,
+    /// The paper's plain backward difference of consecutive samples.
+    #[value(alias = "diff")]
+    Difference,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AggregateKind {
+    Mean,
+    Median,
+}
+
+#[derive(Args)]
+struct PipelineArgs {
+    /// Twist estimator.
+    #[arg(long, value_enum, default_value = "savitzky-golay")]
+    estimator: EstimatorKind,
+    /// Savitzky–Golay window, s.
+    #[arg(long, default_value_t = 0.4)]
+    window_s: f64,
+    /// Savitzky–Golay polynomial order (1–4).
+    #[arg(long, default_value_t = 2)]
+    order: usize,
+    /// Evaluate the fit at the window's centre (look-ahead of half the window) instead of at the
+    /// newest sample.
+    #[arg(long)]
+    centred: bool,
+    /// How Algorithm 2 summarises the SMDs of the window.
+    #[arg(long, value_enum, default_value = "mean")]
+    aggregate: AggregateKind,
+    /// Also require the sensed ‖ω̄‖ > ζ_k to enable detection.
+    #[arg(long)]
+    gate_sensed: bool,
+    /// Detection window Q for every segment, s (default: the robot file's).
+    #[arg(long)]
+    q_s: Option<f64>,
+    /// Thresholds ε_k, mm, one per segment, comma-separated (default: the robot file's).
+    #[arg(long, value_delimiter = ',')]
+    epsilon_mm: Option<Vec<f64>>,
+}
+
+impl PipelineArgs {
+    fn config(&self) -> PipelineConfig {
+        PipelineConfig {
+            estimator: match self.estimator {
+                EstimatorKind::Difference => EstimatorConfig::Difference,
+                EstimatorKind::SavitzkyGolay => EstimatorConfig::SavitzkyGolay {
+                    window_s: self.window_s,
+                    order: self.order,
+                    mode: if self.centred {
+                        FitMode::Centred
+                    } else {
+                        FitMode::Causal
+                    },
+                },
+            },
+            aggregate: match self.aggregate {
+                AggregateKind::Mean => Aggregate::Mean,
+                AggregateKind::Median => Aggregate::Median,
+            },
+            gate_on_sensed: self.gate_sensed,
+            window_q_s: self.q_s,
+            epsilon_m: self
+                .epsilon_mm
+                .as_ref()
+                .map(|v| v.iter().map(|e| e * 1e-3).collect()),
+        }
+    }
+}
+
+#[derive(Args)]
+struct SynthArgs {
+    /// Robot description (scenes/robots/*.toml).
+    #[arg(long)]
+    robot: PathBuf,
+    /// Where to write the CSV log.
+    #[arg(long)]
+    out: PathBuf,
+    /// A contact SEGMENT:DISK@TIME_S, e.g. 2:4@3.0 (repeatable, one per segment).
+    #[arg(long, value_parser = parse_contact)]
+    contact: Vec<ContactSpec>,
+    /// Sample rate, Hz.
+    #[arg(long, default_value_t = 40.0)]
+    rate_hz: f64,
+    /// Log duration, s (the quintic runs 5 s from --start-s).
+    #[arg(long, default_value_t = 7.0)]
+    duration_s: f64,
+    /// Start of the quintic, s.
+    #[arg(long, default_value_t = 1.0)]
+    start_s: f64,
+    /// White position jitter per axis (standard deviation), mm.
+    #[arg(long, default_value_t = 0.0)]
+    jitter_mm: f64,
+    /// White orientation jitter per axis (standard deviation), degrees.
+    #[arg(long, default_value_t = 0.0)]
+    jitter_deg: f64,
+    /// Probability that a sensor sample drops out.
+    #[arg(long, default_value_t = 0.0)]
+    dropout: f64,
+    /// Seed of the ChaCha8 generator behind every random draw.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+fn parse_contact(text: &str) -> Result<ContactSpec, String> {
+    let bad = || format!("expected SEGMENT:DISK@TIME_S such as 2:4@3.0, got {text:?}");
+    let (seg_disk, at) = text.split_once('@').ok_or_else(bad)?;
+    let (seg, disk) = seg_disk.split_once(':').ok_or_else(bad)?;
+    let at_s: f64 = at.trim().parse().map_err(|_| bad())?;
+    if !at_s.is_finite() {
+        return Err(bad());
+    }
+    Ok(ContactSpec {
+        segment: seg.trim().parse().map_err(|_| bad())?,
+        disk: disk.trim().parse().map_err(|_| bad())?,
+        at_s,
+    })
+}
+
+fn main() {
+    if let Err(err) = run(Cli::parse()) {
+        eprintln!("axode: error: {err:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Replay(args) => replay(args),
+        Command::Synth(args) => synth(args),
+    }
+}
+
+fn load_robot(path: &Path) -> Result<Robot> {
+    Ok(Robot::load(path)?)
+}
+
+fn replay(args: ReplayArgs) -> Result<()> {
+    let robot = load_robot(&args.robot)?;
+    let log = read_log(&args.log, robot.n_segments())?;
+    for col in &log.ignored_columns {
+        eprintln!(
+            "axode: warning: {}: ignoring unknown column {col:?}",
+            args.log.display()
+        );
+    }
+    for k in 1..=robot.n_segments() {
+        let missing: Vec<usize> = [k - 1, k]
+            .into_iter()
+            .filter(|&s| robot.sensor(s).is_some() && !log.sensors_present.contains(&s))
+            .collect();
+        if !missing.is_empty() {
+            eprintln!(
+                "axode: warning: {}: no columns for sensor(s) {missing:?}: segment {k} cannot be monitored",
+                args.log.display()
+            );
+        }
+    }
+    let config = args.pipeline.config();
+    let source = StreamSource {
+        robot_file: args.robot.display().to_string(),
+        log_file: Some(args.log.display().to_string()),
+        dropouts: log.dropouts,
+    };
+    let run = run_stream(&robot, &log.samples, &config, source, |event| {
+        if let PipelineEvent::Detected { segment, detection } = event {
+            eprintln!(
+                "axode: segment {segment}: contact detected at {:.3} s",
+                detection.detected_available_s
+            );
+        }
+    })?;
+    print!("{}", run.results.to_text());
+    if let Some(path) = &args.json {
+        std::fs::write(path, run.results.to_json())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        println!("results written to {}", path.display());
+    }
+    Ok(())
+}
+
+fn synth(args: SynthArgs) -> Result<()> {
+    let robot = load_robot(&args.robot)?;
+    let mut config = SynthConfig::paper(&robot, args.rate_hz);
+    config.trajectory.t_start_s = args.start_s;
+    config.duration_s = args.duration_s;
+    config.contacts = args.contact.clone();
+    config.noise.position_m = args.jitter_mm * 1e-3;
+    config.noise.rotation_rad = args.jitter_deg.to_radians();
+    config.noise.dropout_probability = args.dropout;
+    config.seed = args.seed;
+    if robot.sensors.is_empty() {
+        bail!("{}: the robot mounts no sensor", args.robot.display());
+    }
+    let samples = synthesize(&robot, &config)?;
+    write_log_file(&args.out, &samples, robot.n_segments())?;
+    let contacts = if args.contact.is_empty() {
+        "none".to_string()
+    } else {
+        args.contact
+            .iter()
+            .map(|c| format!("segment {} disk {} from {} s", c.segment, c.disk, c.at_s))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!(
+        "wrote {} samples at {} Hz to {} (contacts: {contacts}; jitter {} mm / {}°; dropout {}; seed {} for ChaCha8)",
+        samples.len(),
+        args.rate_hz,
+        args.out.display(),
+        args.jitter_mm,
+        args.jitter_deg,
+        args.dropout,
+        args.seed
+    );
+    Ok(())
+}

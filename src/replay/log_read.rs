@@ -160,6 +160,7 @@ struct Layout {
 
 fn map_csv_error(e: csv::Error, source_name: &str, lines: &Lines) -> LogError {
     let line = lines.of_position(e.position());
+    let message = e.to_string();
     match e.into_kind() {
         csv::ErrorKind::Io(source) => LogError::Io {
             path: source_name.into(),
@@ -187,10 +188,10 @@ fn map_csv_error(e: csv::Error, source_name: &str, lines: &Lines) -> LogError {
             line,
             message: format!("invalid UTF-8 in field {}", err.field() + 1),
         },
-        other => LogError::Csv {
+        _ => LogError::Csv {
             source_name: source_name.to_owned(),
             line,
-            message: csv::Error::from(other).to_string(),
+            message,
         },
     }
 }
@@ -301,7 +302,7 @@ fn layout(
         }
     }
     let mut used = vec![false; header.len()];
-    let mut find = |name: &str, used: &mut Vec<bool>| -> Result<Option<usize>, LogError> {
+    let find = |name: &str, used: &mut Vec<bool>| -> Result<Option<usize>, LogError> {
         if duplicated.contains(name) {
             return Err(LogError::DuplicateColumn {
                 source_name: source_name.to_owned(),
@@ -314,7 +315,7 @@ fn layout(
             i
         }))
     };
-    let mut require = |name: &str, used: &mut Vec<bool>| -> Result<usize, LogError> {
+    let require = |name: &str, used: &mut Vec<bool>| -> Result<usize, LogError> {
         find(name, used)?.ok_or_else(|| LogError::MissingColumn {
             source_name: source_name.to_owned(),
             column: name.to_owned(),
@@ -458,8 +459,8 @@ impl Row<'_> {
         let [x, y, z, qw, qx, qy, qz] = v;
         let q = nalgebra::Quaternion::new(qw, qx, qy, qz);
         let norm = q.norm();
-        // `!(a <= b)` so that a NaN norm (cannot happen for finite cells) is also rejected.
-        if !((norm - 1.0).abs() <= QUATERNION_NORM_TOLERANCE) {
+        // Finite cells give a finite or infinite norm, never NaN; infinite is rejected here.
+        if (norm - 1.0).abs() > QUATERNION_NORM_TOLERANCE {
             return Err(LogError::NonUnitQuaternion {
                 source_name: self.source_name.to_owned(),
                 line: self.line,

@@ -44,7 +44,9 @@ fn write_checked<W: Write>(
     samples: &[Sample],
     n: usize,
 ) -> Result<(), LogError> {
-    let present: Vec<usize> = (0..=n)
+    // Sensors with a pose in some sample (`check` bounded every `sensors.len()` by n + 1).
+    let max_sensors = samples.iter().map(|x| x.sensors.len()).max().unwrap_or(0);
+    let present: Vec<usize> = (0..max_sensors)
         .filter(|&s| {
             samples
                 .iter()
@@ -52,16 +54,19 @@ fn write_checked<W: Write>(
         })
         .collect();
 
-    let io_error = |e: csv::Error| match e.into_kind() {
-        csv::ErrorKind::Io(source) => LogError::Io {
-            path: destination.to_path_buf(),
-            source,
-        },
-        other => LogError::Csv {
-            source_name: destination.display().to_string(),
-            line: None,
-            message: csv::Error::from(other).to_string(),
-        },
+    let io_error = |e: csv::Error| {
+        let message = e.to_string();
+        match e.into_kind() {
+            csv::ErrorKind::Io(source) => LogError::Io {
+                path: destination.to_path_buf(),
+                source,
+            },
+            _ => LogError::Csv {
+                source_name: destination.display().to_string(),
+                line: None,
+                message,
+            },
+        }
     };
     let mut wtr = csv::WriterBuilder::new().has_headers(false).from_writer(w);
 
@@ -178,7 +183,7 @@ fn check(samples: &[Sample], n: usize) -> Result<(), LogError> {
                     ));
                 }
                 let norm = q.quaternion().norm();
-                if !((norm - 1.0).abs() <= super::log_read::QUATERNION_NORM_TOLERANCE) {
+                if (norm - 1.0).abs() > super::log_read::QUATERNION_NORM_TOLERANCE {
                     return Err(invalid(
                         i,
                         format!("sensor {s}: quaternion norm {norm} is not 1"),

@@ -1,7 +1,14 @@
 //! Recorded tracker logs (CSV, SI): reading, writing.
 //!
-//! The format is described in DESIGN.md ("Files and formats / Replay log") and in
-//! [`log_read`]'s module doc. Errors name the 1-based file line, as an editor shows it.
+//! Format (DESIGN.md, "Files and formats / Replay log"): a header naming the columns, in any
+//! order: `t` (s, strictly increasing); per segment k = 1..=n `theta_l.k`, `delta.k`,
+//! `theta_l_dot.k`, `delta_dot.k` (required); per sensor s = 0..=n, optionally, all 7 of
+//! `sensor<s>.x`, `.y`, `.z` (m), `.qw`, `.qx`, `.qy`, `.qz` (unit quaternion). 7 empty cells
+//! are a dropout. `#` lines are comments; cells are trimmed; unknown columns are reported in
+//! [`ReplayLog::ignored_columns`].
+//!
+//! Errors name the 1-based file line as an editor shows it (header = line 1 when nothing
+//! precedes it; comment and blank lines count).
 
 mod error;
 mod log_read;

@@ -201,3 +201,74 @@ impl Actuation {
         self.phase_rad + i as f64 * std::f64::consts::TAU / self.count as f64
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn segment(length_m: f64, disks: usize) -> Segment {
+        Segment {
+            length_m,
+            disks,
+            disk_height_m: 0.001,
+            disk_radius_m: 0.004,
+            bending_stiffness_n_m2: 6e-4,
+            gap_limit_rad: None,
+            actuation: Actuation {
+                kind: ActuatorKind::Backbone,
+                count: 3,
+                pitch_radius_m: 0.003,
+                phase_rad: 0.25,
+                routing: Routing::Central,
+                drive: Drive::PushPull,
+            },
+            detection: Detection {
+                epsilon_m: 0.01,
+                zeta_rad_s: 0.1,
+                window_s: 0.5,
+            },
+        }
+    }
+
+    #[test]
+    fn disk_arc_lengths_are_j_l_over_n_with_the_end_disk_at_l() {
+        let s = segment(0.045, 6);
+        assert!((s.disk_pitch_m() - 0.0075).abs() < 1e-15);
+        assert_eq!(s.sigma_of_disk_m(0), 0.0);
+        assert!((s.sigma_of_disk_m(4) - 0.030).abs() < 1e-15);
+        assert!((s.sigma_of_disk_m(6) - 0.045).abs() < 1e-15);
+        assert!((s.gap_m() - 0.0065).abs() < 1e-15);
+    }
+
+    #[test]
+    fn actuators_are_evenly_spaced_from_the_phase() {
+        let a = segment(0.05, 7).actuation;
+        let step = std::f64::consts::TAU / 3.0;
+        for i in 0..3 {
+            assert!((a.angle_rad(i) - (0.25 + i as f64 * step)).abs() < 1e-15);
+        }
+        // Actuator `count` comes back to actuator 0, one turn on.
+        assert!((a.angle_rad(3) - a.angle_rad(0) - std::f64::consts::TAU).abs() < 1e-14);
+    }
+
+    #[test]
+    fn segments_and_sensors_are_found_by_paper_numbers() {
+        let r = Robot {
+            name: "r".into(),
+            description: String::new(),
+            segments: vec![segment(0.05, 7), segment(0.045, 6)],
+            sensors: vec![SensorMount {
+                id: 2,
+                offset: Iso3::identity(),
+                rate_hz: Some(25.0),
+            }],
+        };
+        assert_eq!(r.n_segments(), 2);
+        assert!(r.segment(0).is_none());
+        assert_eq!(r.segment(2).unwrap().disks, 6);
+        assert!(r.segment(3).is_none());
+        assert_eq!(r.sensor(2).unwrap().rate_hz, Some(25.0));
+        assert!(r.sensor(0).is_none());
+        assert!((r.total_length_m() - 0.095).abs() < 1e-15);
+    }
+}

@@ -340,7 +340,8 @@ fn sensor(
         Some(v) => {
             let r = cx.finite3(v, &f("rotation_deg"))?;
             let angle = r.norm();
-            if !(angle <= MAX_ROTATION_DEG) {
+            // Finite components: the norm is finite or, on overflow, +inf; never NaN.
+            if angle > MAX_ROTATION_DEG {
                 return Err(cx.err(
                     v.span(),
                     &f("rotation_deg"),
@@ -368,4 +369,92 @@ fn sensor(
         offset,
         rate_hz,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ONE: &str = r#"
+name = "one"
+[[segment]]
+length_mm = 50.0
+disks = 5
+disk_height_mm = 3.0
+disk_radius_mm = 4.0
+bending_stiffness_n_m2 = 6.0e-4
+[segment.actuation]
+kind = "tendon"
+count = 3
+pitch_radius_mm = 3.0
+phase_deg = 90.0
+routing = "offset"
+drive = "pull-only"
+[segment.detection]
+epsilon_mm = 10.0
+zeta_rad_s = 0.0
+window_s = 0.5
+[[sensor]]
+id = 1
+offset_mm = [0.0, 0.0, 5.0]
+rotation_deg = [90.0, 0.0, 0.0]
+"#;
+
+    fn load(text: &str) -> Result<Robot, RobotError> {
+        let raw = super::super::schema::parse(text, Path::new("t.toml"))?;
+        build(raw, text, Path::new("t.toml"))
+    }
+
+    #[test]
+    fn converts_file_units_to_si() {
+        let r = load(ONE).unwrap();
+        let s = &r.segments[0];
+        assert!((s.length_m - 0.05).abs() < 1e-15);
+        assert!((s.disk_height_m - 0.003).abs() < 1e-15);
+        assert!((s.actuation.phase_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!((s.detection.epsilon_m - 0.01).abs() < 1e-15);
+        let m = r.sensor(1).unwrap();
+        // 5 mm along the disk's z; 90° about x maps the sensor's z onto the disk's −y.
+        assert!((m.offset.translation.vector - Vec3::new(0.0, 0.0, 0.005)).norm() < 1e-15);
+        assert!((m.offset.rotation * Vec3::z() + Vec3::y()).norm() < 1e-12);
+        assert_eq!(m.rate_hz, None);
+    }
+
+    #[test]
+    fn huge_integers_are_rejected_or_accepted_without_panicking() {
+        // 2^63 - 1 disks: the pitch is tiny, so the height check rejects it.
+        let text = ONE.replace("disks = 5", &format!("disks = {}", i64::MAX));
+        match load(&text) {
+            Err(RobotError::Invalid { field, .. }) => {
+                assert_eq!(field, "segment[1].disk_height_mm")
+            }
+            other => panic!("{other:?}"),
+        }
+        let text = ONE.replace("count = 3", &format!("count = {}", i64::MAX));
+        let r = load(&text).unwrap();
+        assert!(r.segments[0].actuation.angle_rad(1).is_finite());
+        let text = ONE.replace("id = 1", &format!("id = {}", i64::MIN));
+        assert!(matches!(load(&text), Err(RobotError::Invalid { .. })));
+    }
+
+    #[test]
+    fn the_first_broken_rule_in_file_order_is_reported() {
+        let text = ONE
+            .replace("length_mm = 50.0", "length_mm = -1.0")
+            .replace("count = 3", "count = 1");
+        match load(&text) {
+            Err(RobotError::Invalid {
+                field,
+                line,
+                column,
+                ..
+            }) => {
+                assert_eq!(
+                    (field.as_str(), line, column),
+                    ("segment[1].length_mm", 4, 13)
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 }

@@ -1,0 +1,64 @@
+//! The loop that drives the pipeline over a stream of samples and hands results to sinks.
+//! Today the stream is a replayed log; the simulator will feed the same loop.
+
+use crate::pipeline::{Pipeline, PipelineConfig, PipelineError, PipelineEvent};
+use crate::robot::Robot;
+use crate::sample::Sample;
+use crate::sinks::report::{PipelineInfo, Results, SourceInfo};
+
+/// Where the samples came from, for the results document.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamSource {
+    pub robot_file: String,
+    pub log_file: Option<String>,
+    pub dropouts: usize,
+}
+
+/// A finished pass over a stream: the pipeline (with every μ_k(t)) and the results document.
+pub struct StreamRun {
+    pub pipeline: Pipeline,
+    pub results: Results,
+}
+
+/// Runs the pipeline over `samples` in order; `on_event` sees each event as it happens.
+pub fn run_stream(
+    robot: &Robot,
+    samples: &[Sample],
+    config: &PipelineConfig,
+    source: StreamSource,
+    mut on_event: impl FnMut(&PipelineEvent),
+) -> Result<StreamRun, PipelineError> {
+    let mut pipeline = Pipeline::new(robot, config)?;
+    for sample in samples {
+        for event in pipeline.push(sample)? {
+            on_event(&event);
+        }
+    }
+    let dt_s = median_period_s(samples);
+    let info = PipelineInfo {
+        config: config.clone(),
+        estimator_name: pipeline.estimator_name(),
+        estimator_delay_s: pipeline.estimator_delay_s(dt_s),
+    };
+    let src = SourceInfo {
+        robot: robot.name.clone(),
+        robot_file: source.robot_file,
+        log_file: source.log_file,
+        samples: samples.len(),
+        dropouts: source.dropouts,
+        sample_period_s: dt_s,
+    };
+    let outcomes = pipeline.outcomes();
+    let results = Results::new(robot, &outcomes, |k| pipeline.records(k), info, src);
+    Ok(StreamRun { pipeline, results })
+}
+
+/// The median spacing of sample times (0 for fewer than two samples).
+pub fn median_period_s(samples: &[Sample]) -> f64 {
+    let mut dt: Vec<f64> = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
+    if dt.is_empty() {
+        return 0.0;
+    }
+    dt.sort_by(f64::total_cmp);
+    dt[dt.len() / 2]
+}

@@ -1,0 +1,3 @@
+//! Where results go: readable reports and machine-readable documents.
+
+pub mod report;

@@ -1,0 +1,329 @@
+//! Algorithms 1–2 and the pipeline on logs from the project's own forward model.
+
+use axode::detect::Detection;
+use axode::estimate::{relative_pose, EstimatorConfig, FitMode, TwistEstimator};
+use axode::localize::{localize, Aggregate, WindowSample};
+use axode::math::{Iso3, Quat, Vec3};
+use axode::pipeline::{read_detection_order, Pipeline, PipelineConfig, SegmentOutcome};
+use axode::robot::Robot;
+use axode::sample::Sample;
+use axode::screw::isa;
+use axode::synth::{synthesize, ContactSpec, SynthConfig};
+
+fn robot(name: &str) -> Robot {
+    let path = format!("{}/scenes/robots/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Robot::load(path.as_ref()).unwrap()
+}
+
+fn run(robot: &Robot, samples: &[Sample], config: &PipelineConfig) -> Vec<SegmentOutcome> {
+    let mut p = Pipeline::new(robot, config).unwrap();
+    for s in samples {
+        p.push(s).unwrap();
+    }
+    p.outcomes()
+}
+
+/// Algorithm 2 over [t_c, t_c + 0.5 s] of segment `k`'s sensed ISAs, with ψ(t_c) the commanded
+/// configuration at the true contact instant.
+fn localize_from_contact(
+    robot: &Robot,
+    samples: &[Sample],
+    k: usize,
+    t_c: f64,
+    estimator: &EstimatorConfig,
+) -> usize {
+    let seg = &robot.segments[k - 1];
+    let mut est: Box<dyn TwistEstimator> = estimator.build().unwrap();
+    let psi_c = samples.iter().find(|s| s.t_s >= t_c).unwrap().psi[k - 1];
+    let mut window = Vec::new();
+    for s in samples {
+        let (Some(b), Some(e)) = (s.sensors[k - 1], s.sensors[k]) else {
+            continue;
+        };
+        let Some(sensed) = est.push(&relative_pose(s.t_s, &b, &e)) else {
+            continue;
+        };
+        // Commanded values at the estimate's instant (exact at a sample, the midpoint for the
+        // difference quotient).
+        let near = samples
+            .iter()
+            .min_by(|a, c| {
+                (a.t_s - sensed.t_s)
+                    .abs()
+                    .total_cmp(&(c.t_s - sensed.t_s).abs())
+            })
+            .unwrap();
+        let (psi, psi_dot) = if (near.t_s - sensed.t_s).abs() < 1e-12 {
+            (near.psi[k - 1], near.psi_dot[k - 1])
+        } else {
+            let tr = axode::synth::QuinticTrajectory::paper(robot.n_segments(), 1.0);
+            let (p, d) = tr.at(sensed.t_s);
+            (p[k - 1], d[k - 1])
+        };
+        if sensed.t_s >= t_c && sensed.t_s <= t_c + 0.5 {
+            if let Some(axis) = isa(&sensed.p_g_in_b, &sensed.twist) {
+                window.push(WindowSample {
+                    psi,
+                    psi_dot,
+                    sensed_isa_point: axis.point,
+                });
+            }
+        }
+    }
+    localize(seg.length_m, seg.disks, psi_c, &window, Aggregate::Mean)
+        .unwrap()
+        .unwrap()
+        .disk
+}
+
+fn contact_log(
+    robot: &Robot,
+    k: usize,
+    disk: usize,
+    at_s: f64,
+    jitter: f64,
+    seed: u64,
+) -> Vec<Sample> {
+    let mut cfg = SynthConfig::paper(robot, 40.0);
+    cfg.contacts = vec![ContactSpec {
+        segment: k,
+        disk,
+        at_s,
+    }];
+    cfg.noise.position_m = jitter * 1e-3;
+    cfg.noise.rotation_rad = jitter.to_radians();
+    cfg.seed = seed;
+    synthesize(robot, &cfg).unwrap()
+}
+
+#[test]
+fn algorithm_2_finds_every_disk_of_every_segment_noise_free() {
+    let robot = robot("bajo2012");
+    for k in 1..=3 {
+        for disk in 1..=robot.segments[k - 1].disks {
+            let samples = contact_log(&robot, k, disk, 3.0, 0.0, 0);
+            let found =
+                localize_from_contact(&robot, &samples, k, 3.0, &EstimatorConfig::Difference);
+            assert_eq!(found, disk, "segment {k} disk {disk}");
+        }
+    }
+}
+
+#[test]
+fn algorithm_2_is_within_one_disk_with_white_noise() {
+    let robot = robot("bajo2012");
+    let sg = EstimatorConfig::SavitzkyGolay {
+        window_s: 0.4,
+        order: 2,
+        mode: FitMode::Centred,
+    };
+    for k in 1..=3 {
+        for disk in 1..=robot.segments[k - 1].disks {
+            for seed in 0..3 {
+                let samples = contact_log(&robot, k, disk, 3.0, 0.03, seed);
+                let found = localize_from_contact(&robot, &samples, k, 3.0, &sg);
+                assert!(
+                    found.abs_diff(disk) <= 1,
+                    "segment {k} disk {disk} seed {seed}: found {found}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn pipeline_detects_the_constrained_segment_only_and_localizes_it() {
+    let robot = robot("bajo2012");
+    for (k, disk) in [(1, 4), (2, 4), (3, 5), (2, 6)] {
+        let samples = contact_log(&robot, k, disk, 3.0, 0.0, 0);
+        let out = run(&robot, &samples, &PipelineConfig::default());
+        for o in &out {
+            assert_eq!(
+                o.detection.is_some(),
+                o.segment == k,
+                "contact at {k}: segment {}",
+                o.segment
+            );
+        }
+        let d = out[k - 1].detection.unwrap();
+        let latency = d.detected_available_s - 3.0;
+        // Q = 0.5 s plus the time μ needs to cross ε.
+        assert!(latency >= 0.5 && latency < 1.0, "latency {latency}");
+        assert!(
+            d.window_start_t_s >= 3.0,
+            "no detection evidence before the contact"
+        );
+        assert_eq!(out[k - 1].localization.as_ref().unwrap().disk, disk);
+        let reading = read_detection_order(&out);
+        assert_eq!(reading.contacts, vec![k]);
+    }
+}
+
+#[test]
+fn free_motion_detects_nothing_with_jitter() {
+    let robot = robot("bajo2012");
+    for seed in 0..8 {
+        let mut cfg = SynthConfig::paper(&robot, 40.0);
+        cfg.noise.position_m = 0.03e-3;
+        cfg.noise.rotation_rad = 0.03f64.to_radians();
+        cfg.seed = seed;
+        let out = run(
+            &robot,
+            &synthesize(&robot, &cfg).unwrap(),
+            &PipelineConfig::default(),
+        );
+        assert!(
+            out.iter().all(|o| o.detection.is_none()),
+            "seed {seed}: {out:?}"
+        );
+    }
+}
+
+#[test]
+fn dropouts_are_skipped_not_fatal() {
+    let robot = robot("bajo2012");
+    let mut cfg = SynthConfig::paper(&robot, 40.0);
+    cfg.contacts = vec![ContactSpec {
+        segment: 2,
+        disk: 4,
+        at_s: 3.0,
+    }];
+    cfg.noise.dropout_probability = 0.1;
+    cfg.seed = 3;
+    let samples = synthesize(&robot, &cfg).unwrap();
+    assert!(samples
+        .iter()
+        .any(|s| s.sensors.iter().any(Option::is_none)));
+    let out = run(&robot, &samples, &PipelineConfig::default());
+    assert!(out[1].detection.is_some());
+    assert!(out[0].detection.is_none() && out[2].detection.is_none());
+    assert_eq!(out[1].localization.as_ref().unwrap().disk, 4);
+}
+
+#[test]
+fn results_do_not_depend_on_where_the_tracker_frame_is() {
+    let robot = robot("bajo2012");
+    let mut cfg = SynthConfig::paper(&robot, 40.0);
+    cfg.contacts = vec![ContactSpec {
+        segment: 2,
+        disk: 3,
+        at_s: 3.2,
+    }];
+    let a = run(
+        &robot,
+        &synthesize(&robot, &cfg).unwrap(),
+        &PipelineConfig::default(),
+    );
+    cfg.base_in_tracker = Iso3::from_parts(
+        Vec3::new(-0.3, 0.5, 0.1).into(),
+        Quat::from_scaled_axis(Vec3::new(1.0, 2.0, -0.5)),
+    );
+    let b = run(
+        &robot,
+        &synthesize(&robot, &cfg).unwrap(),
+        &PipelineConfig::default(),
+    );
+    let (da, db) = (a[1].detection.unwrap(), b[1].detection.unwrap());
+    assert_eq!(da.detected_available_s, db.detected_available_s);
+    let (la, lb) = (
+        a[1].localization.as_ref().unwrap(),
+        b[1].localization.as_ref().unwrap(),
+    );
+    assert_eq!(la.disk, lb.disk);
+    for (x, y) in la.candidates.iter().zip(&lb.candidates) {
+        assert!((x.mean_smd_m.unwrap() - y.mean_smd_m.unwrap()).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn median_aggregate_also_localizes() {
+    let robot = robot("bajo2012");
+    let samples = contact_log(&robot, 2, 5, 3.0, 0.0, 0);
+    let config = PipelineConfig {
+        aggregate: Aggregate::Median,
+        ..PipelineConfig::default()
+    };
+    let out = run(&robot, &samples, &config);
+    let loc = out[1].localization.as_ref().unwrap();
+    assert_eq!(loc.aggregate, Aggregate::Median);
+    assert_eq!(loc.disk, 5);
+}
+
+fn outcome(segment: usize, detected_at: Option<f64>) -> SegmentOutcome {
+    SegmentOutcome {
+        segment,
+        monitored: true,
+        detection: detected_at.map(|t| Detection {
+            window_start_t_s: t - 0.5,
+            window_start_available_s: t - 0.5,
+            detected_t_s: t,
+            detected_available_s: t,
+        }),
+        localization: None,
+    }
+}
+
+#[test]
+fn detection_order_reads_as_section_viii_b() {
+    // Fig 8: segment 2 first, then segment 1: one contact at segment 2.
+    let r = read_detection_order(&[
+        outcome(1, Some(15.0)),
+        outcome(2, Some(14.9)),
+        outcome(3, None),
+    ]);
+    assert_eq!(r.order, vec![2, 1]);
+    assert_eq!(r.contacts, vec![2]);
+    assert_eq!(r.affected.len(), 1);
+    assert_eq!((r.affected[0].segment, r.affected[0].by), (1, 2));
+    // Fig 10: segment 1 first, then segment 2: two contacts.
+    let r = read_detection_order(&[
+        outcome(1, Some(14.2)),
+        outcome(2, Some(15.0)),
+        outcome(3, None),
+    ]);
+    assert_eq!(r.order, vec![1, 2]);
+    assert_eq!(r.contacts, vec![1, 2]);
+    assert!(r.affected.is_empty());
+    // Fig 9: segment 3 first, both proximal ones after it.
+    let r = read_detection_order(&[
+        outcome(1, Some(15.2)),
+        outcome(2, Some(15.1)),
+        outcome(3, Some(14.95)),
+    ]);
+    assert_eq!(r.contacts, vec![3]);
+    assert_eq!(
+        r.affected
+            .iter()
+            .map(|a| (a.segment, a.by))
+            .collect::<Vec<_>>(),
+        vec![(2, 3), (1, 2)]
+    );
+    let none = read_detection_order(&[outcome(1, None)]);
+    assert!(none.contacts.is_empty() && none.order.is_empty());
+}
+
+#[test]
+fn two_contacts_proximal_first_are_read_as_two() {
+    let robot = robot("bajo2012");
+    let mut cfg = SynthConfig::paper(&robot, 40.0);
+    cfg.contacts = vec![
+        ContactSpec {
+            segment: 1,
+            disk: 5,
+            at_s: 2.6,
+        },
+        ContactSpec {
+            segment: 2,
+            disk: 5,
+            at_s: 3.4,
+        },
+    ];
+    let out = run(
+        &robot,
+        &synthesize(&robot, &cfg).unwrap(),
+        &PipelineConfig::default(),
+    );
+    let reading = read_detection_order(&out);
+    assert_eq!(reading.order, vec![1, 2], "{out:?}");
+    assert_eq!(reading.contacts, vec![1, 2]);
+}
