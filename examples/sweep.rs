@@ -1,6 +1,7 @@
 //! Seed sweep of the pipeline on synthetic logs: false detections in free motion, and latency
 //! and localization error for contacts at every disk of every segment.
 //! `cargo run --release --example sweep -- RATE_HZ JITTER_MM JITTER_DEG WINDOW_S ORDER SEEDS`
+//! (ORDER 0: the backward difference). Contacts start at 2.5 + 0.1·seed s, 5 seeds per disk.
 use axode::estimate::{EstimatorConfig, FitMode};
 use axode::pipeline::{Pipeline, PipelineConfig};
 use axode::robot::Robot;
@@ -13,12 +14,18 @@ fn main() {
         .collect();
     let (rate, jmm, jdeg, win, order, seeds) = (a[0], a[1], a[2], a[3], a[4] as usize, a[5] as u64);
     let robot = Robot::load("scenes/robots/bajo2012.toml".as_ref()).unwrap();
-    let pc = PipelineConfig {
-        estimator: EstimatorConfig::SavitzkyGolay {
+    // ORDER 0 selects the paper's backward difference instead of a Savitzky–Golay fit.
+    let estimator = if order == 0 {
+        EstimatorConfig::Difference
+    } else {
+        EstimatorConfig::SavitzkyGolay {
             window_s: win,
             order,
             mode: FitMode::Causal,
-        },
+        }
+    };
+    let pc = PipelineConfig {
+        estimator,
         ..PipelineConfig::default()
     };
     let run = |contacts: Vec<ContactSpec>, seed: u64| {

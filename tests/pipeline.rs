@@ -327,3 +327,30 @@ fn two_contacts_proximal_first_are_read_as_two() {
     assert_eq!(reading.order, vec![1, 2], "{out:?}");
     assert_eq!(reading.contacts, vec![1, 2]);
 }
+
+#[test]
+fn the_example_log_is_what_synth_makes_from_its_seed() {
+    // scenes/logs/bajo2012-seg2-disk4.csv is
+    // `axode synth --robot scenes/robots/bajo2012.toml --out … --contact 2:4@3.0
+    //  --jitter-mm 0.03 --jitter-deg 0.03 --seed 1`; regenerating it must give the same bytes.
+    let robot = robot("bajo2012");
+    let mut cfg = SynthConfig::paper(&robot, 40.0);
+    cfg.contacts = vec![ContactSpec {
+        segment: 2,
+        disk: 4,
+        at_s: 3.0,
+    }];
+    cfg.noise.position_m = 0.03e-3;
+    cfg.noise.rotation_rad = 0.03f64.to_radians();
+    cfg.seed = 1;
+    let mut bytes = Vec::new();
+    axode::replay::write_log(&mut bytes, &synthesize(&robot, &cfg).unwrap(), 3).unwrap();
+    let path = format!(
+        "{}/scenes/logs/bajo2012-seg2-disk4.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    assert!(
+        std::fs::read(path).unwrap() == bytes,
+        "example log differs from its regeneration"
+    );
+}

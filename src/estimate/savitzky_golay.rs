@@ -68,20 +68,39 @@ impl SavitzkyGolay {
             .iter()
             .min_by(|a, b| (a.t_s - t_e).abs().total_cmp(&(b.t_s - t_e).abs()))?;
         let r_ref_t = reference.r_g_in_b.transpose();
-        // Normalised time keeps the Vandermonde matrix well conditioned.
+        // Least squares by the normal equations: (VᵀV)c = VᵀX with V the Vandermonde matrix in
+        // normalised time s = (t − t_e)/W ∈ [−1, 1], where VᵀV (at most 5 × 5) is well
+        // conditioned; Cholesky fails only for fewer distinct times than coefficients.
         let w = self.window_s;
-        let vander = DMatrix::from_fn(m, self.order + 1, |j, i| {
-            ((self.buffer[j].t_s - t_e) / w).powi(i as i32)
-        });
-        let data = DMatrix::from_fn(m, 6, |j, c| {
-            let s = &self.buffer[j];
-            if c < 3 {
-                s.p_g_in_b[c]
-            } else {
-                so3_log(&(s.r_g_in_b * r_ref_t))[c - 3]
+        let n = self.order + 1;
+        let mut gram = DMatrix::<f64>::zeros(n, n);
+        let mut rhs = DMatrix::<f64>::zeros(n, 6);
+        let mut powers = [0.0; 5];
+        for sample in &self.buffer {
+            let s = (sample.t_s - t_e) / w;
+            powers[0] = 1.0;
+            for i in 1..n {
+                powers[i] = powers[i - 1] * s;
             }
-        });
-        let coef = vander.svd(true, true).solve(&data, 1e-12).ok()?;
+            let phi = so3_log(&(sample.r_g_in_b * r_ref_t));
+            let x = [
+                sample.p_g_in_b.x,
+                sample.p_g_in_b.y,
+                sample.p_g_in_b.z,
+                phi.x,
+                phi.y,
+                phi.z,
+            ];
+            for i in 0..n {
+                for j in 0..n {
+                    gram[(i, j)] += powers[i] * powers[j];
+                }
+                for (c, xc) in x.iter().enumerate() {
+                    rhs[(i, c)] += powers[i] * xc;
+                }
+            }
+        }
+        let coef = gram.cholesky()?.solve(&rhs);
         let row =
             |i: usize, c0: usize| Vec3::new(coef[(i, c0)], coef[(i, c0 + 1)], coef[(i, c0 + 2)]);
         let phi = row(0, 3);
