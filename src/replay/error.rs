@@ -16,7 +16,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum LogError {
     /// Opening, reading, creating or writing the file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: cannot read or write the log", path.display())]
     Io {
         path: PathBuf,
         source: std::io::Error,

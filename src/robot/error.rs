@@ -12,7 +12,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum RobotError {
     /// The file could not be read (missing, unreadable, not UTF-8).
-    #[error("{}: cannot read robot file: {source}", path.display())]
+    #[error("{}: cannot read robot file", path.display())]
     Io {
         /// The file that was asked for.
         path: PathBuf,
