@@ -18,3 +18,4 @@ pub mod sample;
 pub mod screw;
 pub mod sinks;
 pub mod synth;
+pub mod sim;

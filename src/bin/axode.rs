@@ -27,6 +27,9 @@ struct Cli {
 enum Command {
     /// Run detection (Algorithm 1) and localization (Algorithm 2) on a recorded tracker log.
     Replay(ReplayArgs),
+    /// Drive the simulated robot to a static command, let it settle, and compare each end disk
+    /// with the constant-curvature model.
+    Shape(ShapeArgs),
     /// Write a synthetic tracker log from the constant-curvature model: the paper's quintic,
     /// contacts held per assumption A4, white jitter and dropouts from a seeded generator.
     Synth(SynthArgs),
@@ -155,6 +158,28 @@ struct SynthArgs {
     seed: u64,
 }
 
+#[derive(Args)]
+struct ShapeArgs {
+    /// Robot description (scenes/robots/*.toml).
+    #[arg(long)]
+    robot: PathBuf,
+    /// The command θ_L1,δ1,θ_L2,δ2,… in degrees (the paper's convention: 90 is straight).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    psi_deg: Vec<f64>,
+    /// Write the shape (JSON) here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Physics step, s.
+    #[arg(long, default_value_t = axode::sim::SimConfig::default().dt_s)]
+    dt_s: f64,
+    /// Time over which the command ramps from straight, s.
+    #[arg(long, default_value_t = 1.0)]
+    ramp_s: f64,
+    /// Time the command is held before the shape is read, s.
+    #[arg(long, default_value_t = 2.0)]
+    hold_s: f64,
+}
+
 fn parse_contact(text: &str) -> Result<ContactSpec, String> {
     let bad = || format!("expected SEGMENT:DISK@TIME_S such as 2:4@3.0, got {text:?}");
     let (seg_disk, at) = text.split_once('@').ok_or_else(bad)?;
@@ -181,6 +206,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Replay(args) => replay(args),
         Command::Synth(args) => synth(args),
+        Command::Shape(args) => shape(args),
     }
 }
 
@@ -266,5 +292,68 @@ fn synth(args: SynthArgs) -> Result<()> {
         args.dropout,
         args.seed
     );
+    Ok(())
+}
+
+fn shape(args: ShapeArgs) -> Result<()> {
+    use axode::sample::Psi;
+    use axode::sim::{settle_shape, SimConfig};
+    let robot = load_robot(&args.robot)?;
+    let n = robot.n_segments();
+    if args.psi_deg.len() != 2 * n {
+        bail!(
+            "--psi-deg needs θ_L,δ for each of the robot's {n} segments ({} numbers), got {}",
+            2 * n,
+            args.psi_deg.len()
+        );
+    }
+    if let Some(bad) = args.psi_deg.iter().find(|v| !v.is_finite()) {
+        bail!("--psi-deg: {bad} is not a finite angle");
+    }
+    let psi: Vec<Psi> = args
+        .psi_deg
+        .chunks(2)
+        .map(|c| Psi {
+            theta_l: c[0].to_radians(),
+            delta: c[1].to_radians(),
+        })
+        .collect();
+    let config = SimConfig {
+        dt_s: args.dt_s,
+        ..SimConfig::default()
+    };
+    let report = settle_shape(&robot, &psi, config, args.ramp_s, args.hold_s)?;
+    println!(
+        "robot {} settled for {:.2} s (ramp {:.2} s) at dt {} ms; world = robot base, mm",
+        robot.name,
+        args.ramp_s + args.hold_s,
+        args.ramp_s,
+        args.dt_s * 1e3
+    );
+    for s in &report.segments {
+        let mm = |p: [f64; 3]| format!("({:8.3}, {:8.3}, {:8.3})", p[0] * 1e3, p[1] * 1e3, p[2] * 1e3);
+        println!(
+            "segment {} (θ_L {:.1}°, δ {:.1}°): end disk {} model {} error {:.3} mm, {:.3}°",
+            s.segment,
+            s.theta_l_deg,
+            s.delta_deg,
+            mm(s.end_disk.position_m),
+            mm(s.model_end_disk.position_m),
+            s.position_error_mm,
+            s.angle_error_deg
+        );
+        let gaps: Vec<String> = s
+            .gap_angles_rad
+            .iter()
+            .map(|g| format!("{:.3}", g.to_degrees()))
+            .collect();
+        println!("  gap angles [deg]: {}", gaps.join(" "));
+    }
+    if let Some(path) = &args.json {
+        let mut text = serde_json::to_string_pretty(&report).expect("plain data");
+        text.push('\n');
+        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        println!("shape written to {}", path.display());
+    }
     Ok(())
 }

@@ -1,0 +1,121 @@
+//! Backbones and tendons as paths through the disks' holes: their lengths, the forces their
+//! tension puts on the disks, and the calibrated map from a commanded ψ to actuator lengths.
+
+use super::build::Layout;
+use crate::math::{Iso3, Vec3, THETA_0};
+use crate::robot::{Drive, Robot, Routing};
+use crate::sample::Psi;
+use nalgebra::{Translation3, UnitQuaternion, UnitVector3};
+
+/// One backbone or tendon: the holes it runs through, bottom to top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActuatorPath {
+    /// Segment it actuates (1-based) and its index i within the segment.
+    pub segment: usize,
+    pub index: usize,
+    pub drive: Drive,
+    /// Hole position in the disk frame: radius and angle (the same in every disk it passes).
+    pub radius_m: f64,
+    pub angle_rad: f64,
+    /// Global disks it passes, from the first one it leaves (top face) to the end disk it is
+    /// fixed to (bottom face).
+    pub disks: Vec<usize>,
+    /// The disk where it leaves the central tube of the proximal segments (central routing
+    /// beyond segment 1): its tension also pulls that disk along −z there.
+    pub tube_exit: Option<usize>,
+}
+
+impl ActuatorPath {
+    /// The hole's position in disk g's frame, on its top (`true`) or bottom face.
+    pub fn hole_local(&self, layout: &Layout, g: usize, top: bool) -> Vec3 {
+        let half = 0.5 * layout.height_m[g];
+        Vec3::new(
+            self.radius_m * self.angle_rad.cos(),
+            self.radius_m * self.angle_rad.sin(),
+            if top { half } else { -half },
+        )
+    }
+
+    /// The straight pieces across the gaps: (lower disk, its top hole, upper disk, its bottom
+    /// hole), in world coordinates for the given disk poses.
+    pub fn pieces<'a>(
+        &'a self,
+        layout: &'a Layout,
+        poses: &'a [Iso3],
+    ) -> impl Iterator<Item = (usize, Vec3, usize, Vec3)> + 'a {
+        self.disks.windows(2).map(move |w| {
+            let a = poses[w[0]] * nalgebra::Point3::from(self.hole_local(layout, w[0], true));
+            let b = poses[w[1]] * nalgebra::Point3::from(self.hole_local(layout, w[1], false));
+            (w[0], a.coords, w[1], b.coords)
+        })
+    }
+
+    /// Length across the gaps (the part that changes; the lengths inside disks are fixed), m.
+    pub fn length_m(&self, layout: &Layout, poses: &[Iso3]) -> f64 {
+        self.pieces(layout, poses).map(|(_, a, _, b)| (b - a).norm()).sum()
+    }
+}
+
+/// Every actuator of the robot, segment by segment.
+pub fn actuator_paths(robot: &Robot, layout: &Layout) -> Vec<ActuatorPath> {
+    let mut paths = Vec::new();
+    for (i, seg) in robot.segments.iter().enumerate() {
+        let k = i + 1;
+        let a = &seg.actuation;
+        let (first, tube_exit) = match (a.routing, k) {
+            (_, 1) => (0, None),
+            (Routing::Central, _) => {
+                let start = layout.segment_start[i];
+                (start, Some(start))
+            }
+            (Routing::Offset, _) => (0, None),
+        };
+        let last = layout.global(k, seg.disks);
+        for index in 0..a.count {
+            paths.push(ActuatorPath {
+                segment: k,
+                index,
+                drive: a.drive,
+                radius_m: a.pitch_radius_m,
+                angle_rad: a.angle_rad(index),
+                disks: (first..=last).collect(),
+                tube_exit,
+            });
+        }
+    }
+    paths
+}
+
+/// Disk poses (world = robot base) of the chain when every gap of segment k bends by
+/// (θ0 − θ_L)/N_k about Rz(−δ_k)·ŷ: the constant-curvature shape, discretised as the
+/// simulated robot is (ball joints in the middle of each gap).
+pub fn equal_gap_poses(robot: &Robot, layout: &Layout, psi: &[Psi]) -> Vec<Iso3> {
+    let mut poses = vec![Iso3::identity()];
+    for g in 1..layout.n_disks() {
+        let (k, _) = layout.owner[g];
+        let seg = &robot.segments[k - 1];
+        let alpha = (THETA_0 - psi[k - 1].theta_l) / seg.disks as f64;
+        let (s, c) = psi[k - 1].delta.sin_cos();
+        let axis = UnitVector3::new_normalize(Vec3::new(s, c, 0.0));
+        let half = Translation3::new(0.0, 0.0, 0.5 * layout.pitch_m[g]);
+        let bend = Iso3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&axis, alpha),
+        );
+        let prev = poses[g - 1];
+        poses.push(prev * half * bend * half);
+    }
+    poses
+}
+
+/// The calibrated actuation unit: the length of each actuator (in `actuator_paths` order) at
+/// which the simulated chain takes the constant-curvature shape of ψ. DESIGN.md explains why
+/// eq (13) alone, made for a continuous backbone, misses by a degree on a chain of disks.
+pub fn calibrated_lengths_m(robot: &Robot, psi: &[Psi]) -> Vec<f64> {
+    let layout = Layout::new(robot);
+    let poses = equal_gap_poses(robot, &layout, psi);
+    actuator_paths(robot, &layout)
+        .iter()
+        .map(|p| p.length_m(&layout, &poses))
+        .collect()
+}

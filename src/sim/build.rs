@@ -1,0 +1,144 @@
+//! Builds the Rapier world of a robot: one rigid body per disk, multibody ball joints at the
+//! primary backbone in the middle of each gap, disks that never collide with each other.
+
+use super::config::SimConfig;
+use super::convert::to_glam_vec;
+use super::error::SimError;
+use crate::math::Vec3;
+use crate::robot::Robot;
+use rapier3d_f64::prelude::*;
+
+/// Collision group of the robot's disks; obstacles are in every other group.
+pub const DISK_GROUP: Group = Group::GROUP_1;
+
+/// Where every disk of the chain sits: global index g = 0 is the robot's base disk, then the
+/// disks of segment 1, segment 2, … (the end disk of segment k is the base disk of k + 1).
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// Global index of each segment's base disk; its disks are `start + 1 ..= start + N`.
+    pub segment_start: Vec<usize>,
+    /// Segment (1-based; 0 for the base) and disk number j of every global disk.
+    pub owner: Vec<(usize, usize)>,
+    /// Disk height and radius of every global disk, m.
+    pub height_m: Vec<f64>,
+    pub radius_m: Vec<f64>,
+    /// Pitch L/N of the segment each joint belongs to, indexed by the child disk, m.
+    pub pitch_m: Vec<f64>,
+}
+
+impl Layout {
+    pub fn new(robot: &Robot) -> Self {
+        let mut l = Layout {
+            segment_start: Vec::new(),
+            owner: vec![(0, 0)],
+            height_m: vec![robot.segments[0].disk_height_m],
+            radius_m: vec![robot.segments[0].disk_radius_m],
+            pitch_m: vec![0.0],
+        };
+        for (i, seg) in robot.segments.iter().enumerate() {
+            l.segment_start.push(l.owner.len() - 1);
+            for j in 1..=seg.disks {
+                l.owner.push((i + 1, j));
+                l.height_m.push(seg.disk_height_m);
+                l.radius_m.push(seg.disk_radius_m);
+                l.pitch_m.push(seg.disk_pitch_m());
+            }
+        }
+        l
+    }
+
+    pub fn n_disks(&self) -> usize {
+        self.owner.len()
+    }
+
+    /// Global index of disk j of segment k (j = 0: its base disk).
+    pub fn global(&self, segment: usize, disk: usize) -> usize {
+        self.segment_start[segment - 1] + disk
+    }
+}
+
+/// The built world and the handles that matter.
+pub struct Built {
+    pub world: PhysicsWorld,
+    pub layout: Layout,
+    pub bodies: Vec<RigidBodyHandle>,
+    /// `joints[g]` joins disk g − 1 to disk g (`joints[0]` is unused).
+    pub joints: Vec<Option<MultibodyJointHandle>>,
+    /// Bending and twist stiffness of each joint, N·m/rad.
+    pub bending_k: Vec<f64>,
+    pub twist_k: Vec<f64>,
+}
+
+pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
+    let layout = Layout::new(robot);
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO; // assumption A1: gravity is negligible at this scale
+    let ip = &mut world.integration_parameters;
+    ip.dt = config.dt_s;
+    ip.num_solver_iterations = config.solver_iterations;
+    // Millimetre-scale contacts in metres (DESIGN.md: parry's tolerances are absolute).
+    ip.length_unit = 1e-3;
+
+    let disk_groups = InteractionGroups::new(DISK_GROUP, !DISK_GROUP, InteractionTestMode::And);
+    let mut bodies = Vec::with_capacity(layout.n_disks());
+    let mut z = 0.0;
+    for g in 0..layout.n_disks() {
+        z += layout.pitch_m[g];
+        let body = if g == 0 {
+            RigidBodyBuilder::fixed()
+        } else {
+            RigidBodyBuilder::dynamic()
+        }
+        .translation(to_glam_vec(&Vec3::new(0.0, 0.0, z)));
+        // parry's cylinder axis is +Y: turn it onto the disk's z axis.
+        let collider = ColliderBuilder::cylinder(0.5 * layout.height_m[g], layout.radius_m[g])
+            .rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
+            .density(config.density_kg_m3)
+            .collision_groups(disk_groups);
+        bodies.push(world.insert(body, collider).0);
+    }
+
+    let mut joints = vec![None];
+    let mut bending_k = vec![0.0];
+    let mut twist_k = vec![0.0];
+    for g in 1..layout.n_disks() {
+        let half = 0.5 * layout.pitch_m[g];
+        let joint = SphericalJointBuilder::new()
+            .local_anchor1(Vector::new(0.0, 0.0, half))
+            .local_anchor2(Vector::new(0.0, 0.0, -half))
+            .contacts_enabled(false);
+        let handle = world
+            .insert_multibody_joint(bodies[g - 1], bodies[g], joint)
+            .ok_or_else(|| SimError::Robot {
+                segment: layout.owner[g].0,
+                message: format!("Rapier refused the joint below disk {}", layout.owner[g].1),
+            })?;
+        let seg = &robot.segments[layout.owner[g].0 - 1];
+        let k = seg.bending_stiffness_n_m2 / layout.pitch_m[g];
+        joints.push(Some(handle));
+        bending_k.push(k);
+        twist_k.push(k * config.twist_stiffness_factor);
+    }
+
+    // Damping and armature once the multibody is complete (inserting joints rebuilds it).
+    for g in 1..layout.n_disks() {
+        let handle = joints[g].expect("every gap has a joint");
+        let Some((mb, link_id)) = world.multibody_joints.get_mut(handle) else {
+            continue;
+        };
+        let offset = mb.link(link_id).map_or(0, |l| l.assembly_id());
+        for axis in 0..3 {
+            let k = if axis == 2 { twist_k[g] } else { bending_k[g] };
+            mb.damping_mut()[offset + axis] = k * config.gap_damping_s;
+            mb.armature_mut()[offset + axis] = config.armature_kg_m2;
+        }
+    }
+    Ok(Built {
+        world,
+        layout,
+        bodies,
+        joints,
+        bending_k,
+        twist_k,
+    })
+}

@@ -1,0 +1,19 @@
+//! The physics: the robot as rigid disks on an elastic backbone in Rapier (f64, metres), driven
+//! by length-controlled backbones or tendons. The only module that imports Rapier; it hands out
+//! plain nalgebra snapshots.
+
+mod actuation;
+mod build;
+mod config;
+mod convert;
+mod error;
+mod shape;
+mod simulator;
+mod snapshot;
+
+pub use actuation::{calibrated_lengths_m, ActuatorPath};
+pub use config::SimConfig;
+pub use error::SimError;
+pub use shape::{model_end_disks, settle_shape, PoseOut, ShapeReport, ShapeSegment};
+pub use simulator::{gap_angles_rad, Simulator};
+pub use snapshot::{ActuatorState, Snapshot};

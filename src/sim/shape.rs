@@ -1,0 +1,133 @@
+//! `axode shape`: drive the robot to a static command, let it settle, and compare each end disk
+//! with the constant-curvature model.
+
+use super::config::SimConfig;
+use super::error::SimError;
+use super::simulator::{gap_angles_rad, Simulator};
+use crate::kinematics::ConstrainedSegment;
+use crate::math::{Iso3, THETA_0};
+use crate::robot::Robot;
+use crate::sample::Psi;
+use nalgebra::UnitQuaternion;
+
+/// A pose as the JSON of `axode shape` writes it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PoseOut {
+    pub position_m: [f64; 3],
+    pub quaternion_wxyz: [f64; 4],
+}
+
+impl From<&Iso3> for PoseOut {
+    fn from(p: &Iso3) -> Self {
+        let t = p.translation.vector;
+        let q = p.rotation.quaternion();
+        Self {
+            position_m: [t.x, t.y, t.z],
+            quaternion_wxyz: [q.w, q.i, q.j, q.k],
+        }
+    }
+}
+
+/// One segment of the settled shape.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ShapeSegment {
+    pub segment: usize,
+    /// Commanded ψ, degrees, for people.
+    pub theta_l_deg: f64,
+    pub delta_deg: f64,
+    /// World pose (world = robot base) of the simulated end disk and of the model's.
+    pub end_disk: PoseOut,
+    pub model_end_disk: PoseOut,
+    pub position_error_mm: f64,
+    pub angle_error_deg: f64,
+    /// Bending angle of each gap, base to end disk, rad.
+    pub gap_angles_rad: Vec<f64>,
+}
+
+/// The settled shape.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ShapeReport {
+    pub segments: Vec<ShapeSegment>,
+    /// Simulated time to reach the command (a linear ramp in θ_L from straight) and to hold it, s.
+    pub ramp_s: f64,
+    pub hold_s: f64,
+    pub sim: SimConfig,
+}
+
+/// The world poses of the model's end disks for ψ (eqs 4–5 with σ = 0, composed).
+pub fn model_end_disks(robot: &Robot, psi: &[Psi]) -> Vec<Iso3> {
+    let mut pose = Iso3::identity();
+    robot
+        .segments
+        .iter()
+        .zip(psi)
+        .map(|(seg, &p)| {
+            let e = ConstrainedSegment::free(seg.length_m)
+                .expect("validated robot")
+                .end_disk(p);
+            let rel = Iso3::from_parts(e.p_g_in_b.into(), UnitQuaternion::from_matrix(&e.r_g_in_b));
+            pose *= rel;
+            pose
+        })
+        .collect()
+}
+
+/// Ramps the command from straight to ψ over `ramp_s`, holds it for `hold_s`, and reports.
+pub fn settle_shape(
+    robot: &Robot,
+    psi: &[Psi],
+    config: SimConfig,
+    ramp_s: f64,
+    hold_s: f64,
+) -> Result<ShapeReport, SimError> {
+    if psi.len() != robot.n_segments() {
+        return Err(SimError::CommandShape {
+            got: psi.len(),
+            expected: robot.n_segments(),
+        });
+    }
+    let mut sim = Simulator::new(robot, config.clone())?;
+    let total = ramp_s + hold_s;
+    while sim.t_s() < total - 0.5 * config.dt_s {
+        let f = if ramp_s > 0.0 {
+            (sim.t_s() / ramp_s).min(1.0)
+        } else {
+            1.0
+        };
+        let now: Vec<Psi> = psi
+            .iter()
+            .map(|p| Psi {
+                theta_l: THETA_0 + f * (p.theta_l - THETA_0),
+                delta: p.delta,
+            })
+            .collect();
+        sim.set_command(&now)?;
+        sim.step()?;
+    }
+    let snap = sim.snapshot();
+    let gaps = gap_angles_rad(&snap);
+    let models = model_end_disks(robot, psi);
+    let segments = (1..=robot.n_segments())
+        .map(|k| {
+            let got = snap.end_disk(k).copied().unwrap_or_else(Iso3::identity);
+            let want = models[k - 1];
+            ShapeSegment {
+                segment: k,
+                theta_l_deg: psi[k - 1].theta_l.to_degrees(),
+                delta_deg: psi[k - 1].delta.to_degrees(),
+                end_disk: PoseOut::from(&got),
+                model_end_disk: PoseOut::from(&want),
+                position_error_mm: (got.translation.vector - want.translation.vector).norm()
+                    * 1e3,
+                angle_error_deg: got.rotation.angle_to(&want.rotation).to_degrees(),
+                gap_angles_rad: gaps[k - 1].clone(),
+            }
+        })
+        .collect();
+    Ok(ShapeReport {
+        segments,
+        ramp_s,
+        hold_s,
+        sim: config,
+    })
+}

@@ -1,0 +1,370 @@
+//! One loop drives the immutable robot and the mutable world: actuator servos, spring
+//! re-anchoring, a Rapier step, health checks.
+
+use super::actuation::{actuator_paths, calibrated_lengths_m, ActuatorPath};
+use super::build::{build, Layout};
+use super::config::SimConfig;
+use super::convert::{to_glam_vec, to_na_iso, to_na_vec};
+use super::error::SimError;
+use super::snapshot::{ActuatorState, Snapshot};
+use crate::math::{so3_log, Iso3, Vec3};
+use crate::robot::{Drive, Robot};
+use crate::sample::Psi;
+use rapier3d_f64::prelude::*;
+
+/// A simulated robot.
+pub struct Simulator {
+    robot: Robot,
+    config: SimConfig,
+    world: PhysicsWorld,
+    layout: Layout,
+    bodies: Vec<RigidBodyHandle>,
+    joints: Vec<Option<MultibodyJointHandle>>,
+    bending_k: Vec<f64>,
+    twist_k: Vec<f64>,
+    paths: Vec<ActuatorPath>,
+    commanded_m: Vec<f64>,
+    integral_m_s: Vec<f64>,
+    previous_m: Vec<Option<f64>>,
+    tension_n: Vec<f64>,
+    actuation: bool,
+    /// Persistent external torques on global disks, N·m (world frame).
+    torques: Vec<(usize, Vec3)>,
+    t_s: f64,
+}
+
+impl Simulator {
+    /// The robot straight, its actuators holding the straight lengths.
+    pub fn new(robot: &Robot, config: SimConfig) -> Result<Self, SimError> {
+        validate(&config)?;
+        let built = build(robot, &config)?;
+        let paths = actuator_paths(robot, &built.layout);
+        let straight: Vec<Psi> = robot
+            .segments
+            .iter()
+            .map(|_| Psi {
+                theta_l: crate::math::THETA_0,
+                delta: 0.0,
+            })
+            .collect();
+        let commanded_m = calibrated_lengths_m(robot, &straight);
+        let n = paths.len();
+        Ok(Self {
+            robot: robot.clone(),
+            config,
+            world: built.world,
+            layout: built.layout,
+            bodies: built.bodies,
+            joints: built.joints,
+            bending_k: built.bending_k,
+            twist_k: built.twist_k,
+            paths,
+            commanded_m,
+            integral_m_s: vec![0.0; n],
+            previous_m: vec![None; n],
+            tension_n: vec![0.0; n],
+            actuation: true,
+            torques: Vec::new(),
+            t_s: 0.0,
+        })
+    }
+
+    pub fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Commands the actuators to the calibrated lengths of ψ (one per segment).
+    pub fn set_command(&mut self, psi: &[Psi]) -> Result<(), SimError> {
+        if psi.len() != self.robot.n_segments() {
+            return Err(SimError::CommandShape {
+                got: psi.len(),
+                expected: self.robot.n_segments(),
+            });
+        }
+        self.commanded_m = calibrated_lengths_m(&self.robot, psi);
+        Ok(())
+    }
+
+    /// Switches every actuator off (tests of the bare elastic chain) or on.
+    pub fn set_actuation(&mut self, enabled: bool) {
+        self.actuation = enabled;
+    }
+
+    /// A persistent external torque (world frame, N·m) on disk j of segment k.
+    pub fn apply_torque(&mut self, segment: usize, disk: usize, torque: Vec3) {
+        self.torques
+            .push((self.layout.global(segment, disk), torque));
+    }
+
+    fn poses(&self) -> Vec<Iso3> {
+        self.bodies
+            .iter()
+            .map(|h| to_na_iso(self.world.bodies[*h].position()))
+            .collect()
+    }
+
+    /// Advances one physics step.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let poses = self.poses();
+        for &h in &self.bodies[1..] {
+            let body = &mut self.world.bodies[h];
+            body.reset_forces(false);
+            body.reset_torques(false);
+        }
+        self.reanchor_springs();
+        if self.actuation {
+            self.apply_actuators(&poses);
+        }
+        for &(g, torque) in &self.torques {
+            self.world.bodies[self.bodies[g]].add_torque(to_glam_vec(&torque), true);
+        }
+        self.world.step();
+        self.t_s += self.config.dt_s;
+        self.check_health()
+    }
+
+    /// Runs until `t_s` (at least one step when it lies ahead).
+    pub fn run_until(&mut self, t_s: f64) -> Result<(), SimError> {
+        while self.t_s + 0.5 * self.config.dt_s < t_s {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// The ball joint's coordinates integrate angular velocity, so a spring on them drifts once
+    /// the bending plane turns (DESIGN.md). Each step the rest value is moved so that the spring
+    /// acts on the true rotation of the joint: rest = coordinate − log(R_joint).
+    fn reanchor_springs(&mut self) {
+        for g in 1..self.joints.len() {
+            let Some(handle) = self.joints[g] else {
+                continue;
+            };
+            let Some((mb, link_id)) = self.world.multibody_joints.get_mut(handle) else {
+                continue;
+            };
+            let Some(link) = mb.link_mut(link_id) else {
+                continue;
+            };
+            let phi = link.joint.joint_rot().to_scaled_axis();
+            let coords = link.joint.coords();
+            for axis in 0..3 {
+                let k = if axis == 2 {
+                    self.twist_k[g]
+                } else {
+                    self.bending_k[g]
+                };
+                link.joint
+                    .set_spring(3 + axis, k, coords[3 + axis] - phi[axis]);
+            }
+        }
+    }
+
+    /// Each actuator's length servo, and its tension acting on every disk along its path.
+    ///
+    /// The servo is proportional on the length error and integral on its differential part
+    /// (the error minus the mean error of the segment's actuators). The common mode of a
+    /// segment's lengths is held only by the proportional gain: with the primary backbone
+    /// incompressible it is statically indeterminate, and an integrator on it winds up a
+    /// prestress that buckles the chain (measured: 13.6 N of compression on segment 1 at
+    /// 45°, against a buckling load near k_gap/pitch ≈ 12 N).
+    fn apply_actuators(&mut self, poses: &[Iso3]) {
+        let dt = self.config.dt_s;
+        let lengths: Vec<f64> = self
+            .paths
+            .iter()
+            .map(|p| p.length_m(&self.layout, poses))
+            .collect();
+        let errors: Vec<f64> = lengths
+            .iter()
+            .zip(&self.commanded_m)
+            .map(|(l, c)| l - c)
+            .collect();
+        let mut loads: Vec<(usize, Vec3, Vec3)> = Vec::new();
+        for (a, path) in self.paths.iter().enumerate() {
+            let (sum, count) = self
+                .paths
+                .iter()
+                .zip(&errors)
+                .filter(|(p, _)| p.segment == path.segment)
+                .fold((0.0, 0usize), |(s, n), (_, e)| (s + e, n + 1));
+            let error = errors[a];
+            let differential = error - sum / count as f64;
+            let rate = self.previous_m[a].map_or(0.0, |p| (lengths[a] - p) / dt);
+            self.previous_m[a] = Some(lengths[a]);
+            let c = &self.config;
+            let candidate = self.integral_m_s[a] + differential * dt;
+            let mut tension = c.actuator_stiffness_n_m * error
+                + c.actuator_integral_n_m_s * candidate
+                + c.actuator_damping_n_s_m * rate;
+            if path.drive == Drive::PullOnly && tension < 0.0 {
+                // A slack tendon: no force, and no wind-up while it is slack.
+                tension = 0.0;
+            } else {
+                self.integral_m_s[a] = candidate;
+            }
+            self.tension_n[a] = tension;
+            if tension == 0.0 {
+                continue;
+            }
+            for (lower, a_pt, upper, b_pt) in path.pieces(&self.layout, poses) {
+                let u = (b_pt - a_pt).normalize();
+                loads.push((lower, tension * u, a_pt));
+                loads.push((upper, -tension * u, b_pt));
+            }
+            if let Some(g) = path.tube_exit {
+                // Out of the central tube: the tension also pulls the exit disk down the tube.
+                let down = poses[g].rotation * Vec3::z();
+                loads.push((g, -tension * down, poses[g].translation.vector));
+            }
+        }
+        for (g, force, point) in loads {
+            self.push(g, force, point);
+        }
+    }
+
+    fn push(&mut self, g: usize, force: Vec3, point: Vec3) {
+        if g == 0 {
+            return; // the fixed base takes it
+        }
+        self.world.bodies[self.bodies[g]].add_force_at_point(
+            to_glam_vec(&force),
+            to_glam_vec(&point),
+            true,
+        );
+    }
+
+    fn check_health(&self) -> Result<(), SimError> {
+        let poses = self.poses();
+        for g in 1..self.bodies.len() {
+            let (segment, disk) = self.layout.owner[g];
+            let body = &self.world.bodies[self.bodies[g]];
+            let pose = &poses[g];
+            if !pose.translation.vector.iter().all(|x| x.is_finite())
+                || !pose.rotation.coords.iter().all(|x| x.is_finite())
+            {
+                return Err(SimError::NonFinite {
+                    t_s: self.t_s,
+                    segment,
+                    disk,
+                    quantity: "pose",
+                });
+            }
+            let speed = to_na_vec(body.linvel()).norm();
+            if !speed.is_finite() || speed > self.config.max_speed_m_s {
+                return Err(SimError::Runaway {
+                    t_s: self.t_s,
+                    segment,
+                    disk,
+                    speed_m_s: speed,
+                });
+            }
+            let half = 0.5 * self.layout.pitch_m[g];
+            let below = poses[g - 1] * nalgebra::Point3::new(0.0, 0.0, half);
+            let above = pose * nalgebra::Point3::new(0.0, 0.0, -half);
+            let separation = (below - above).norm();
+            if separation > 1e-6 {
+                return Err(SimError::JointSeparated {
+                    t_s: self.t_s,
+                    segment,
+                    disk,
+                    separation_m: separation,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The state now.
+    pub fn snapshot(&self) -> Snapshot {
+        let poses = self.poses();
+        let disks = (1..=self.robot.n_segments())
+            .map(|k| {
+                let n = self.robot.segments[k - 1].disks;
+                (0..=n).map(|j| poses[self.layout.global(k, j)]).collect()
+            })
+            .collect();
+        let actuators = self
+            .paths
+            .iter()
+            .enumerate()
+            .map(|(a, p)| ActuatorState {
+                segment: p.segment,
+                index: p.index,
+                commanded_m: self.commanded_m[a],
+                length_m: p.length_m(&self.layout, &poses),
+                tension_n: self.tension_n[a],
+            })
+            .collect();
+        Snapshot {
+            t_s: self.t_s,
+            disks,
+            actuators,
+        }
+    }
+
+    /// Bending angle of every gap of every segment (the rotation between consecutive disks
+    /// without its twist about the disk axis), rad.
+    pub fn gap_angles_rad(&self) -> Vec<Vec<f64>> {
+        gap_angles_rad(&self.snapshot())
+    }
+}
+
+/// Bending angles of every gap from a snapshot's disk poses, rad.
+pub fn gap_angles_rad(snapshot: &Snapshot) -> Vec<Vec<f64>> {
+    snapshot
+        .disks
+        .iter()
+        .map(|seg| {
+            seg.windows(2)
+                .map(|w| {
+                    let rel = w[0].rotation.inverse() * w[1].rotation;
+                    let phi = so3_log(&rel.to_rotation_matrix().into_inner());
+                    phi.xy().norm()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn validate(c: &SimConfig) -> Result<(), SimError> {
+    let positive = [
+        ("dt_s", c.dt_s),
+        ("density_kg_m3", c.density_kg_m3),
+        ("twist_stiffness_factor", c.twist_stiffness_factor),
+        ("max_speed_m_s", c.max_speed_m_s),
+    ];
+    for (field, v) in positive {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(SimError::Config {
+                field,
+                message: format!("must be positive and finite, got {v}"),
+            });
+        }
+    }
+    let non_negative = [
+        ("actuator_stiffness_n_m", c.actuator_stiffness_n_m),
+        ("actuator_integral_n_m_s", c.actuator_integral_n_m_s),
+        ("actuator_damping_n_s_m", c.actuator_damping_n_s_m),
+        ("gap_damping_s", c.gap_damping_s),
+        ("armature_kg_m2", c.armature_kg_m2),
+    ];
+    for (field, v) in non_negative {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(SimError::Config {
+                field,
+                message: format!("must be finite and ≥ 0, got {v}"),
+            });
+        }
+    }
+    if c.solver_iterations == 0 {
+        return Err(SimError::Config {
+            field: "solver_iterations",
+            message: "must be at least 1".into(),
+        });
+    }
+    Ok(())
+}
