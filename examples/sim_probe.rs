@@ -8,11 +8,12 @@ use std::time::Instant;
 
 fn main() {
     let a: Vec<f64> = std::env::args().skip(1).map(|s| s.parse().unwrap()).collect();
-    let robot = Robot::load("scenes/robots/bajo2012.toml".as_ref()).unwrap();
+    let robot = Robot::load(std::env::var("ROBOT").unwrap_or("scenes/robots/bajo2012.toml".into()).as_ref()).unwrap();
+    let n = robot.n_segments();
     let mut config = SimConfig::default();
     if let Some(dt) = a.get(2) { config.dt_s = *dt; }
     let mut sim = Simulator::new(&robot, config).unwrap();
-    let target: Vec<Psi> = (0..3).map(|_| Psi { theta_l: (90.0 - a[0]).to_radians(), delta: a[1].to_radians() }).collect();
+    let target: Vec<Psi> = (0..n).map(|_| Psi { theta_l: (90.0 - a[0]).to_radians(), delta: a[1].to_radians() }).collect();
     let t0 = Instant::now();
     let ramp: f64 = 1.0;
     let mut t: f64 = 0.0;
@@ -27,7 +28,7 @@ fn main() {
     println!("wall {:.2} s for {:.2} s simulated", t0.elapsed().as_secs_f64(), sim.t_s());
     let snap = sim.snapshot();
     let mut model = Iso3::identity();
-    for k in 1..=3 {
+    for k in 1..=n {
         let seg = ConstrainedSegment::free(robot.segments[k-1].length_m).unwrap();
         let e = seg.end_disk(target[k-1]);
         model = model * Iso3::from_parts(e.p_g_in_b.into(), nalgebra::UnitQuaternion::from_matrix(&e.r_g_in_b));

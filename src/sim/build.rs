@@ -130,7 +130,7 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
         for axis in 0..3 {
             let k = if axis == 2 { twist_k[g] } else { bending_k[g] };
             mb.damping_mut()[offset + axis] = k * config.gap_damping_s;
-            mb.armature_mut()[offset + axis] = config.armature_kg_m2;
+            mb.armature_mut()[offset + axis] = k * config.armature_time_s.powi(2);
         }
     }
     Ok(Built {

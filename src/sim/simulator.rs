@@ -23,6 +23,8 @@ pub struct Simulator {
     bending_k: Vec<f64>,
     twist_k: Vec<f64>,
     paths: Vec<ActuatorPath>,
+    /// Each actuator's segment stiffness along it, (EI/L)/r², N/m: the servo gains' scale.
+    k_len: Vec<f64>,
     commanded_m: Vec<f64>,
     integral_m_s: Vec<f64>,
     previous_m: Vec<Option<f64>>,
@@ -49,6 +51,13 @@ impl Simulator {
             .collect();
         let commanded_m = calibrated_lengths_m(robot, &straight);
         let n = paths.len();
+        let k_len = paths
+            .iter()
+            .map(|p| {
+                let seg = &robot.segments[p.segment - 1];
+                seg.bending_stiffness_n_m2 / seg.length_m / (p.radius_m * p.radius_m)
+            })
+            .collect();
         Ok(Self {
             robot: robot.clone(),
             config,
@@ -59,6 +68,7 @@ impl Simulator {
             bending_k: built.bending_k,
             twist_k: built.twist_k,
             paths,
+            k_len,
             commanded_m,
             integral_m_s: vec![0.0; n],
             previous_m: vec![None; n],
@@ -165,8 +175,9 @@ impl Simulator {
 
     /// Each actuator's length servo, and its tension acting on every disk along its path.
     ///
-    /// The servo is proportional on the length error and integral on its differential part
-    /// (the error minus the mean error of the segment's actuators). The common mode of a
+    /// The servo is proportional on the length error and, for push-pull backbones, integral on
+    /// its differential part (the error minus the mean error of the segment's actuators). The
+    /// common mode of a
     /// segment's lengths is held only by the proportional gain: with the primary backbone
     /// incompressible it is statically indeterminate, and an integrator on it winds up a
     /// prestress that buckles the chain (measured: 13.6 N of compression on segment 1 at
@@ -192,14 +203,21 @@ impl Simulator {
                 .filter(|(p, _)| p.segment == path.segment)
                 .fold((0.0, 0usize), |(s, n), (_, e)| (s + e, n + 1));
             let error = errors[a];
-            let differential = error - sum / count as f64;
+            // Tendons cannot push, so their common mode cannot wind up into compression of the
+            // chain beyond what the pulling tendons hold: they integrate their own error.
+            let integrated = match path.drive {
+                Drive::PushPull => error - sum / count as f64,
+                Drive::PullOnly => error,
+            };
             let rate = self.previous_m[a].map_or(0.0, |p| (lengths[a] - p) / dt);
             self.previous_m[a] = Some(lengths[a]);
             let c = &self.config;
-            let candidate = self.integral_m_s[a] + differential * dt;
-            let mut tension = c.actuator_stiffness_n_m * error
-                + c.actuator_integral_n_m_s * candidate
-                + c.actuator_damping_n_s_m * rate;
+            let k_len = self.k_len[a];
+            let candidate = self.integral_m_s[a] + integrated * dt;
+            let mut tension = k_len
+                * (c.actuator_gain * error
+                    + c.actuator_integral_per_s * candidate
+                    + c.actuator_damping_s * rate);
             if path.drive == Drive::PullOnly && tension < 0.0 {
                 // A slack tendon: no force, and no wind-up while it is slack.
                 tension = 0.0;
@@ -346,11 +364,11 @@ fn validate(c: &SimConfig) -> Result<(), SimError> {
         }
     }
     let non_negative = [
-        ("actuator_stiffness_n_m", c.actuator_stiffness_n_m),
-        ("actuator_integral_n_m_s", c.actuator_integral_n_m_s),
-        ("actuator_damping_n_s_m", c.actuator_damping_n_s_m),
+        ("actuator_gain", c.actuator_gain),
+        ("actuator_integral_per_s", c.actuator_integral_per_s),
+        ("actuator_damping_s", c.actuator_damping_s),
         ("gap_damping_s", c.gap_damping_s),
-        ("armature_kg_m2", c.armature_kg_m2),
+        ("armature_time_s", c.armature_time_s),
     ];
     for (field, v) in non_negative {
         if !(v.is_finite() && v >= 0.0) {
