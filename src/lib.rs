@@ -16,6 +16,6 @@ pub mod robot;
 pub mod run;
 pub mod sample;
 pub mod screw;
+pub mod sim;
 pub mod sinks;
 pub mod synth;
-pub mod sim;

@@ -331,7 +331,14 @@ fn shape(args: ShapeArgs) -> Result<()> {
         args.dt_s * 1e3
     );
     for s in &report.segments {
-        let mm = |p: [f64; 3]| format!("({:8.3}, {:8.3}, {:8.3})", p[0] * 1e3, p[1] * 1e3, p[2] * 1e3);
+        let mm = |p: [f64; 3]| {
+            format!(
+                "({:8.3}, {:8.3}, {:8.3})",
+                p[0] * 1e3,
+                p[1] * 1e3,
+                p[2] * 1e3
+            )
+        };
         println!(
             "segment {} (θ_L {:.1}°, δ {:.1}°): end disk {} model {} error {:.3} mm, {:.3}°",
             s.segment,

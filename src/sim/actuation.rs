@@ -52,7 +52,9 @@ impl ActuatorPath {
 
     /// Length across the gaps (the part that changes; the lengths inside disks are fixed), m.
     pub fn length_m(&self, layout: &Layout, poses: &[Iso3]) -> f64 {
-        self.pieces(layout, poses).map(|(_, a, _, b)| (b - a).norm()).sum()
+        self.pieces(layout, poses)
+            .map(|(_, a, _, b)| (b - a).norm())
+            .sum()
     }
 }
 

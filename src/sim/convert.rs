@@ -18,5 +18,3 @@ pub fn to_na_iso(p: &Pose) -> Iso3 {
         Quat::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z)),
     )
 }
-
-

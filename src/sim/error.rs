@@ -5,7 +5,10 @@
 #[non_exhaustive]
 pub enum SimError {
     #[error("invalid simulation setting {field}: {message}")]
-    Config { field: &'static str, message: String },
+    Config {
+        field: &'static str,
+        message: String,
+    },
     #[error("command has {got} segments, the robot {expected}")]
     CommandShape { got: usize, expected: usize },
     #[error("t = {t_s:.4} s: {quantity} of segment {segment} disk {disk} is not finite")]

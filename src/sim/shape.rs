@@ -117,8 +117,7 @@ pub fn settle_shape(
                 delta_deg: psi[k - 1].delta.to_degrees(),
                 end_disk: PoseOut::from(&got),
                 model_end_disk: PoseOut::from(&want),
-                position_error_mm: (got.translation.vector - want.translation.vector).norm()
-                    * 1e3,
+                position_error_mm: (got.translation.vector - want.translation.vector).norm() * 1e3,
                 angle_error_deg: got.rotation.angle_to(&want.rotation).to_degrees(),
                 gap_angles_rad: gaps[k - 1].clone(),
             }

@@ -1,0 +1,200 @@
+//! The simulator against mechanics: a uniform moment bends a chain into constant curvature, a
+//! commanded shape matches the constant-curvature model, tendons only pull, runs repeat exactly.
+
+use axode::math::{Vec3, THETA_0};
+use axode::robot::{Drive, Robot};
+use axode::sample::Psi;
+use axode::sim::{gap_angles_rad, model_end_disks, settle_shape, SimConfig, SimError, Simulator};
+
+fn robot(name: &str) -> Robot {
+    let path = format!("{}/scenes/robots/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Robot::load(path.as_ref()).unwrap()
+}
+
+fn psi_deg(v: &[(f64, f64)]) -> Vec<Psi> {
+    v.iter()
+        .map(|&(t, d)| Psi {
+            theta_l: t.to_radians(),
+            delta: d.to_radians(),
+        })
+        .collect()
+}
+
+#[test]
+fn a_uniform_moment_gives_constant_curvature() {
+    // A pure couple at the tip loads every gap with the same moment M: each gap bends M/k
+    // (k = EI/pitch of its segment), whatever the shape.
+    let robot = robot("bajo2012");
+    let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+    sim.set_actuation(false);
+    let m = 0.004;
+    sim.apply_torque(3, robot.segments[2].disks, Vec3::new(0.0, m, 0.0));
+    sim.run_until(2.0).unwrap();
+    for (k, gaps) in gap_angles_rad(&sim.snapshot()).iter().enumerate() {
+        let seg = &robot.segments[k];
+        let expected = m / (seg.bending_stiffness_n_m2 / seg.disk_pitch_m());
+        for (j, g) in gaps.iter().enumerate() {
+            assert!(
+                (g - expected).abs() < 0.02 * expected,
+                "segment {} gap {j}: {g} vs {expected}",
+                k + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn commanded_shapes_match_the_constant_curvature_model() {
+    // Bending 0–45°, any δ; each end disk within 0.5 mm and 0.5° of eqs (4)–(5).
+    let robot = robot("bajo2012");
+    let commands = [
+        [(90.0, 0.0), (90.0, 0.0), (90.0, 0.0)],
+        [(45.0, 45.0), (45.0, -45.0), (45.0, 45.0)],
+        [(72.0, 0.0), (72.0, 0.0), (72.0, 45.0)],
+        [(60.0, 170.0), (80.0, -100.0), (50.0, 10.0)],
+        [(89.0, -30.0), (55.0, 120.0), (67.0, -160.0)],
+    ];
+    for c in commands {
+        let psi = psi_deg(&c);
+        let report = settle_shape(&robot, &psi, SimConfig::default(), 1.0, 2.0).unwrap();
+        for s in &report.segments {
+            assert!(
+                s.position_error_mm < 0.5,
+                "{c:?} segment {}: {} mm",
+                s.segment,
+                s.position_error_mm
+            );
+            assert!(
+                s.angle_error_deg < 0.5,
+                "{c:?} segment {}: {}°",
+                s.segment,
+                s.angle_error_deg
+            );
+            // A free segment bends uniformly: gap angles equal within 2 %.
+            let mean = s.gap_angles_rad.iter().sum::<f64>() / s.gap_angles_rad.len() as f64;
+            for g in &s.gap_angles_rad {
+                assert!(
+                    (g - mean).abs() <= 0.02 * mean + 1e-6,
+                    "{c:?} segment {}: {:?}",
+                    s.segment,
+                    s.gap_angles_rad
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn model_end_disks_compose_the_segments() {
+    let robot = robot("bajo2012");
+    let straight = psi_deg(&[(90.0, 10.0), (90.0, 20.0), (90.0, 30.0)]);
+    let poses = model_end_disks(&robot, &straight);
+    assert!((poses[2].translation.vector - Vec3::new(0.0, 0.0, 0.145)).norm() < 1e-15);
+}
+
+#[test]
+fn offset_routing_is_compensated_and_tendons_only_pull() {
+    // Bending DESectBot's proximal segment drags its distal tendons; the calibrated lengths
+    // include their path through segment 1, so segment 2 stays straight (seed 001: ≤ 1.15°).
+    let robot = robot("desectbot");
+    let psi = psi_deg(&[(60.0, 0.0), (90.0, 0.0)]);
+    let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+    let mut t = 0.0;
+    while t < 3.0 {
+        let f = (t / 1.0f64).min(1.0);
+        let now: Vec<Psi> = psi
+            .iter()
+            .map(|p| Psi {
+                theta_l: THETA_0 + f * (p.theta_l - THETA_0),
+                delta: p.delta,
+            })
+            .collect();
+        sim.set_command(&now).unwrap();
+        sim.step().unwrap();
+        for a in &sim.snapshot().actuators {
+            assert!(a.tension_n >= 0.0, "a tendon pushed: {a:?}");
+        }
+        t = sim.t_s();
+    }
+    let snap = sim.snapshot();
+    let rel = snap.end_disk(1).unwrap().rotation.inverse() * snap.end_disk(2).unwrap().rotation;
+    assert!(
+        rel.angle().to_degrees() < 1.5,
+        "distal segment bent {}°",
+        rel.angle().to_degrees()
+    );
+    let bent = snap.end_disk(1).unwrap().rotation.angle().to_degrees();
+    assert!((bent - 30.0).abs() < 0.5, "proximal segment {bent}°");
+    assert!(robot
+        .segments
+        .iter()
+        .all(|s| s.actuation.drive == Drive::PullOnly));
+}
+
+#[test]
+fn identical_inputs_give_bit_identical_snapshots() {
+    let robot = robot("bajo2012");
+    let run = || {
+        let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+        sim.set_command(&psi_deg(&[(70.0, 20.0), (80.0, -40.0), (60.0, 100.0)]))
+            .unwrap();
+        sim.run_until(0.5).unwrap();
+        sim.snapshot()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn an_unstable_step_stops_with_an_error_naming_time_and_body() {
+    let robot = robot("bajo2012");
+    // A servo gain far past what an explicit force at this step can follow.
+    let config = SimConfig {
+        actuator_gain: 1e5,
+        ..SimConfig::default()
+    };
+    let mut sim = Simulator::new(&robot, config).unwrap();
+    sim.set_command(&psi_deg(&[(45.0, 0.0), (45.0, 0.0), (45.0, 0.0)]))
+        .unwrap();
+    let err = sim.run_until(20.0).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        matches!(
+            err,
+            SimError::Runaway { .. } | SimError::NonFinite { .. } | SimError::JointSeparated { .. }
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("t = ") && text.contains("segment") && text.contains("disk"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_settings_are_errors() {
+    let robot = robot("bajo2012");
+    for config in [
+        SimConfig {
+            dt_s: 0.0,
+            ..SimConfig::default()
+        },
+        SimConfig {
+            solver_iterations: 0,
+            ..SimConfig::default()
+        },
+        SimConfig {
+            actuator_gain: f64::NAN,
+            ..SimConfig::default()
+        },
+    ] {
+        assert!(matches!(
+            Simulator::new(&robot, config),
+            Err(SimError::Config { .. })
+        ));
+    }
+    let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+    assert!(matches!(
+        sim.set_command(&psi_deg(&[(45.0, 0.0)])),
+        Err(SimError::CommandShape { .. })
+    ));
+}
