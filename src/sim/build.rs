@@ -62,6 +62,7 @@ pub struct Built {
     pub world: PhysicsWorld,
     pub layout: Layout,
     pub bodies: Vec<RigidBodyHandle>,
+    pub colliders: Vec<ColliderHandle>,
     /// `joints[g]` joins disk g − 1 to disk g (`joints[0]` is unused).
     pub joints: Vec<Option<MultibodyJointHandle>>,
     /// Bending and twist stiffness of each joint, N·m/rad.
@@ -78,9 +79,14 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
     ip.num_solver_iterations = config.solver_iterations;
     // Millimetre-scale contacts in metres (DESIGN.md: parry's tolerances are absolute).
     ip.length_unit = 1e-3;
+    // Stiff contacts that correct penetration quickly: DESIGN.md measured ~1 µm with these.
+    ip.normalized_max_corrective_velocity = config.contact_max_corrective_velocity;
+    ip.contact_softness.natural_frequency = config.contact_frequency_hz;
+    ip.static_contact_softness.natural_frequency = config.contact_frequency_hz;
 
     let disk_groups = InteractionGroups::new(DISK_GROUP, !DISK_GROUP, InteractionTestMode::And);
     let mut bodies = Vec::with_capacity(layout.n_disks());
+    let mut colliders = Vec::with_capacity(layout.n_disks());
     let mut z = 0.0;
     for g in 0..layout.n_disks() {
         z += layout.pitch_m[g];
@@ -95,7 +101,9 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
             .rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
             .density(config.density_kg_m3)
             .collision_groups(disk_groups);
-        bodies.push(world.insert(body, collider).0);
+        let (b, c) = world.insert(body, collider);
+        bodies.push(b);
+        colliders.push(c);
     }
 
     let mut joints = vec![None];
@@ -137,6 +145,7 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
         world,
         layout,
         bodies,
+        colliders,
         joints,
         bending_k,
         twist_k,

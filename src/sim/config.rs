@@ -31,6 +31,10 @@ pub struct SimConfig {
     /// disk's own inertia about its joint); the robot's motions are seconds long, so the
     /// added inertia changes quasi-static shapes by nothing measurable.
     pub armature_time_s: f64,
+    /// Rapier's `normalized_max_corrective_velocity` (in length units per second).
+    pub contact_max_corrective_velocity: f64,
+    /// Natural frequency of the contact constraints, Hz.
+    pub contact_frequency_hz: f64,
     /// Speed above which a disk is taken as running away, m/s.
     pub max_speed_m_s: f64,
 }
@@ -48,6 +52,8 @@ impl Default for SimConfig {
             gap_damping_s: 0.1,
             armature_time_s: 3.4e-3,
             max_speed_m_s: 5.0,
+            contact_max_corrective_velocity: 1000.0,
+            contact_frequency_hz: 3000.0,
         }
     }
 }

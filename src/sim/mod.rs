@@ -5,15 +5,21 @@
 mod actuation;
 mod build;
 mod config;
+mod contacts;
 mod convert;
 mod error;
+mod obstacle;
+mod placement;
 mod shape;
 mod simulator;
 mod snapshot;
 
 pub use actuation::{calibrated_lengths_m, ActuatorPath};
 pub use config::SimConfig;
+pub use contacts::ContactTruth;
 pub use error::SimError;
+pub use obstacle::{Compliance, Obstacle, ObstacleError, ObstacleShape};
+pub use placement::{hit_rod, model_disk_pose};
 pub use shape::{model_end_disks, settle_shape, PoseOut, ShapeReport, ShapeSegment};
 pub use simulator::{gap_angles_rad, Simulator};
 pub use snapshot::{ActuatorState, Snapshot};

@@ -4,8 +4,10 @@
 use super::actuation::{actuator_paths, calibrated_lengths_m, ActuatorPath};
 use super::build::{build, Layout};
 use super::config::SimConfig;
+use super::contacts::{touching, ContactTruth};
 use super::convert::{to_glam_vec, to_na_iso, to_na_vec};
 use super::error::SimError;
+use super::obstacle::{Obstacle, ObstacleError};
 use super::snapshot::{ActuatorState, Snapshot};
 use crate::math::{so3_log, Iso3, Vec3};
 use crate::robot::{Drive, Robot};
@@ -30,6 +32,11 @@ pub struct Simulator {
     previous_m: Vec<Option<f64>>,
     tension_n: Vec<f64>,
     actuation: bool,
+    /// Collider of every disk (global index) and of every obstacle with its name.
+    disk_colliders: Vec<ColliderHandle>,
+    obstacles: Vec<(ColliderHandle, String)>,
+    /// First time each segment touched an obstacle, s.
+    first_contact_s: Vec<Option<f64>>,
     /// Persistent external torques on global disks, N·m (world frame).
     torques: Vec<(usize, Vec3)>,
     t_s: f64,
@@ -74,6 +81,9 @@ impl Simulator {
             previous_m: vec![None; n],
             tension_n: vec![0.0; n],
             actuation: true,
+            disk_colliders: built.colliders,
+            obstacles: Vec::new(),
+            first_contact_s: vec![None; robot.n_segments()],
             torques: Vec::new(),
             t_s: 0.0,
         })
@@ -97,6 +107,44 @@ impl Simulator {
         }
         self.commanded_m = calibrated_lengths_m(&self.robot, psi);
         Ok(())
+    }
+
+    /// Adds a fixed or compliant obstacle.
+    pub fn add_obstacle(&mut self, obstacle: &Obstacle) -> Result<(), ObstacleError> {
+        if self.obstacles.iter().any(|(_, n)| *n == obstacle.name) {
+            return Err(ObstacleError::Invalid {
+                name: obstacle.name.clone(),
+                message: "two obstacles have this name".into(),
+            });
+        }
+        let handle = obstacle.insert(&mut self.world)?;
+        self.obstacles.push((handle, obstacle.name.clone()));
+        Ok(())
+    }
+
+    /// First instant each segment touched an obstacle (index k − 1), s.
+    pub fn first_contact_s(&self) -> &[Option<f64>] {
+        &self.first_contact_s
+    }
+
+    /// The touching contacts now.
+    pub fn contacts(&self) -> Vec<ContactTruth> {
+        let poses = self.poses();
+        let disk_of = |c: ColliderHandle| self.disk_colliders.iter().position(|&d| d == c);
+        let obstacle_of = |c: ColliderHandle| {
+            self.obstacles
+                .iter()
+                .find(|(h, _)| *h == c)
+                .map(|(_, n)| n.clone())
+        };
+        touching(
+            &self.world,
+            &self.layout,
+            &disk_of,
+            &obstacle_of,
+            &poses,
+            self.config.dt_s,
+        )
     }
 
     /// Switches every actuator off (tests of the bare elastic chain) or on.
@@ -134,7 +182,16 @@ impl Simulator {
         }
         self.world.step();
         self.t_s += self.config.dt_s;
-        self.check_health()
+        self.check_health()?;
+        if !self.obstacles.is_empty() {
+            for c in self.contacts() {
+                let first = &mut self.first_contact_s[c.segment - 1];
+                if first.is_none() {
+                    *first = Some(self.t_s);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Runs until `t_s` (at least one step when it lies ahead).
@@ -321,6 +378,11 @@ impl Simulator {
             t_s: self.t_s,
             disks,
             actuators,
+            contacts: if self.obstacles.is_empty() {
+                Vec::new()
+            } else {
+                self.contacts()
+            },
         }
     }
 

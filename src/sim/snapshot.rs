@@ -1,5 +1,6 @@
 //! What the rest of axode reads of the simulation: plain nalgebra values, never Rapier types.
 
+use super::contacts::ContactTruth;
 use crate::math::Iso3;
 
 /// One actuator's state.
@@ -22,6 +23,8 @@ pub struct Snapshot {
     /// previous segment's end disk, or the robot's base).
     pub disks: Vec<Vec<Iso3>>,
     pub actuators: Vec<ActuatorState>,
+    /// Every disk–obstacle contact that touches (speculative contacts excluded).
+    pub contacts: Vec<ContactTruth>,
 }
 
 impl Snapshot {

@@ -1,0 +1,15 @@
+//! Virtual 6-DOF electromagnetic trackers: they read the simulator's plain [`Snapshot`]s and
+//! produce what a real tracker log holds — samples at the tracker's own rate, with a static,
+//! position-dependent distortion, white jitter, quantization, latency and dropouts.
+//!
+//! [`Snapshot`]: crate::sim::Snapshot
+
+mod distortion;
+mod error;
+mod preset;
+mod tracker;
+
+pub use distortion::{DistortionField, Workspace, DISTORTION_FEATURES};
+pub use error::SensorError;
+pub use preset::{MetalSource, TrackerPreset};
+pub use tracker::{sensor_seed, TrackerSample, TrackerSystem};
