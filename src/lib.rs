@@ -16,6 +16,7 @@ pub mod robot;
 pub mod run;
 pub mod sample;
 pub mod screw;
+pub mod sensors;
 pub mod sim;
 pub mod sinks;
 pub mod synth;

@@ -242,14 +242,22 @@ mod tests {
         ));
         let mut p = TrackerPreset::aurora();
         p.jitter_position_m = f64::NAN;
-        assert!(p.validate().unwrap_err().to_string().contains("jitter_position_m"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("jitter_position_m"));
         let mut p = TrackerPreset::ideal();
         p.metal = Some(MetalSource {
             position_m: Vec3::zeros(),
             strength: 3.0,
             radius_m: 0.0,
         });
-        assert!(p.validate().unwrap_err().to_string().contains("metal.radius_m"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("metal.radius_m"));
         let mut p = TrackerPreset::ideal();
         p.rate_hz = 0.0;
         assert!(p.validate().unwrap_err().to_string().contains("rate_hz"));

@@ -76,6 +76,9 @@ pub enum ObstacleError {
 /// scale, so it follows its spring and not its inertia).
 const SOFT_MASS_KG: f64 = 1e-3;
 
+/// Half the side of the cube that stands for a half-space, m.
+const HALF_SPACE_HALF_M: f64 = 0.1;
+
 impl Obstacle {
     fn invalid(&self, message: impl Into<String>) -> ObstacleError {
         ObstacleError::Invalid {
@@ -169,9 +172,15 @@ impl Obstacle {
                 ColliderBuilder::ball(*radius_m).translation(to_glam_vec(center_m))
             }
             ObstacleShape::HalfSpace { point_m, normal } => {
+                // A 0.2 m cube with one face on the plane, half-infinite at this scale: in a
+                // probe, parry's half-space found no contact with disks overlapping it along
+                // −x where a cuboid did.
                 let n = normal.normalize();
-                ColliderBuilder::halfspace(nalgebra::Unit::new_unchecked(to_glam_vec(&n)))
-                    .translation(to_glam_vec(point_m))
+                let turn = Quat::rotation_between(&Vec3::z(), &n)
+                    .unwrap_or_else(|| Quat::from_scaled_axis(Vec3::x() * std::f64::consts::PI));
+                let center = point_m - n * HALF_SPACE_HALF_M;
+                ColliderBuilder::cuboid(HALF_SPACE_HALF_M, HALF_SPACE_HALF_M, HALF_SPACE_HALF_M)
+                    .position(pose(&center, &turn.scaled_axis()))
             }
             ObstacleShape::Mesh {
                 path,
