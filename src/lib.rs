@@ -20,3 +20,4 @@ pub mod sensors;
 pub mod sim;
 pub mod sinks;
 pub mod synth;
+pub mod scenario;

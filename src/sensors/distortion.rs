@@ -95,7 +95,7 @@ impl Features {
         for i in 0..GRID {
             for j in 0..GRID {
                 for l in 0..GRID {
-                    let u = |n: usize| ((n as f64 + 0.5) / GRID as f64 * 2.0 - 1.0);
+                    let u = |n: usize| (n as f64 + 0.5) / GRID as f64 * 2.0 - 1.0;
                     let p = ws.center + Vec3::new(u(i), u(j), u(l)) * ws.half_extent_m;
                     sum += self.eval(&p).norm_squared();
                 }

@@ -83,6 +83,8 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
     ip.normalized_max_corrective_velocity = config.contact_max_corrective_velocity;
     ip.contact_softness.natural_frequency = config.contact_frequency_hz;
     ip.static_contact_softness.natural_frequency = config.contact_frequency_hz;
+    // Speculative contacts must reach as far as a disk moves in a step (0.02 × 1 mm by default).
+    ip.normalized_prediction_distance = config.contact_prediction_m / ip.length_unit;
 
     let disk_groups = InteractionGroups::new(DISK_GROUP, !DISK_GROUP, InteractionTestMode::And);
     let mut bodies = Vec::with_capacity(layout.n_disks());

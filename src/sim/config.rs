@@ -35,6 +35,8 @@ pub struct SimConfig {
     pub contact_max_corrective_velocity: f64,
     /// Natural frequency of the contact constraints, Hz.
     pub contact_frequency_hz: f64,
+    /// How far ahead contacts are predicted (speculative contacts), m.
+    pub contact_prediction_m: f64,
     /// Speed above which a disk is taken as running away, m/s.
     pub max_speed_m_s: f64,
 }
@@ -42,7 +44,7 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
-            dt_s: 0.002,
+            dt_s: 0.005,
             solver_iterations: 1,
             density_kg_m3: 7900.0,
             actuator_gain: 1.5,
@@ -54,6 +56,7 @@ impl Default for SimConfig {
             max_speed_m_s: 5.0,
             contact_max_corrective_velocity: 1000.0,
             contact_frequency_hz: 3000.0,
+            contact_prediction_m: 2e-4,
         }
     }
 }
