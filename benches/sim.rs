@@ -21,7 +21,9 @@ fn bench(c: &mut Criterion) {
     let traj = QuinticTrajectory::paper(3, 0.0);
     let psi_of = |t: f64| traj.at(t).0;
     let mut group = c.benchmark_group("sim_one_second");
-    group.sample_size(10).measurement_time(Duration::from_secs(8));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(8));
     for dt_s in [0.002, SimConfig::default().dt_s] {
         for contact in [false, true] {
             let name = format!(
@@ -32,13 +34,20 @@ fn bench(c: &mut Criterion) {
             group.bench_function(name, |b| {
                 b.iter_batched(
                     || {
-                        let mut sim =
-                            Simulator::new(&robot, SimConfig { dt_s, ..SimConfig::default() })
-                                .unwrap();
+                        let mut sim = Simulator::new(
+                            &robot,
+                            SimConfig {
+                                dt_s,
+                                ..SimConfig::default()
+                            },
+                        )
+                        .unwrap();
                         if contact {
                             // The rod is met at 2.2 s; simulate the second around it.
-                            sim.add_obstacle(&hit_rod(&robot, &psi_of, 2, 4, 2.2, 0.003, 0.06, "rod"))
-                                .unwrap();
+                            sim.add_obstacle(&hit_rod(
+                                &robot, &psi_of, 2, 4, 2.2, 0.003, 0.06, "rod",
+                            ))
+                            .unwrap();
                             while sim.t_s() < 2.0 {
                                 sim.set_command(&psi_of(sim.t_s())).unwrap();
                                 sim.step().unwrap();

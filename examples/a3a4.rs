@@ -12,14 +12,34 @@ fn main() {
     println!("| segment, disk | first contact s | proximal gaps: change after contact ° (mean, max) | distal gaps: extra bend vs free ° (mean) | proximal segments: max gap change ° | distal segments: max gap change ° | disk moved mm, turned ° |");
     println!("|---|---|---|---|---|---|---|");
     for (k, j) in [(1, 3), (1, 5), (2, 2), (2, 4), (2, 6), (3, 3), (3, 5)] {
-        let straight = Psi { theta_l: THETA_0, delta: 0.0 };
+        let straight = Psi {
+            theta_l: THETA_0,
+            delta: 0.0,
+        };
         let mut end = vec![straight; 3];
-        end[k - 1] = Psi { theta_l: 45f64.to_radians(), delta: 0.0 };
-        let traj = QuinticTrajectory { psi_start: vec![straight; 3], psi_end: end, t_start_s: 0.5, duration_s: 3.0 };
+        end[k - 1] = Psi {
+            theta_l: 45f64.to_radians(),
+            delta: 0.0,
+        };
+        let traj = QuinticTrajectory {
+            psi_start: vec![straight; 3],
+            psi_end: end,
+            t_start_s: 0.5,
+            duration_s: 3.0,
+        };
         let psi_of = |t: f64| traj.at(t).0;
         let rod = hit_rod(&robot, &psi_of, k, j, 2.0, 0.003, 0.06, "rod");
-        let dt_s = std::env::args().nth(1).map_or(SimConfig::default().dt_s, |s| s.parse().unwrap());
-        let mut sim = Simulator::new(&robot, SimConfig { dt_s, ..SimConfig::default() }).unwrap();
+        let dt_s = std::env::args()
+            .nth(1)
+            .map_or(SimConfig::default().dt_s, |s| s.parse().unwrap());
+        let mut sim = Simulator::new(
+            &robot,
+            SimConfig {
+                dt_s,
+                ..SimConfig::default()
+            },
+        )
+        .unwrap();
         sim.add_obstacle(&rod).unwrap();
         let mut at = None;
         while sim.t_s() < 5.0 {
@@ -29,14 +49,21 @@ fn main() {
                 at = Some(sim.snapshot());
             }
         }
-        let (Some(at), end) = (at, sim.snapshot()) else { println!("| {k}, {j} | no contact | | | | | |"); continue };
+        let (Some(at), end) = (at, sim.snapshot()) else {
+            println!("| {k}, {j} | no contact | | | | | |");
+            continue;
+        };
         let (g0, g1) = (gap_angles_rad(&at), gap_angles_rad(&end));
         let d = |a: f64| a.to_degrees();
         let prox: Vec<f64> = (0..j).map(|i| d(g1[k - 1][i] - g0[k - 1][i])).collect();
         let n = robot.segments[k - 1].disks;
         let free = 45.0 / n as f64;
         let dist: Vec<f64> = (j..n).map(|i| d(g1[k - 1][i]) - free).collect();
-        let seg_change = |s: usize| (0..g0[s].len()).map(|i| d((g1[s][i] - g0[s][i]).abs())).fold(0.0, f64::max);
+        let seg_change = |s: usize| {
+            (0..g0[s].len())
+                .map(|i| d((g1[s][i] - g0[s][i]).abs()))
+                .fold(0.0, f64::max)
+        };
         let prox_segs = (0..k - 1).map(seg_change).fold(0.0, f64::max);
         let dist_segs = (k..3).map(seg_change).fold(0.0, f64::max);
         let (p0, p1) = (at.disks[k - 1][j], end.disks[k - 1][j]);
@@ -45,9 +72,21 @@ fn main() {
             sim.first_contact_s()[k - 1].unwrap(),
             prox.iter().sum::<f64>() / prox.len() as f64,
             prox.iter().cloned().fold(f64::MIN, f64::max),
-            if dist.is_empty() { "–".to_string() } else { format!("{:.2}", dist.iter().sum::<f64>() / dist.len() as f64) },
-            if k == 1 { "–".to_string() } else { format!("{prox_segs:.2}") },
-            if k == 3 { "–".to_string() } else { format!("{dist_segs:.3}") },
+            if dist.is_empty() {
+                "–".to_string()
+            } else {
+                format!("{:.2}", dist.iter().sum::<f64>() / dist.len() as f64)
+            },
+            if k == 1 {
+                "–".to_string()
+            } else {
+                format!("{prox_segs:.2}")
+            },
+            if k == 3 {
+                "–".to_string()
+            } else {
+                format!("{dist_segs:.3}")
+            },
             (p1.translation.vector - p0.translation.vector).norm() * 1e3,
             p1.rotation.angle_to(&p0.rotation).to_degrees()
         );

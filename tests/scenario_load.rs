@@ -8,15 +8,15 @@ use std::path::{Path, PathBuf};
 
 use axode::estimate::{EstimatorConfig, FitMode};
 use axode::localize::Aggregate;
+use axode::math::Vec3;
 use axode::pipeline::PipelineConfig;
 use axode::robot::RobotError;
+use axode::sample::Psi;
 use axode::scenario::{
     catalogue, resolve, Expect, ObstacleSpec, PhysicsSpec, PipelineSpec, Reaction, Scenario,
     ScenarioError, SensorOverrides, Trajectory,
 };
 use axode::sim::{Compliance, ObstacleShape, SimConfig};
-use axode::math::Vec3;
-use axode::sample::Psi;
 
 const ROBOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/robots/bajo2012.toml");
 
@@ -122,7 +122,11 @@ fn assert_parse(text: &str, needle: &str, marker: &str) -> String {
             message,
             ..
         }) => {
-            assert_eq!((line, column), want, "message: {message}\n--- text ---\n{text}");
+            assert_eq!(
+                (line, column),
+                want,
+                "message: {message}\n--- text ---\n{text}"
+            );
             message
         }
         other => panic!("expected Parse, got {other:?}\n--- text ---\n{text}"),
@@ -298,7 +302,9 @@ fn the_full_example_loads_in_si() {
         } => {
             assert!((center_m - Vec3::new(0.0, 0.0, 0.2)).norm() < 1e-15);
             assert!((half_extents_m - Vec3::new(0.05, 0.05, 0.005)).norm() < 1e-15);
-            assert!((rotation_rad - Vec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)).norm() < 1e-15);
+            assert!(
+                (rotation_rad - Vec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)).norm() < 1e-15
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -525,8 +531,16 @@ fn trajectory_rules() {
     let t = m.replace("[72, 0, 72, 0, 72, 45]", "[72, 0, 72, 0, 72]");
     let msg = assert_invalid(&t, "trajectory.psi_start_deg", "[72, 0, 72, 0, 72]", "[");
     assert!(msg.contains("6") && msg.contains("got 5"), "{msg}");
-    let t = m.replace("[45, 45, 45, -45, 45, 45]", "[45, 45, 45, -45, 45, 45, 0, 0]");
-    assert_invalid(&t, "trajectory.psi_end_deg", "[45, 45, 45, -45, 45, 45, 0", "[");
+    let t = m.replace(
+        "[45, 45, 45, -45, 45, 45]",
+        "[45, 45, 45, -45, 45, 45, 0, 0]",
+    );
+    assert_invalid(
+        &t,
+        "trajectory.psi_end_deg",
+        "[45, 45, 45, -45, 45, 45, 0",
+        "[",
+    );
     let t = m.replace("[45, 45, 45, -45, 45, 45]", "[45, nan, 45, -45, 45, 45]");
     assert_invalid(&t, "trajectory.psi_end_deg[2]", "nan", "nan");
     let t = m.replace("t_start_s = 1.0", "t_start_s = -1.0");
@@ -534,9 +548,9 @@ fn trajectory_rules() {
     let t = m.replace("duration_s = 5.0", "duration_s = 0.0");
     assert_invalid(&t, "trajectory.duration_s", "= 0.0", "0.0");
     let t = m.replace("psi_end_deg = [45, 45, 45, -45, 45, 45]\n", "");
-    assert_invalid(&t, "trajectory.psi_end_deg", "kind = \"quintic\"", "kind");
+    assert_invalid(&t, "trajectory.psi_end_deg", "[trajectory]", "[");
     let t = m.clone() + "[[trajectory.waypoint]]\nt_s = 0.0\npsi_deg = [90, 0, 90, 0, 90, 0]\n";
-    assert_invalid(&t, "trajectory.waypoint", "[[trajectory.waypoint]]\nt_s", "t_s");
+    assert_invalid(&t, "trajectory.waypoint", "[[trajectory.waypoint]]", "[");
 
     let wp = format!(
         r#"description = "w"
@@ -554,19 +568,30 @@ psi_deg = [60, 0, 90, 0, 90, 0]
     );
     load(&wp).unwrap();
     let t = wp.replace("t_s = 2.0", "t_s = 1.0");
-    let msg = assert_invalid(&t, "trajectory.waypoint[2].t_s", "t_s = 1.0\npsi_deg = [60", "1.0");
+    let msg = assert_invalid(
+        &t,
+        "trajectory.waypoint[2].t_s",
+        "t_s = 1.0\npsi_deg = [60",
+        "1.0",
+    );
     assert!(msg.contains("increase"), "{msg}");
     let t = wp.replace("t_s = 1.0", "t_s = -1.0");
     assert_invalid(&t, "trajectory.waypoint[1].t_s", "-1.0", "-");
     let t = wp.replace("[60, 0, 90, 0, 90, 0]", "[60, 0, 90, 0]");
     assert_invalid(&t, "trajectory.waypoint[2].psi_deg", "[60, 0, 90, 0]", "[");
-    let t = wp.replace("kind = \"waypoints\"", "kind = \"waypoints\"\nduration_s = 3.0");
+    let t = wp.replace(
+        "kind = \"waypoints\"",
+        "kind = \"waypoints\"\nduration_s = 3.0",
+    );
     assert_invalid(&t, "trajectory.duration_s", "duration_s = 3.0", "3.0");
-    let t = wp.replace("kind = \"waypoints\"", "kind = \"waypoints\"\npsi_start_deg = [0]");
+    let t = wp.replace(
+        "kind = \"waypoints\"",
+        "kind = \"waypoints\"\npsi_start_deg = [0]",
+    );
     assert_invalid(&t, "trajectory.psi_start_deg", "[0]", "[");
     let end = wp.find("[[trajectory.waypoint]]").unwrap();
     let t = wp[..end].to_owned();
-    assert_invalid(&t, "trajectory.waypoint", "kind = \"waypoints\"", "kind");
+    assert_invalid(&t, "trajectory.waypoint", "[trajectory]", "[");
 }
 
 #[test]
@@ -598,23 +623,19 @@ fn obstacle_rules() {
     let msg = assert_invalid(&t, "obstacle[1].center_mm", "[0, 0, 0]", "[");
     assert!(msg.contains("does not apply"), "{msg}");
     let t = hit("{ segment = 2, disk = 4, at_s = 3.0 }\nkind = \"rod\"");
-    assert_invalid(&t, "obstacle[1].kind", "\"rod\"\n", "\"rod\"");
+    assert_invalid(&t, "obstacle[1].kind", "kind = \"rod\"", "\"");
     let t = hit("{ segment = 2, disk = 4, at_s = 3.0 }\nfriction = -0.1");
     assert_invalid(&t, "obstacle[1].friction", "-0.1", "-");
-    let t = hit(
-        "{ segment = 2, disk = 4, at_s = 3.0 }\n\
-         compliance = { stiffness_n_m = 0.0, damping_n_s_m = 1.0 }",
-    );
+    let t = hit("{ segment = 2, disk = 4, at_s = 3.0 }\n\
+         compliance = { stiffness_n_m = 0.0, damping_n_s_m = 1.0 }");
     assert_invalid(&t, "obstacle[1].compliance.stiffness_n_m", "= 0.0,", "0.0");
-    let t = hit(
-        "{ segment = 2, disk = 4, at_s = 3.0 }\n\
-         compliance = { stiffness_n_m = 10.0, damping_n_s_m = -1.0 }",
-    );
+    let t = hit("{ segment = 2, disk = 4, at_s = 3.0 }\n\
+         compliance = { stiffness_n_m = 10.0, damping_n_s_m = -1.0 }");
     assert_invalid(&t, "obstacle[1].compliance.damping_n_s_m", "-1.0", "-");
 
     // Neither hit nor kind: points at the obstacle's table; duplicate names at the second name.
     let t = m.clone() + "[[obstacle]]\nname = \"x\"\nfriction = 0.3\n";
-    assert_invalid(&t, "obstacle[1]", "name = \"x\"", "name");
+    assert_invalid(&t, "obstacle[1]", "[[obstacle]]", "[");
     let t = m.clone()
         + "[[obstacle]]\nname = \"x\"\nhit = { segment = 1, disk = 1, at_s = 1.0 }\n\
            [[obstacle]]\nname = \"x\" \nhit = { segment = 1, disk = 2, at_s = 1.0 }\n";
@@ -624,13 +645,13 @@ fn obstacle_rules() {
     let t = shape("kind = \"sphere\"\ncenter_mm = [0, 0, 0]\na_mm = [1, 2, 3]\nradius_mm = 1");
     assert_invalid(&t, "obstacle[1].a_mm", "[1, 2, 3]", "[");
     let t = shape("kind = \"sphere\"\ncenter_mm = [0, 0, 0]");
-    assert_invalid(&t, "obstacle[1].radius_mm", "name = \"o\"", "name");
+    assert_invalid(&t, "obstacle[1].radius_mm", "[[obstacle]]", "[");
     let t = shape("kind = \"sphere\"\ncenter_mm = [0, 0, nan]\nradius_mm = 1");
     assert_invalid(&t, "obstacle[1].center_mm", "[0, 0, nan]", "[");
     let t = shape("kind = \"rod\"\na_mm = [1, 2, 3]\nb_mm = [1, 2, 3] ");
     assert_invalid(&t, "obstacle[1].b_mm", "[1, 2, 3] ", "[");
     let t = shape("kind = \"rod\"\nb_mm = [1, 2, 3]");
-    assert_invalid(&t, "obstacle[1].a_mm", "name = \"o\"", "name");
+    assert_invalid(&t, "obstacle[1].a_mm", "[[obstacle]]", "[");
     let t = shape("kind = \"box\"\ncenter_mm = [0, 0, 0]\nhalf_extents_mm = [1, 0, 1]");
     assert_invalid(&t, "obstacle[1].half_extents_mm", "[1, 0, 1]", "[");
     let t = shape(
@@ -650,7 +671,7 @@ fn obstacle_rules() {
     let t = shape("kind = \"mesh\"\npath = \"mesh.ply\"");
     assert_invalid(&t, "obstacle[1].path", "\"mesh.ply\"", "\"");
     let t = shape("kind = \"mesh\"\nposition_mm = [0, 0, 0]");
-    assert_invalid(&t, "obstacle[1].path", "name = \"o\"", "name");
+    assert_invalid(&t, "obstacle[1].path", "[[obstacle]]", "[");
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.obj"), "v 0 0 0\n").unwrap();
     let t = shape("kind = \"mesh\"\npath = \"m.obj\"\nscale = 0");
@@ -661,7 +682,10 @@ fn obstacle_rules() {
             line,
             column,
             ..
-        }) => assert_eq!((field.as_str(), (line, column)), ("obstacle[1].scale", want)),
+        }) => assert_eq!(
+            (field.as_str(), (line, column)),
+            ("obstacle[1].scale", want)
+        ),
         other => panic!("{other:?}"),
     }
 }
@@ -758,7 +782,11 @@ fn unknown_keys_and_choices_are_parse_errors_at_their_position() {
     assert_parse(&t, "detected", "d");
     let t = m.clone() + "[physics]\ndt = 0.001\n";
     assert_parse(&t, "dt = ", "d");
-    let t = m.replacen("duration_s = 8.0", "duration_s = 8.0\nreaction = \"stop\"", 1);
+    let t = m.replacen(
+        "duration_s = 8.0",
+        "duration_s = 8.0\nreaction = \"stop\"",
+        1,
+    );
     assert_parse(&t, "\"stop\"", "\"");
     let t = m.replace("kind = \"quintic\"", "kind = \"cubic\"");
     assert_parse(&t, "\"cubic\"", "\"");
@@ -809,12 +837,16 @@ psi_deg = [45, 90, 45, 0, 70, 45]
         for (a, b) in p.iter().zip(psi) {
             assert!((a.theta_l - b.theta_l).abs() < 1e-14 && (a.delta - b.delta).abs() < 1e-14);
         }
-        assert!(v.iter().all(|d| d.theta_l_dot == 0.0 && d.delta_dot == 0.0), "{v:?}");
+        assert!(
+            v.iter().all(|d| d.theta_l_dot == 0.0 && d.delta_dot == 0.0),
+            "{v:?}"
+        );
         // At rest just before and after too (zero velocity and acceleration: ψ̇ ~ h²).
         for h in [-1e-4, 1e-4] {
             let (_, v) = at(t + h);
             assert!(
-                v.iter().all(|d| d.theta_l_dot.abs() < 1e-6 && d.delta_dot.abs() < 1e-6),
+                v.iter()
+                    .all(|d| d.theta_l_dot.abs() < 1e-6 && d.delta_dot.abs() < 1e-6),
                 "t = {} : {v:?}",
                 t + h
             );
@@ -887,7 +919,11 @@ fn the_catalogue_is_sorted_and_skips_subdirectories() {
     let robots = dir.path().join("robots");
     std::fs::create_dir(&robots).unwrap();
     std::fs::copy(ROBOT, robots.join("bajo2012.toml")).unwrap();
-    let scene = |d: &str| minimal().replace(ROBOT, "robots/bajo2012.toml").replace("minimal", d);
+    let scene = |d: &str| {
+        minimal()
+            .replace(ROBOT, "robots/bajo2012.toml")
+            .replace("minimal", d)
+    };
     std::fs::write(dir.path().join("zeta.toml"), scene("Last one")).unwrap();
     std::fs::write(dir.path().join("alpha.toml"), scene("First one")).unwrap();
     std::fs::write(dir.path().join("mid-2.toml"), scene("Middle")).unwrap();
@@ -920,7 +956,10 @@ fn the_catalogue_is_sorted_and_skips_subdirectories() {
 #[test]
 fn resolve_takes_names_or_paths() {
     let scenes = Path::new("/x/scenes");
-    assert_eq!(resolve("rod-seg2", scenes), PathBuf::from("/x/scenes/rod-seg2.toml"));
+    assert_eq!(
+        resolve("rod-seg2", scenes),
+        PathBuf::from("/x/scenes/rod-seg2.toml")
+    );
     assert_eq!(resolve("my.toml", scenes), PathBuf::from("my.toml"));
     assert_eq!(resolve("other/rod", scenes), PathBuf::from("other/rod"));
     assert_eq!(resolve("./a.toml", scenes), PathBuf::from("./a.toml"));
@@ -929,7 +968,9 @@ fn resolve_takes_names_or_paths() {
 #[test]
 fn a_missing_scene_file_is_an_io_error() {
     match Scenario::load(Path::new("/no/such/scene.toml")) {
-        Err(ScenarioError::Io { path, .. }) => assert_eq!(path, PathBuf::from("/no/such/scene.toml")),
+        Err(ScenarioError::Io { path, .. }) => {
+            assert_eq!(path, PathBuf::from("/no/such/scene.toml"))
+        }
         other => panic!("{other:?}"),
     }
 }

@@ -27,7 +27,11 @@ fn snapshot(robot: &Robot, t_s: f64, pose: impl Fn(usize) -> Iso3) -> Snapshot {
     let mut disks = Vec::new();
     for (i, seg) in robot.segments.iter().enumerate() {
         let k = i + 1;
-        let base = if k == 1 { Iso3::identity() } else { pose(k - 1) };
+        let base = if k == 1 {
+            Iso3::identity()
+        } else {
+            pose(k - 1)
+        };
         let mut v = vec![base];
         v.extend(std::iter::repeat_n(pose(k), seg.disks));
         disks.push(v);
@@ -432,22 +436,4 @@ fn presets_serialize() {
     let back: TrackerPreset = serde_json::from_value(json).unwrap();
     assert_eq!(back, TrackerPreset::trakstar());
     assert_eq!(TrackerPreset::names(), &["trakstar", "aurora", "ideal"]);
-}
-
-#[test]
-fn tmp_margin() {
-    let r = robot();
-    let mut rng = ChaCha8Rng::seed_from_u64(99);
-    let points: Vec<Vec3> = (0..2000)
-        .map(|_| Vec3::from_fn(|_, _| (rng.random::<f64>() - 0.5) * 0.2))
-        .collect();
-    let preset = TrackerPreset::trakstar();
-    let (mut lo, mut hi) = (9.0f64, 0.0f64);
-    for seed in 0..300u64 {
-        let f = DistortionField::new(&preset, seed, &Workspace::for_robot(&r));
-        let rp = (points.iter().map(|p| f.position_error(p).norm_squared()).sum::<f64>() / 2000.0).sqrt() / preset.accuracy_position_m;
-        let rr = (points.iter().map(|p| f.rotation_error(p).norm_squared()).sum::<f64>() / 2000.0).sqrt() / preset.accuracy_rotation_rad;
-        lo = lo.min(rp).min(rr); hi = hi.max(rp).max(rr);
-    }
-    eprintln!("ratio range {lo} {hi}");
 }

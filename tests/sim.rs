@@ -56,7 +56,7 @@ fn commanded_shapes_match_the_constant_curvature_model() {
     ];
     for c in commands {
         let psi = psi_deg(&c);
-        let report = settle_shape(&robot, &psi, SimConfig::default(), 1.0, 2.0).unwrap();
+        let report = settle_shape(&robot, &psi, SimConfig::default(), 1.0, 2.0, &[]).unwrap();
         for s in &report.segments {
             assert!(
                 s.position_error_mm < 0.5,

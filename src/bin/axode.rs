@@ -178,6 +178,79 @@ struct ShapeArgs {
     /// Time the command is held before the shape is read, s.
     #[arg(long, default_value_t = 2.0)]
     hold_s: f64,
+    /// An obstacle, repeatable (mm): rod:AX,AY,AZ,BX,BY,BZ,R  sphere:CX,CY,CZ,R
+    /// box:CX,CY,CZ,HX,HY,HZ  plane:PX,PY,PZ,NX,NY,NZ  mesh:FILE (OBJ/STL in mm).
+    #[arg(long, value_parser = parse_obstacle)]
+    obstacle: Vec<axode::sim::Obstacle>,
+}
+
+fn parse_obstacle(text: &str) -> Result<axode::sim::Obstacle, String> {
+    use axode::math::Vec3;
+    use axode::sim::{Obstacle, ObstacleShape};
+    let (kind, rest) = text.split_once(':').ok_or_else(|| {
+        format!("expected KIND:VALUES (rod, sphere, box, plane, mesh), got {text:?}")
+    })?;
+    let numbers = |n: usize| -> Result<Vec<f64>, String> {
+        let v: Vec<f64> = rest
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("{kind}: expected {n} comma-separated numbers, got {rest:?}"))?;
+        if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+            return Err(format!("{kind}: expected {n} finite numbers, got {rest:?}"));
+        }
+        Ok(v)
+    };
+    let mm = |v: &[f64]| Vec3::new(v[0], v[1], v[2]) * 1e-3;
+    let shape = match kind {
+        "rod" => {
+            let v = numbers(7)?;
+            ObstacleShape::Rod {
+                a_m: mm(&v[0..3]),
+                b_m: mm(&v[3..6]),
+                radius_m: v[6] * 1e-3,
+            }
+        }
+        "sphere" => {
+            let v = numbers(4)?;
+            ObstacleShape::Sphere {
+                center_m: mm(&v[0..3]),
+                radius_m: v[3] * 1e-3,
+            }
+        }
+        "box" => {
+            let v = numbers(6)?;
+            ObstacleShape::Box {
+                center_m: mm(&v[0..3]),
+                half_extents_m: mm(&v[3..6]),
+                rotation_rad: Vec3::zeros(),
+            }
+        }
+        "plane" => {
+            let v = numbers(6)?;
+            ObstacleShape::HalfSpace {
+                point_m: mm(&v[0..3]),
+                normal: Vec3::new(v[3], v[4], v[5]),
+            }
+        }
+        "mesh" => ObstacleShape::Mesh {
+            path: rest.into(),
+            position_m: Vec3::zeros(),
+            rotation_rad: Vec3::zeros(),
+            scale: 1e-3,
+        },
+        other => {
+            return Err(format!(
+                "unknown obstacle kind {other:?} (rod, sphere, box, plane, mesh)"
+            ))
+        }
+    };
+    Ok(Obstacle {
+        name: text.to_string(),
+        shape,
+        friction: 0.5,
+        compliance: None,
+    })
 }
 
 fn parse_contact(text: &str) -> Result<ContactSpec, String> {
@@ -322,7 +395,14 @@ fn shape(args: ShapeArgs) -> Result<()> {
         dt_s: args.dt_s,
         ..SimConfig::default()
     };
-    let report = settle_shape(&robot, &psi, config, args.ramp_s, args.hold_s)?;
+    let report = settle_shape(
+        &robot,
+        &psi,
+        config,
+        args.ramp_s,
+        args.hold_s,
+        &args.obstacle,
+    )?;
     println!(
         "robot {} settled for {:.2} s (ramp {:.2} s) at dt {} ms; world = robot base, mm",
         robot.name,
@@ -355,6 +435,17 @@ fn shape(args: ShapeArgs) -> Result<()> {
             .map(|g| format!("{:.3}", g.to_degrees()))
             .collect();
         println!("  gap angles [deg]: {}", gaps.join(" "));
+    }
+    for c in &report.contacts {
+        println!(
+            "contact: segment {} disk {} touches {} at σ = {:.2} mm ({:.3} N, distance {:.4} mm)",
+            c.segment,
+            c.disk,
+            c.obstacle,
+            c.sigma_m * 1e3,
+            c.normal_force_n,
+            c.distance_m * 1e3
+        );
     }
     if let Some(path) = &args.json {
         let mut text = serde_json::to_string_pretty(&report).expect("plain data");

@@ -213,11 +213,7 @@ fn not_applicable<T>(
 }
 
 /// Validates `raw` (parsed from `text`, the scene file `path`) and converts it to SI.
-pub(crate) fn build(
-    raw: RawScenario,
-    text: &str,
-    path: &Path,
-) -> Result<Scenario, ScenarioError> {
+pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     let cx = Ctx { text, path };
     let base_dir = path.parent().unwrap_or(Path::new(""));
     let name = path
@@ -227,13 +223,7 @@ pub(crate) fn build(
 
     // description
     let description = match &raw.description {
-        None => {
-            return Err(cx.missing(
-                0..0,
-                "description",
-                " (one line for `axode list`)",
-            ))
-        }
+        None => return Err(cx.missing(0..0, "description", " (one line for `axode list`)")),
         Some(d) => {
             let s = d.get_ref();
             if s.trim().is_empty() {
@@ -282,13 +272,7 @@ pub(crate) fn build(
     // duration, seed, trials, reaction
     let duration_s = match &raw.duration_s {
         Some(d) => cx.positive(d, "duration_s")?,
-        None => {
-            return Err(cx.missing(
-                0..0,
-                "duration_s",
-                " (simulated time of one trial, s)",
-            ))
-        }
+        None => return Err(cx.missing(0..0, "duration_s", " (simulated time of one trial, s)")),
     };
     let seed = match &raw.seed {
         Some(s) => cx.int_in(s, "seed", 0, usize::MAX, "zero or positive")? as u64,
@@ -368,21 +352,13 @@ fn trajectory(
             let psi_start = match &raw.psi_start_deg {
                 Some(v) => cx.psi(v, "trajectory.psi_start_deg", n)?,
                 None => {
-                    return Err(cx.missing(
-                        t.span(),
-                        "trajectory.psi_start_deg",
-                        " for a quintic",
-                    ))
+                    return Err(cx.missing(t.span(), "trajectory.psi_start_deg", " for a quintic"))
                 }
             };
             let psi_end = match &raw.psi_end_deg {
                 Some(v) => cx.psi(v, "trajectory.psi_end_deg", n)?,
                 None => {
-                    return Err(cx.missing(
-                        t.span(),
-                        "trajectory.psi_end_deg",
-                        " for a quintic",
-                    ))
+                    return Err(cx.missing(t.span(), "trajectory.psi_end_deg", " for a quintic"))
                 }
             };
             let t_start_s = match &raw.t_start_s {
@@ -392,11 +368,7 @@ fn trajectory(
             let duration_s = match &raw.duration_s {
                 Some(v) => cx.positive(v, "trajectory.duration_s")?,
                 None => {
-                    return Err(cx.missing(
-                        t.span(),
-                        "trajectory.duration_s",
-                        " for a quintic",
-                    ))
+                    return Err(cx.missing(t.span(), "trajectory.duration_s", " for a quintic"))
                 }
             };
             Ok(Trajectory::Quintic {
@@ -453,11 +425,7 @@ fn trajectory(
     }
 }
 
-fn compliance(
-    cx: &Ctx<'_>,
-    c: &RawCompliance,
-    f: &str,
-) -> Result<Compliance, ScenarioError> {
+fn compliance(cx: &Ctx<'_>, c: &RawCompliance, f: &str) -> Result<Compliance, ScenarioError> {
     Ok(Compliance {
         stiffness_n_m: cx.positive(&c.stiffness_n_m, &format!("{f}.stiffness_n_m"))?,
         damping_n_s_m: match &c.damping_n_s_m {
@@ -515,7 +483,10 @@ fn obstacle(
             ("radius_mm", raw.radius_mm.as_ref().map(Spanned::span)),
             ("length_mm", raw.length_mm.as_ref().map(Spanned::span)),
             ("center_mm", raw.center_mm.as_ref().map(Spanned::span)),
-            ("half_extents_mm", raw.half_extents_mm.as_ref().map(Spanned::span)),
+            (
+                "half_extents_mm",
+                raw.half_extents_mm.as_ref().map(Spanned::span),
+            ),
             ("rotation_deg", raw.rotation_deg.as_ref().map(Spanned::span)),
             ("point_mm", raw.point_mm.as_ref().map(Spanned::span)),
             ("normal", raw.normal.as_ref().map(Spanned::span)),
@@ -616,7 +587,10 @@ fn obstacle(
                         return Err(cx.err(
                             span,
                             &f("b_mm"),
-                            format!("a rod needs two distinct ends, both are {:?}", [a.x, a.y, a.z]),
+                            format!(
+                                "a rod needs two distinct ends, both are {:?}",
+                                [a.x, a.y, a.z]
+                            ),
                         ));
                     }
                     let radius_mm = match &raw.radius_mm {
@@ -638,10 +612,7 @@ fn obstacle(
                             return Err(cx.err(
                                 h.span(),
                                 &f("half_extents_mm"),
-                                format!(
-                                    "must be three positive numbers, got {:?}",
-                                    h.get_ref()
-                                ),
+                                format!("must be three positive numbers, got {:?}", h.get_ref()),
                             ));
                         }
                     }
@@ -657,7 +628,11 @@ fn obstacle(
                     let radius_mm = match &raw.radius_mm {
                         Some(v) => cx.positive(v, &f("radius_mm"))?,
                         None => {
-                            return Err(cx.missing(span, &f("radius_mm"), &format!(" for {context}")))
+                            return Err(cx.missing(
+                                span,
+                                &f("radius_mm"),
+                                &format!(" for {context}"),
+                            ))
                         }
                     };
                     ObstacleShape::Sphere {
@@ -769,8 +744,18 @@ fn sensors(cx: &Ctx<'_>, raw: &RawSensors) -> Result<SensorSpec, ScenarioError> 
     let overrides = SensorOverrides {
         rate_hz: opt(&raw.rate_hz, "rate_hz", &pos, 1.0)?,
         jitter_position_m: opt(&raw.jitter_position_mm, "jitter_position_mm", &nonneg, MM)?,
-        jitter_rotation_rad: opt(&raw.jitter_rotation_deg, "jitter_rotation_deg", &nonneg, deg)?,
-        accuracy_position_m: opt(&raw.accuracy_position_mm, "accuracy_position_mm", &nonneg, MM)?,
+        jitter_rotation_rad: opt(
+            &raw.jitter_rotation_deg,
+            "jitter_rotation_deg",
+            &nonneg,
+            deg,
+        )?,
+        accuracy_position_m: opt(
+            &raw.accuracy_position_mm,
+            "accuracy_position_mm",
+            &nonneg,
+            MM,
+        )?,
         accuracy_rotation_rad: opt(
             &raw.accuracy_rotation_deg,
             "accuracy_rotation_deg",
@@ -898,11 +883,7 @@ fn expect(cx: &Ctx<'_>, raw: &RawExpect, n: usize) -> Result<Expect, ScenarioErr
             let field = format!("expect.detect[{}]", i + 1);
             let seg = cx.int_in(k, &field, 1, n, &range)?;
             if !detect.insert(seg) {
-                return Err(cx.err(
-                    k.span(),
-                    &field,
-                    format!("segment {seg} is listed twice"),
-                ));
+                return Err(cx.err(k.span(), &field, format!("segment {seg} is listed twice")));
             }
         }
     }

@@ -38,4 +38,6 @@ pub enum SimError {
     },
     #[error("segment {segment}: {message}")]
     Robot { segment: usize, message: String },
+    #[error("{message}")]
+    Obstacle { message: String },
 }

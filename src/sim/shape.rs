@@ -2,7 +2,9 @@
 //! with the constant-curvature model.
 
 use super::config::SimConfig;
+use super::contacts::ContactTruth;
 use super::error::SimError;
+use super::obstacle::Obstacle;
 use super::simulator::{gap_angles_rad, Simulator};
 use crate::kinematics::ConstrainedSegment;
 use crate::math::{Iso3, THETA_0};
@@ -48,6 +50,9 @@ pub struct ShapeSegment {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ShapeReport {
     pub segments: Vec<ShapeSegment>,
+    /// Obstacles in the scene and the contacts touching at the end.
+    pub obstacles: Vec<Obstacle>,
+    pub contacts: Vec<ContactTruth>,
     /// Simulated time to reach the command (a linear ramp in θ_L from straight) and to hold it, s.
     pub ramp_s: f64,
     pub hold_s: f64,
@@ -72,13 +77,15 @@ pub fn model_end_disks(robot: &Robot, psi: &[Psi]) -> Vec<Iso3> {
         .collect()
 }
 
-/// Ramps the command from straight to ψ over `ramp_s`, holds it for `hold_s`, and reports.
+/// Ramps the command from straight to ψ over `ramp_s`, holds it for `hold_s`, and reports;
+/// `obstacles` are in place from the start.
 pub fn settle_shape(
     robot: &Robot,
     psi: &[Psi],
     config: SimConfig,
     ramp_s: f64,
     hold_s: f64,
+    obstacles: &[Obstacle],
 ) -> Result<ShapeReport, SimError> {
     if psi.len() != robot.n_segments() {
         return Err(SimError::CommandShape {
@@ -87,6 +94,11 @@ pub fn settle_shape(
         });
     }
     let mut sim = Simulator::new(robot, config.clone())?;
+    for o in obstacles {
+        sim.add_obstacle(o).map_err(|e| SimError::Obstacle {
+            message: e.to_string(),
+        })?;
+    }
     let total = ramp_s + hold_s;
     while sim.t_s() < total - 0.5 * config.dt_s {
         let f = if ramp_s > 0.0 {
@@ -125,6 +137,8 @@ pub fn settle_shape(
         .collect();
     Ok(ShapeReport {
         segments,
+        obstacles: obstacles.to_vec(),
+        contacts: snap.contacts.clone(),
         ramp_s,
         hold_s,
         sim: config,
