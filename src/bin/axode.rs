@@ -27,6 +27,12 @@ struct Cli {
 enum Command {
     /// Run detection (Algorithm 1) and localization (Algorithm 2) on a recorded tracker log.
     Replay(ReplayArgs),
+    /// List the named scenarios (scenes/*.toml) with their descriptions.
+    List(ListArgs),
+    /// Run a named scenario (or a scene file): simulate, sense, detect, localize, score.
+    Run(RunArgs),
+    /// Run scenarios against their [expect] blocks; exit non-zero on any miss.
+    Check(CheckArgs),
     /// Drive the simulated robot to a static command, let it settle, and compare each end disk
     /// with the constant-curvature model.
     Shape(ShapeArgs),
@@ -159,6 +165,46 @@ struct SynthArgs {
 }
 
 #[derive(Args)]
+struct ListArgs {
+    /// Directory of scene files.
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// A scenario name (scenes/NAME.toml) or a path to a scene file.
+    scenario: String,
+    /// Seed of the first trial (default: the scene's); trial i uses seed + i.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of trials (default: the scene's).
+    #[arg(long)]
+    trials: Option<usize>,
+    /// Write the results document (JSON) here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write μ_k(t) and ground-truth CSVs (one pair per trial) into this directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Directory of scene files, for names.
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// Scenario names or scene files (default: every scenario in the catalogue).
+    scenarios: Vec<String>,
+    /// Run at most this many trials of each scenario.
+    #[arg(long)]
+    max_trials: Option<usize>,
+    /// Directory of scene files.
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+}
+
+#[derive(Args)]
 struct ShapeArgs {
     /// Robot description (scenes/robots/*.toml).
     #[arg(long)]
@@ -280,6 +326,9 @@ fn run(cli: Cli) -> Result<()> {
         Command::Replay(args) => replay(args),
         Command::Synth(args) => synth(args),
         Command::Shape(args) => shape(args),
+        Command::List(args) => list(args),
+        Command::Run(args) => run_named(args),
+        Command::Check(args) => check(args),
     }
 }
 
@@ -453,5 +502,235 @@ fn shape(args: ShapeArgs) -> Result<()> {
         std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
         println!("shape written to {}", path.display());
     }
+    Ok(())
+}
+
+fn list(args: ListArgs) -> Result<()> {
+    let entries = axode::scenario::catalogue(&args.scenes)?;
+    let width = entries.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    for (name, description) in entries {
+        println!("{name:width$}  {description}");
+    }
+    Ok(())
+}
+
+fn load_scenario(name: &str, scenes: &Path) -> Result<axode::scenario::Scenario> {
+    let path = axode::scenario::resolve(name, scenes);
+    Ok(axode::scenario::Scenario::load(&path)?)
+}
+
+/// Runs `trials` trials from `seed` on the machine's cores (rayon), in trial order.
+fn run_trials(
+    scenario: &axode::scenario::Scenario,
+    seed: u64,
+    trials: usize,
+) -> Result<Vec<axode::run::TrialResult>> {
+    use indicatif::{ProgressBar, ProgressStyle};
+    use rayon::prelude::*;
+    let bar = if trials > 1 {
+        let b = ProgressBar::new(trials as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{msg} [{bar:30}] {pos}/{len} trials, {elapsed} (eta {eta})",
+            )
+            .expect("valid template"),
+        );
+        b.set_message(scenario.name.clone());
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let results: Vec<_> = (0..trials)
+        .into_par_iter()
+        .map(|i| {
+            let r = axode::run::run_scenario(scenario, i, axode::run::trial_seed(seed, i));
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    Ok(results.into_iter().collect::<Result<Vec<_>, _>>()?)
+}
+
+fn run_named(args: RunArgs) -> Result<()> {
+    let scenario = load_scenario(&args.scenario, &args.scenes)?;
+    let seed = args.seed.unwrap_or(scenario.seed);
+    let trials = args.trials.unwrap_or(scenario.trials);
+    if trials == 0 {
+        bail!("--trials must be at least 1");
+    }
+    println!(
+        "scenario {}: {} ({} trial(s), seeds {}..{}, ChaCha8 per sensor)",
+        scenario.name,
+        scenario.description,
+        trials,
+        seed,
+        seed + trials as u64 - 1
+    );
+    let results = run_trials(&scenario, seed, trials)?;
+    for r in &results {
+        if trials > 1 {
+            println!("--- trial {} (seed {})", r.trial, r.seed);
+        }
+        for g in &r.ground_truth {
+            println!(
+                "segment {}: first true contact at {:.3} s, disk {} (σ = {:.1} mm)",
+                g.segment,
+                g.first_contact_s,
+                g.disk,
+                g.sigma_m * 1e3
+            );
+        }
+        print!("{}", r.results.to_text());
+        for l in &r.latency_s {
+            println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
+        }
+        let v = axode::run::check_trial(&scenario, r);
+        if !v.passed {
+            println!("expectations missed: {}", v.failures.join("; "));
+        }
+    }
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for r in &results {
+            write_csvs(dir, r)?;
+        }
+        println!("CSVs written to {}", dir.display());
+    }
+    if let Some(path) = &args.json {
+        let text = if results.len() == 1 {
+            serde_json::to_string_pretty(&results[0])
+        } else {
+            serde_json::to_string_pretty(&serde_json::json!({
+                "trials": results,
+                "summary": summary(&results),
+            }))
+        }
+        .expect("plain data");
+        std::fs::write(path, text + "\n")
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        println!("results written to {}", path.display());
+    }
+    Ok(())
+}
+
+/// Per segment over trials: detections, and the spread of the detection instants and latencies.
+fn summary(results: &[axode::run::TrialResult]) -> serde_json::Value {
+    let n = results.first().map_or(0, |r| r.results.segments.len());
+    let segments: Vec<serde_json::Value> = (1..=n)
+        .map(|k| {
+            let detected: Vec<f64> = results
+                .iter()
+                .filter_map(|r| {
+                    r.results
+                        .segments
+                        .iter()
+                        .find(|s| s.segment == k)?
+                        .detected_at_s
+                })
+                .collect();
+            let mut latencies: Vec<f64> = results
+                .iter()
+                .filter_map(|r| {
+                    r.latency_s
+                        .iter()
+                        .find(|l| l.segment == k)
+                        .map(|l| l.latency_s)
+                })
+                .collect();
+            latencies.sort_by(f64::total_cmp);
+            let spread = detected.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                - detected.iter().cloned().fold(f64::INFINITY, f64::min);
+            serde_json::json!({
+                "segment": k,
+                "detections": detected.len(),
+                "detection_spread_s": if detected.is_empty() { None } else { Some(spread) },
+                "median_latency_s": latencies.get(latencies.len() / 2),
+                "max_latency_s": latencies.last(),
+            })
+        })
+        .collect();
+    serde_json::json!({ "trials": results.len(), "segments": segments })
+}
+
+fn write_csvs(dir: &Path, r: &axode::run::TrialResult) -> Result<()> {
+    use std::fmt::Write as _;
+    let mut mu =
+        String::from("t_s,available_s,segment,mu_m,epsilon_m,gate_open,omega_model_rad_s\n");
+    for (k, recs) in r.mu.iter().enumerate() {
+        for rec in recs {
+            let s = &rec.step;
+            let _ = writeln!(
+                mu,
+                "{},{},{},{},{},{},{}",
+                s.t_s,
+                s.available_s,
+                k + 1,
+                s.score.map_or(String::new(), |m| m.to_string()),
+                s.threshold,
+                s.gate_open as u8,
+                s.omega_model_rad_s
+            );
+        }
+    }
+    let mut truth = String::from("t_s,segment,disk,obstacle,sigma_m,normal_force_n,distance_m\n");
+    for (t, contacts) in &r.contacts {
+        for c in contacts {
+            let _ = writeln!(
+                truth,
+                "{t},{},{},{},{},{},{}",
+                c.segment, c.disk, c.obstacle, c.sigma_m, c.normal_force_n, c.distance_m
+            );
+        }
+    }
+    let stem = format!("{}-trial{}", r.scenario, r.trial);
+    for (name, text) in [
+        (format!("{stem}-mu.csv"), mu),
+        (format!("{stem}-ground-truth.csv"), truth),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
+
+fn check(args: CheckArgs) -> Result<()> {
+    let names: Vec<String> = if args.scenarios.is_empty() {
+        axode::scenario::catalogue(&args.scenes)?
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect()
+    } else {
+        args.scenarios.clone()
+    };
+    let mut missed = 0;
+    println!("{:<22} {:>6} {:>6}  result", "scenario", "trial", "seed");
+    for name in &names {
+        let scenario = load_scenario(name, &args.scenes)?;
+        let trials = args
+            .max_trials
+            .map_or(scenario.trials, |m| m.min(scenario.trials));
+        for r in run_trials(&scenario, scenario.seed, trials)? {
+            let v = axode::run::check_trial(&scenario, &r);
+            if !v.passed {
+                missed += 1;
+            }
+            println!(
+                "{:<22} {:>6} {:>6}  {}",
+                scenario.name,
+                v.trial,
+                v.seed,
+                if v.passed {
+                    "pass".to_string()
+                } else {
+                    format!("MISS: {}", v.failures.join("; "))
+                }
+            );
+        }
+    }
+    if missed > 0 {
+        bail!("{missed} trial(s) missed their expectations");
+    }
+    println!("all expectations met");
     Ok(())
 }

@@ -40,9 +40,9 @@ pub fn model_disk_pose(robot: &Robot, psi: &[Psi], segment: usize, disk: usize) 
     pose
 }
 
-/// A rod across the bending plane of `segment`, placed so that disk `disk` reaches it at `at_s`
-/// while following `trajectory` on the free model: its axis along the plane's normal at that
-/// instant, its surface touching the disk's rim in the direction the disk is moving.
+/// A rod placed so that disk `disk` of `segment` reaches it at `at_s` while following
+/// `trajectory` on the free model: its axis in the disk's plane and across the disk's motion
+/// at that instant, its surface touching the disk's rim in the direction the disk moves.
 pub fn hit_rod(
     robot: &Robot,
     trajectory: &dyn Fn(f64) -> Vec<Psi>,
@@ -56,11 +56,19 @@ pub fn hit_rod(
     let dt = 1e-3;
     let here = model_disk_pose(robot, &trajectory(at_s), segment, disk);
     let ahead = model_disk_pose(robot, &trajectory(at_s + dt), segment, disk);
-    let base = model_disk_pose(robot, &trajectory(at_s), segment, 0);
-    let psi = trajectory(at_s)[segment - 1];
-    // The bending plane's normal Rz(−δ)·ŷ, in the segment base frame, then in the world.
-    let axis = base.rotation * (rot_z(-psi.delta) * Vec3::y());
     let motion = ahead.translation.vector - here.translation.vector;
+    // Broadside to the motion: the rod lies in the disk's plane, across the direction the disk
+    // moves, so it blocks that motion whichever way the bending plane turns (a rod across the
+    // bending plane alone lets δ-motion slide the disk along it).
+    let disk_axis = here.rotation * Vec3::z();
+    let axis = match motion.cross(&disk_axis).try_normalize(1e-12) {
+        Some(a) => a,
+        None => {
+            let base = model_disk_pose(robot, &trajectory(at_s), segment, 0);
+            let psi = trajectory(at_s)[segment - 1];
+            base.rotation * (rot_z(-psi.delta) * Vec3::y())
+        }
+    };
     let across = (motion - axis * axis.dot(&motion)).normalize();
     let rim = robot.segments[segment - 1].disk_radius_m;
     let center = here.translation.vector + across * (rim + radius_m);

@@ -1,5 +1,4 @@
-//! The loop that drives the pipeline over a stream of samples and hands results to sinks.
-//! Today the stream is a replayed log; the simulator will feed the same loop.
+//! The pipeline over a finished stream of samples (a replayed log).
 
 use crate::pipeline::{Pipeline, PipelineConfig, PipelineError, PipelineEvent};
 use crate::robot::Robot;

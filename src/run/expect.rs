@@ -1,0 +1,77 @@
+//! Scoring a trial against its scenario's `[expect]` block.
+
+use super::scenario::TrialResult;
+use crate::scenario::Scenario;
+
+/// Whether a trial met its expectations, and every way it did not.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Verdict {
+    pub scenario: String,
+    pub trial: usize,
+    pub seed: u64,
+    pub passed: bool,
+    pub failures: Vec<String>,
+}
+
+/// Checks one trial. A detection is false when its segment was never truly touched before it
+/// detected, unless the paper's reading explains it as the effect of a distal contact (A3).
+pub fn check_trial(scenario: &Scenario, trial: &TrialResult) -> Verdict {
+    let e = &scenario.expect;
+    let r = &trial.results;
+    let mut failures = Vec::new();
+    let seg = |k: usize| r.segments.iter().find(|s| s.segment == k);
+    let truth = |k: usize| trial.ground_truth.iter().find(|g| g.segment == k);
+    for &k in &e.detect {
+        if !seg(k).is_some_and(|s| s.detected) {
+            failures.push(format!("segment {k} did not detect"));
+        }
+    }
+    for &(k, bound) in &e.max_latency_s {
+        match trial.latency_s.iter().find(|l| l.segment == k) {
+            Some(l) if l.latency_s <= bound => {}
+            Some(l) => failures.push(format!(
+                "segment {k}: latency {:.3} s over the bound {bound:.3} s",
+                l.latency_s
+            )),
+            None => failures.push(format!(
+                "segment {k}: no latency (no detection or no true contact)"
+            )),
+        }
+    }
+    if let Some(tol) = e.localization_tolerance_disks {
+        for &k in &e.detect {
+            let (Some(s), Some(g)) = (seg(k), truth(k)) else {
+                continue;
+            };
+            match &s.localization {
+                Some(loc) if loc.disk.abs_diff(g.disk) <= tol => {}
+                Some(loc) => failures.push(format!(
+                    "segment {k}: localized at disk {}, truly touched at disk {} (tolerance {tol})",
+                    loc.disk, g.disk
+                )),
+                None if s.detected => {
+                    failures.push(format!("segment {k}: detected but not localized"))
+                }
+                None => {}
+            }
+        }
+    }
+    if e.no_false_detections {
+        for s in r.segments.iter().filter(|s| s.detected) {
+            let touched_before = truth(s.segment)
+                .zip(s.detected_at_s)
+                .is_some_and(|(g, d)| g.first_contact_s <= d + trial.tracker_latency_s);
+            let explained = r.reading.affected.iter().any(|a| a.segment == s.segment);
+            if !touched_before && !explained {
+                failures.push(format!("segment {}: false detection", s.segment));
+            }
+        }
+    }
+    Verdict {
+        scenario: scenario.name.clone(),
+        trial: trial.trial,
+        seed: trial.seed,
+        passed: failures.is_empty(),
+        failures,
+    }
+}

@@ -1,0 +1,11 @@
+//! The loop: step the simulator, sample the virtual trackers, run the pipeline, apply the
+//! reaction, collect ground truth, hand results to sinks. Replayed logs go through
+//! [`run_stream`]; named scenarios through [`run_scenario`].
+
+mod expect;
+mod scenario;
+mod stream;
+
+pub use expect::{check_trial, Verdict};
+pub use scenario::{run_scenario, trial_seed, GroundTruth, Latency, RunError, TrialResult};
+pub use stream::{median_period_s, run_stream, StreamRun, StreamSource};

@@ -1,0 +1,332 @@
+//! One trial of a named scenario: the simulated robot follows its trajectory into its
+//! obstacles, virtual trackers sample it, the pipeline watches the samples, the reaction acts on
+//! detections, and ground truth is kept for scoring.
+
+use crate::math::THETA_0;
+use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
+use crate::robot::{Robot, RobotError};
+use crate::sample::{Psi, PsiDot, Sample};
+use crate::scenario::{ObstacleSpec, Reaction, Scenario};
+use crate::sensors::{SensorError, TrackerPreset, TrackerSample, TrackerSystem};
+use crate::sim::{hit_rod, ContactTruth, ObstacleError, SimConfig, SimError, Simulator};
+use crate::sinks::report::{PipelineInfo, Results, SourceInfo};
+use std::collections::VecDeque;
+
+/// Simulated time before t = 0 in which the robot goes from straight to ψ(0) and settles, s.
+const PREROLL_RAMP_S: f64 = 1.0;
+const PREROLL_HOLD_S: f64 = 0.5;
+
+/// Why a trial cannot run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    #[error("scenario {scenario}: {source}")]
+    Sim { scenario: String, source: SimError },
+    #[error("scenario {scenario}: {source}")]
+    Obstacle {
+        scenario: String,
+        source: ObstacleError,
+    },
+    #[error("scenario {scenario}: {source}")]
+    Sensors {
+        scenario: String,
+        source: SensorError,
+    },
+    #[error("scenario {scenario}: unknown sensor preset {preset:?}")]
+    Preset { scenario: String, preset: String },
+    #[error("scenario {scenario}: {source}")]
+    Pipeline {
+        scenario: String,
+        source: PipelineError,
+    },
+}
+
+/// The first true contact of a segment.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GroundTruth {
+    pub segment: usize,
+    pub first_contact_s: f64,
+    pub disk: usize,
+    pub sigma_m: f64,
+}
+
+/// Detection latency of a segment that detected and was truly touched: the instant the
+/// detection was delivered (its newest sample plus the tracker's latency) minus the first true
+/// contact.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Latency {
+    pub segment: usize,
+    pub latency_s: f64,
+}
+
+/// One trial's results document (DESIGN.md "Results") and what the CSVs and viewer need.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TrialResult {
+    pub scenario: String,
+    pub trial: usize,
+    pub seed: u64,
+    #[serde(flatten)]
+    pub results: Results,
+    pub ground_truth: Vec<GroundTruth>,
+    pub latency_s: Vec<Latency>,
+    /// Tracker latency added to detection instants for `latency_s`, s.
+    pub tracker_latency_s: f64,
+    /// μ_k(t) of every segment (index k − 1).
+    #[serde(skip)]
+    pub mu: Vec<Vec<SmdRecord>>,
+    /// The touching contacts at every tracker sample instant.
+    #[serde(skip)]
+    pub contacts: Vec<(f64, Vec<ContactTruth>)>,
+}
+
+/// The seed of trial `trial` of a scenario whose seed is `seed`: consecutive seeds, so trial 0
+/// is the scenario's own seed and `--seed N --trials 1` reproduces trial N − seed exactly.
+pub fn trial_seed(seed: u64, trial: usize) -> u64 {
+    seed.wrapping_add(trial as u64)
+}
+
+/// The commanded ψ with the reaction applied: segment k frozen from `frozen[k]`'s instant on.
+struct Command<'a> {
+    scenario: &'a Scenario,
+    frozen: Vec<Option<(f64, Psi)>>,
+}
+
+impl Command<'_> {
+    fn at(&self, t_s: f64) -> (Vec<Psi>, Vec<PsiDot>) {
+        let (mut psi, mut psi_dot) = self.scenario.trajectory.at(t_s);
+        for (k, f) in self.frozen.iter().enumerate() {
+            if let Some((t_f, held)) = f {
+                if t_s >= *t_f {
+                    psi[k] = *held;
+                    psi_dot[k] = PsiDot::default();
+                }
+            }
+        }
+        (psi, psi_dot)
+    }
+
+    fn freeze(&mut self, segment: usize, t_s: f64) {
+        if self.frozen[segment - 1].is_none() {
+            let psi = self.at(t_s).0[segment - 1];
+            self.frozen[segment - 1] = Some((t_s, psi));
+        }
+    }
+}
+
+/// Runs trial `trial` of `scenario` with `seed`.
+pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<TrialResult, RunError> {
+    let name = scenario.name.clone();
+    let sim_err = |source| RunError::Sim {
+        scenario: name.clone(),
+        source,
+    };
+    let robot = Robot::load(&scenario.robot_file)?;
+    let config = scenario.physics.apply(SimConfig::default());
+    let dt_s = config.dt_s;
+    let mut sim = Simulator::new(&robot, config).map_err(sim_err)?;
+
+    // Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts.
+    let psi0 = scenario.trajectory.at(0.0).0;
+    while sim.t_s() < PREROLL_RAMP_S + PREROLL_HOLD_S - 0.5 * dt_s {
+        let f = (sim.t_s() / PREROLL_RAMP_S).min(1.0);
+        let now: Vec<Psi> = psi0
+            .iter()
+            .map(|p| Psi {
+                theta_l: THETA_0 + f * (p.theta_l - THETA_0),
+                delta: f * p.delta,
+            })
+            .collect();
+        sim.set_command(&now).map_err(sim_err)?;
+        sim.step().map_err(sim_err)?;
+    }
+    let t0 = sim.t_s();
+
+    let free_path = |t: f64| scenario.trajectory.at(t).0;
+    for spec in &scenario.obstacles {
+        let obstacle = match spec {
+            ObstacleSpec::Explicit(o) => o.clone(),
+            ObstacleSpec::Hit {
+                name,
+                segment,
+                disk,
+                at_s,
+                radius_m,
+                length_m,
+                friction,
+                compliance,
+            } => {
+                let mut rod = hit_rod(
+                    &robot, &free_path, *segment, *disk, *at_s, *radius_m, *length_m, name,
+                );
+                rod.friction = *friction;
+                rod.compliance = *compliance;
+                rod
+            }
+        };
+        sim.add_obstacle(&obstacle)
+            .map_err(|source| RunError::Obstacle {
+                scenario: name.clone(),
+                source,
+            })?;
+    }
+
+    let preset = tracker_preset(scenario)?;
+    let tracker_latency_s = preset.latency_s;
+    let mut trackers =
+        TrackerSystem::new(&robot, &preset, seed).map_err(|source| RunError::Sensors {
+            scenario: name.clone(),
+            source,
+        })?;
+    let pipe_err = |source| RunError::Pipeline {
+        scenario: name.clone(),
+        source,
+    };
+    let pipeline_config = scenario.pipeline.to_config();
+    let mut pipeline = Pipeline::new(&robot, &pipeline_config).map_err(pipe_err)?;
+
+    let mut command = Command {
+        scenario,
+        frozen: vec![None; robot.n_segments()],
+    };
+    let mut queue: VecDeque<TrackerSample> = VecDeque::new();
+    let mut truth: Vec<Option<GroundTruth>> = vec![None; robot.n_segments()];
+    let mut contacts_timeline = Vec::new();
+    let (mut samples, mut dropouts, mut sample_times) = (0usize, 0usize, Vec::new());
+    let mut t = 0.0;
+    while t < scenario.duration_s - 0.5 * dt_s {
+        sim.set_command(&command.at(t).0).map_err(sim_err)?;
+        sim.step().map_err(sim_err)?;
+        t = sim.t_s() - t0;
+        let mut snap = sim.snapshot();
+        snap.t_s = t;
+        for (k, first) in sim.first_contact_s().iter().enumerate() {
+            if let (Some(t_c), None) = (first, &truth[k]) {
+                if let Some(c) = snap.contacts.iter().find(|c| c.segment == k + 1) {
+                    truth[k] = Some(GroundTruth {
+                        segment: k + 1,
+                        first_contact_s: t_c - t0,
+                        disk: c.disk,
+                        sigma_m: c.sigma_m,
+                    });
+                }
+            }
+        }
+        for s in trackers.observe(&snap) {
+            contacts_timeline.push((s.t_s, snap.contacts.clone()));
+            queue.push_back(s);
+        }
+        while queue.front().is_some_and(|s| s.delivered_s <= t + 1e-12) {
+            let s = queue.pop_front().expect("checked");
+            let (psi, psi_dot) = command.at(s.t_s);
+            dropouts += s
+                .poses
+                .iter()
+                .zip(&s.truth)
+                .filter(|(p, t)| p.is_none() && t.is_some())
+                .count();
+            samples += 1;
+            sample_times.push(s.t_s);
+            let events = pipeline
+                .push(&Sample {
+                    t_s: s.t_s,
+                    psi,
+                    psi_dot,
+                    sensors: s.poses,
+                })
+                .map_err(pipe_err)?;
+            for e in events {
+                if let PipelineEvent::Detected { segment, .. } = e {
+                    match scenario.reaction {
+                        Reaction::None => {}
+                        Reaction::StopSegment => command.freeze(segment, t),
+                        Reaction::HoldAll => {
+                            for k in 1..=robot.n_segments() {
+                                command.freeze(k, t);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    let period = median_spacing(&sample_times);
+    let info = PipelineInfo {
+        config: pipeline_config,
+        estimator_name: pipeline.estimator_name(),
+        estimator_delay_s: pipeline.estimator_delay_s(period),
+    };
+    let source = SourceInfo {
+        robot: robot.name.clone(),
+        robot_file: scenario.robot_file.display().to_string(),
+        log_file: None,
+        samples,
+        dropouts,
+        sample_period_s: period,
+    };
+    let outcomes = pipeline.outcomes();
+    let results = Results::new(&robot, &outcomes, |k| pipeline.records(k), info, source);
+    let ground_truth: Vec<GroundTruth> = truth.into_iter().flatten().collect();
+    let latency_s = outcomes
+        .iter()
+        .filter_map(|o| {
+            let d = o.detection?;
+            let g = ground_truth.iter().find(|g| g.segment == o.segment)?;
+            Some(Latency {
+                segment: o.segment,
+                latency_s: d.detected_available_s + tracker_latency_s - g.first_contact_s,
+            })
+        })
+        .collect();
+    Ok(TrialResult {
+        scenario: scenario.name.clone(),
+        trial,
+        seed,
+        results,
+        ground_truth,
+        latency_s,
+        tracker_latency_s,
+        mu: (1..=robot.n_segments())
+            .map(|k| pipeline.records(k).to_vec())
+            .collect(),
+        contacts: contacts_timeline,
+    })
+}
+
+fn tracker_preset(scenario: &Scenario) -> Result<TrackerPreset, RunError> {
+    let mut p =
+        TrackerPreset::by_name(&scenario.sensors.preset).ok_or_else(|| RunError::Preset {
+            scenario: scenario.name.clone(),
+            preset: scenario.sensors.preset.clone(),
+        })?;
+    let o = &scenario.sensors.overrides;
+    let set = |slot: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *slot = v;
+        }
+    };
+    set(&mut p.rate_hz, o.rate_hz);
+    set(&mut p.jitter_position_m, o.jitter_position_m);
+    set(&mut p.jitter_rotation_rad, o.jitter_rotation_rad);
+    set(&mut p.accuracy_position_m, o.accuracy_position_m);
+    set(&mut p.accuracy_rotation_rad, o.accuracy_rotation_rad);
+    set(&mut p.latency_s, o.latency_s);
+    set(&mut p.dropout_probability, o.dropout_probability);
+    set(&mut p.quantization_position_m, o.quantization_position_m);
+    set(
+        &mut p.quantization_rotation_rad,
+        o.quantization_rotation_rad,
+    );
+    Ok(p)
+}
+
+fn median_spacing(times: &[f64]) -> f64 {
+    let mut dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    if dt.is_empty() {
+        return 0.0;
+    }
+    dt.sort_by(f64::total_cmp);
+    dt[dt.len() / 2]
+}

@@ -1,0 +1,141 @@
+//! Named scenarios end to end: determinism, ground truth, reactions, and the regression of
+//! detection on the scenarios that meet their expectations today.
+
+use axode::run::{check_trial, run_scenario, trial_seed};
+use axode::scenario::{Reaction, Scenario};
+use std::process::Command;
+
+fn scene(name: &str) -> Scenario {
+    let path = format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Scenario::load(path.as_ref()).unwrap()
+}
+
+#[test]
+fn the_same_seed_gives_byte_identical_json_and_another_seed_does_not() {
+    let s = scene("single-seg3");
+    let json = |seed| serde_json::to_string(&run_scenario(&s, 0, seed).unwrap()).unwrap();
+    let (a, b, c) = (json(4), json(4), json(5));
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    assert!(a.contains("\"seed\":4"));
+}
+
+#[test]
+fn ground_truth_names_the_disk_the_rod_was_placed_for() {
+    let s = scene("single-seg3");
+    let r = run_scenario(&s, 0, s.seed).unwrap();
+    let g = &r.ground_truth[0];
+    assert_eq!((g.segment, g.disk), (3, 4));
+    assert!(
+        (g.first_contact_s - 3.0).abs() < 0.3,
+        "{}",
+        g.first_contact_s
+    );
+    let l = r.latency_s.iter().find(|l| l.segment == 3).unwrap();
+    assert!(l.latency_s > 0.0 && l.latency_s < 1.0, "{}", l.latency_s);
+}
+
+#[test]
+fn stop_segment_freezes_the_command_of_the_segment_that_detected() {
+    let mut s = scene("single-seg3");
+    s.reaction = Reaction::StopSegment;
+    let r = run_scenario(&s, 0, s.seed).unwrap();
+    let detected = r.results.segments[2].detected_at_s.unwrap();
+    // After the detection segment 3's commanded ψ stops changing; segment 2's keeps moving.
+    let after: Vec<_> = r.mu[2]
+        .iter()
+        .filter(|m| m.step.t_s > detected + 0.1)
+        .collect();
+    assert!(after.len() > 10);
+    assert!(after
+        .iter()
+        .all(|m| m.psi_dot.theta_l_dot == 0.0 && m.psi_dot.delta_dot == 0.0));
+    assert!(after.windows(2).all(|w| w[0].psi == w[1].psi));
+    let seg2_after = r.mu[1]
+        .iter()
+        .find(|m| m.step.t_s > detected + 0.1)
+        .unwrap();
+    assert!(seg2_after.psi_dot.theta_l_dot != 0.0);
+}
+
+/// The CI regression: a change that slows detection past a bound, adds a false detection or
+/// loses a true one fails here. Scenarios and trials are the ones that meet their
+/// expectations today (see docs/scenarios.md for those that do not yet).
+#[test]
+fn the_regression_scenarios_meet_their_expectations() {
+    for (name, trials) in [("free-motion", 4), ("single-seg3", 4)] {
+        let s = scene(name);
+        for i in 0..trials {
+            let r = run_scenario(&s, i, trial_seed(s.seed, i)).unwrap();
+            let v = check_trial(&s, &r);
+            assert!(v.passed, "{name} trial {i}: {:?}", v.failures);
+        }
+    }
+}
+
+#[test]
+fn the_cli_lists_runs_and_checks() {
+    let bin = env!("CARGO_BIN_EXE_axode");
+    let scenes = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes");
+    let out = Command::new(bin)
+        .args(["list", "--scenes", scenes])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && text.contains("free-motion") && text.contains("single-seg3"),
+        "{text}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("r.json");
+    let out = Command::new(bin)
+        .args([
+            "run",
+            "single-seg3",
+            "--scenes",
+            scenes,
+            "--seed",
+            "2",
+            "--trials",
+            "1",
+            "--json",
+        ])
+        .arg(&json)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("first true contact") && text.contains("latency"),
+        "{text}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(doc["seed"], 2);
+    assert_eq!(doc["ground_truth"][0]["segment"], 3);
+    assert!(dir.path().join("single-seg3-trial0-mu.csv").exists());
+    // A deliberately slowed detector (Q = 3 s) misses its latency bound: check exits non-zero.
+    let slow = dir.path().join("slow.toml");
+    let text = std::fs::read_to_string(format!("{scenes}/single-seg3.toml"))
+        .unwrap()
+        .replace(
+            "robot = \"robots/bajo2012.toml\"",
+            &format!("robot = \"{scenes}/robots/bajo2012.toml\""),
+        )
+        .replace("[sensors]", "[pipeline]\nwindow_q_s = 3.0\n\n[sensors]")
+        .replace("trials = 10", "trials = 1");
+    std::fs::write(&slow, text).unwrap();
+    let out = Command::new(bin).arg("check").arg(&slow).output().unwrap();
+    assert!(
+        !out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("MISS"));
+}
