@@ -21,3 +21,4 @@ pub mod sensors;
 pub mod sim;
 pub mod sinks;
 pub mod synth;
+pub(crate) mod text_pos;

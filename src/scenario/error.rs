@@ -67,38 +67,11 @@ pub enum ScenarioError {
     },
 }
 
-/// 1-based (line, column) of byte offset `offset` in `text`; the column counts characters.
-///
-/// Offsets past the end are clamped to the end and offsets inside a multi-byte character
-/// count that character, so this never panics whatever the parser reports.
-pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let bytes = text.as_bytes();
-    let before = &bytes[..offset.min(bytes.len())];
-    let line_start = before
-        .iter()
-        .rposition(|&b| b == b'\n')
-        .map_or(0, |i| i + 1);
-    let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
-    let column = 1 + before[line_start..]
-        .iter()
-        .filter(|&&b| b & 0xC0 != 0x80)
-        .count();
-    (line, column)
-}
+pub(crate) use crate::text_pos::line_column;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn line_column_is_one_based_and_counts_characters() {
-        let text = "a = 1\nbé = 2\n";
-        assert_eq!(line_column(text, 0), (1, 1));
-        assert_eq!(line_column(text, 6), (2, 1));
-        assert_eq!(line_column(text, 6 + 6), (2, 6));
-        assert_eq!(line_column(text, 1000), (3, 1));
-        assert_eq!(line_column(text, 8), (2, 3));
-    }
 
     #[test]
     fn display_is_path_line_column_field_message() {
