@@ -63,7 +63,7 @@ fn stop_segment_freezes_the_command_of_the_segment_that_detected() {
 /// expectations today (see docs/scenarios.md for those that do not yet).
 #[test]
 fn the_regression_scenarios_meet_their_expectations() {
-    for (name, trials) in [("free-motion", 4), ("single-seg3", 4)] {
+    for (name, trials) in [("free-motion", 4), ("single-seg3", 4), ("soft-obstacle", 2)] {
         let s = scene(name);
         for i in 0..trials {
             let r = run_scenario(&s, i, trial_seed(s.seed, i)).unwrap();

@@ -204,33 +204,48 @@ fn every_obstacle_kind_is_touched_by_the_disk_it_blocks() {
 }
 
 #[test]
-fn a_compliant_obstacle_yields_and_a_rigid_one_does_not() {
+fn a_compliant_obstacle_pushes_back_with_its_spring_force() {
+    // A soft sphere set 1 mm into the straight robot's tip: at rest, the contact force on the
+    // disk equals the sphere's spring force k·d, and it yields where a rigid one does not.
     let robot = robot();
-    let traj = bend(2);
-    let psi_of = |t: f64| traj.at(t).0;
-    let rigid = hit_rod(&robot, &psi_of, 2, 5, 2.0, 0.003, 0.06, "rod");
-    let soft = Obstacle {
-        compliance: Some(Compliance {
-            stiffness_n_m: 20.0,
-            damping_n_s_m: 0.5,
-        }),
-        ..rigid.clone()
+    let k = 100.0;
+    let run = |compliance: Option<Compliance>| {
+        let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+        let tip = sim.snapshot().disks[2][6].translation.vector;
+        let center = tip + Vec3::new(robot.segments[2].disk_radius_m + 0.005 - 0.001, 0.0, 0.0);
+        let shape = ObstacleShape::Sphere {
+            center_m: center,
+            radius_m: 0.005,
+        };
+        sim.add_obstacle(&Obstacle {
+            name: "s".into(),
+            shape,
+            friction: 0.5,
+            compliance,
+        })
+        .unwrap();
+        sim.run_until(1.5).unwrap();
+        let force: f64 = sim
+            .snapshot()
+            .contacts
+            .iter()
+            .map(|c| c.normal_force_n)
+            .sum();
+        (force, sim.soft_displacements_m().first().copied())
     };
-    let r_rigid = run(&rigid, &traj, 3.5);
-    let r_soft = run(&soft, &traj, 3.5);
-    let travel = |r: &Run| {
-        (r.end.disks[1][5].translation.vector
-            - r.at_contact.as_ref().unwrap().disks[1][5]
-                .translation
-                .vector)
-            .norm()
-    };
+    let (force, pushed) = run(Some(Compliance {
+        stiffness_n_m: k,
+        damping_n_s_m: 0.05,
+    }));
+    let pushed = pushed.unwrap();
+    assert!(pushed > 1e-6, "the soft sphere did not yield");
     assert!(
-        travel(&r_soft) > 2.0 * travel(&r_rigid),
-        "soft {} vs rigid {}",
-        travel(&r_soft),
-        travel(&r_rigid)
+        (force - k * pushed).abs() < 0.1 * k * pushed,
+        "force {force} N vs k·d {} N",
+        k * pushed
     );
+    let (_, rigid) = run(None);
+    assert!(rigid.is_none());
 }
 
 #[test]

@@ -211,26 +211,64 @@ impl Obstacle {
         )))
     }
 
-    /// Adds the obstacle to the world; returns its collider.
-    pub(crate) fn insert(&self, world: &mut PhysicsWorld) -> Result<ColliderHandle, ObstacleError> {
+    /// Adds the obstacle to the world; returns its collider and, for a compliant obstacle, the
+    /// body that carries it (at rest at the origin), whose spring the simulator applies.
+    pub(crate) fn insert(
+        &self,
+        world: &mut PhysicsWorld,
+        dt_s: f64,
+    ) -> Result<(ColliderHandle, Option<SoftCarrier>), ObstacleError> {
         self.validate()?;
         let collider = self.collider()?;
         Ok(match self.compliance {
-            None => world.insert(RigidBodyBuilder::fixed(), collider).1,
+            None => (world.insert(RigidBodyBuilder::fixed(), collider).1, None),
             Some(c) => {
-                let anchor = world.insert_body(RigidBodyBuilder::fixed());
+                // The spring is applied explicitly each step, so the carrier is made heavy
+                // enough for the step to follow it (ω·dt = 0.5) — and never lighter than
+                // 1 g. The motion is quasi-static; its inertia does not show.
+                let mass_kg = (4.0 * c.stiffness_n_m * dt_s * dt_s).max(SOFT_MASS_KG);
                 let (body, handle) = world.insert(
-                    RigidBodyBuilder::dynamic().additional_mass(SOFT_MASS_KG),
+                    RigidBodyBuilder::dynamic()
+                        .additional_mass(mass_kg)
+                        .lock_rotations(),
                     collider.density(0.0),
                 );
-                let mut joint = GenericJointBuilder::new(JointAxesMask::ANG_AXES);
-                for axis in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ] {
-                    joint = joint.motor_position(axis, 0.0, c.stiffness_n_m, c.damping_n_s_m);
-                }
-                world.insert_impulse_joint(anchor, body, joint);
-                handle
+                (
+                    handle,
+                    Some(SoftCarrier {
+                        body,
+                        compliance: c,
+                        mass_kg,
+                    }),
+                )
             }
         })
+    }
+}
+
+/// The body of a compliant obstacle and its spring to where it was placed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SoftCarrier {
+    pub body: RigidBodyHandle,
+    pub compliance: Compliance,
+    pub mass_kg: f64,
+}
+
+impl SoftCarrier {
+    /// Spring and damper back to the placement (the body's origin), clamped so that the
+    /// explicit damping stays stable (c·dt < m).
+    pub fn apply(&self, world: &mut PhysicsWorld, dt_s: f64) {
+        let body = &mut world.bodies[self.body];
+        let x = body.translation();
+        let v = body.linvel();
+        let c = self.compliance.damping_n_s_m.min(0.9 * self.mass_kg / dt_s);
+        body.reset_forces(false);
+        body.add_force(-x * self.compliance.stiffness_n_m - v * c, true);
+    }
+
+    /// How far the obstacle has been pushed from its placement, m.
+    pub fn displacement_m(&self, world: &PhysicsWorld) -> f64 {
+        world.bodies[self.body].translation().length()
     }
 }
 

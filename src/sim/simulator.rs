@@ -7,7 +7,7 @@ use super::config::SimConfig;
 use super::contacts::{touching, ContactTruth};
 use super::convert::{to_glam_vec, to_na_iso, to_na_vec};
 use super::error::SimError;
-use super::obstacle::{Obstacle, ObstacleError};
+use super::obstacle::{Obstacle, ObstacleError, SoftCarrier};
 use super::snapshot::{ActuatorState, Snapshot};
 use crate::math::{so3_log, Iso3, Vec3};
 use crate::robot::{Drive, Robot};
@@ -35,6 +35,7 @@ pub struct Simulator {
     /// Collider of every disk (global index) and of every obstacle with its name.
     disk_colliders: Vec<ColliderHandle>,
     obstacles: Vec<(ColliderHandle, String)>,
+    soft: Vec<SoftCarrier>,
     /// First time each segment touched an obstacle, s.
     first_contact_s: Vec<Option<f64>>,
     /// Persistent external torques on global disks, N·m (world frame).
@@ -83,6 +84,7 @@ impl Simulator {
             actuation: true,
             disk_colliders: built.colliders,
             obstacles: Vec::new(),
+            soft: Vec::new(),
             first_contact_s: vec![None; robot.n_segments()],
             torques: Vec::new(),
             t_s: 0.0,
@@ -117,9 +119,19 @@ impl Simulator {
                 message: "two obstacles have this name".into(),
             });
         }
-        let handle = obstacle.insert(&mut self.world)?;
+        let (handle, soft) = obstacle.insert(&mut self.world, self.config.dt_s)?;
         self.obstacles.push((handle, obstacle.name.clone()));
+        self.soft.extend(soft);
         Ok(())
+    }
+
+    /// How far each compliant obstacle has been pushed from its placement, m (in the order
+    /// they were added).
+    pub fn soft_displacements_m(&self) -> Vec<f64> {
+        self.soft
+            .iter()
+            .map(|s| s.displacement_m(&self.world))
+            .collect()
     }
 
     /// First instant each segment touched an obstacle (index k − 1), s.
@@ -176,6 +188,9 @@ impl Simulator {
         self.reanchor_springs();
         if self.actuation {
             self.apply_actuators(&poses);
+        }
+        for s in &self.soft {
+            s.apply(&mut self.world, self.config.dt_s);
         }
         for &(g, torque) in &self.torques {
             self.world.bodies[self.bodies[g]].add_torque(to_glam_vec(&torque), true);
