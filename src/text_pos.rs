@@ -1,4 +1,77 @@
-//! Positions in a text file as an editor shows them, for error messages.
+//! Positions in a text file as an editor shows them, and the value checks that report them.
+
+use crate::math::Vec3;
+use std::ops::Range;
+use toml::Spanned;
+
+/// Checks of spanned TOML values shared by the robot and scene loaders: each failure becomes
+/// the loader's own error pointing at the value.
+pub(crate) trait SpannedChecks {
+    type Error;
+
+    /// The loader's error for `field` at `span` (a byte range of the file).
+    fn err(&self, span: Range<usize>, field: &str, message: String) -> Self::Error;
+
+    /// `value` finite and > 0.
+    fn positive(&self, v: &Spanned<f64>, field: &str) -> Result<f64, Self::Error> {
+        let x = *v.get_ref();
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(v.span(), field, format!("must be positive, got {x}")))
+        }
+    }
+
+    /// `value` finite and ≥ 0.
+    fn non_negative(&self, v: &Spanned<f64>, field: &str) -> Result<f64, Self::Error> {
+        let x = *v.get_ref();
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                field,
+                format!("must be zero or positive, got {x}"),
+            ))
+        }
+    }
+
+    /// `value` in [0, 1].
+    fn probability(&self, v: &Spanned<f64>, field: &str) -> Result<f64, Self::Error> {
+        let x = *v.get_ref();
+        if (0.0..=1.0).contains(&x) {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                field,
+                format!("must be a probability in [0, 1], got {x}"),
+            ))
+        }
+    }
+
+    fn finite(&self, v: &Spanned<f64>, field: &str) -> Result<f64, Self::Error> {
+        let x = *v.get_ref();
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(v.span(), field, format!("must be a finite number, got {x}")))
+        }
+    }
+
+    fn finite3(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<Vec3, Self::Error> {
+        let a = *v.get_ref();
+        if a.iter().all(|x| x.is_finite()) {
+            Ok(Vec3::new(a[0], a[1], a[2]))
+        } else {
+            Err(self.err(
+                v.span(),
+                field,
+                format!("must be three finite numbers, got {a:?}"),
+            ))
+        }
+    }
+}
 
 /// 1-based (line, column) of byte offset `offset` in `text`; the column counts characters.
 ///

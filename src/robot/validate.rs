@@ -6,7 +6,7 @@
 use std::ops::Range;
 use std::path::Path;
 
-use toml::Spanned;
+use crate::text_pos::SpannedChecks;
 
 use crate::math::{Iso3, Quat, Vec3};
 
@@ -28,7 +28,9 @@ struct Ctx<'a> {
     path: &'a Path,
 }
 
-impl Ctx<'_> {
+impl SpannedChecks for Ctx<'_> {
+    type Error = RobotError;
+
     fn err(&self, span: Range<usize>, field: &str, message: String) -> RobotError {
         let (line, column) = line_column(self.text, span.start);
         RobotError::Invalid {
@@ -39,53 +41,9 @@ impl Ctx<'_> {
             message,
         }
     }
-
-    /// `value` finite and > 0.
-    fn positive(&self, v: &Spanned<f64>, field: &str) -> Result<f64, RobotError> {
-        let x = *v.get_ref();
-        if x.is_finite() && x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(v.span(), field, format!("must be positive, got {x}")))
-        }
-    }
-
-    /// `value` finite and ≥ 0.
-    fn non_negative(&self, v: &Spanned<f64>, field: &str) -> Result<f64, RobotError> {
-        let x = *v.get_ref();
-        if x.is_finite() && x >= 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(
-                v.span(),
-                field,
-                format!("must be zero or positive, got {x}"),
-            ))
-        }
-    }
-
-    fn finite(&self, v: &Spanned<f64>, field: &str) -> Result<f64, RobotError> {
-        let x = *v.get_ref();
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(v.span(), field, format!("must be a finite number, got {x}")))
-        }
-    }
-
-    fn finite3(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<Vec3, RobotError> {
-        let a = *v.get_ref();
-        if a.iter().all(|x| x.is_finite()) {
-            Ok(Vec3::new(a[0], a[1], a[2]))
-        } else {
-            Err(self.err(
-                v.span(),
-                field,
-                format!("must be three finite numbers, got {a:?}"),
-            ))
-        }
-    }
 }
+
+impl Ctx<'_> {}
 
 /// Validates `raw` (parsed from `text`) and converts it to the SI [`Robot`].
 pub(crate) fn build(raw: RawRobot, text: &str, path: &Path) -> Result<Robot, RobotError> {

@@ -13,6 +13,8 @@ use std::path::Path;
 
 use toml::Spanned;
 
+use crate::text_pos::SpannedChecks;
+
 use crate::estimate::{EstimatorConfig, FitMode};
 use crate::localize::Aggregate;
 use crate::math::Vec3;
@@ -50,7 +52,9 @@ struct Ctx<'a> {
     path: &'a Path,
 }
 
-impl Ctx<'_> {
+impl SpannedChecks for Ctx<'_> {
+    type Error = ScenarioError;
+
     fn err(&self, span: Range<usize>, field: &str, message: String) -> ScenarioError {
         let (line, column) = line_column(self.text, span.start);
         ScenarioError::Invalid {
@@ -61,66 +65,11 @@ impl Ctx<'_> {
             message,
         }
     }
+}
 
+impl Ctx<'_> {
     fn missing(&self, span: Range<usize>, field: &str, why: &str) -> ScenarioError {
         self.err(span, field, format!("is required{why}"))
-    }
-
-    fn positive(&self, v: &Spanned<f64>, field: &str) -> Result<f64, ScenarioError> {
-        let x = *v.get_ref();
-        if x.is_finite() && x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(v.span(), field, format!("must be positive, got {x}")))
-        }
-    }
-
-    fn non_negative(&self, v: &Spanned<f64>, field: &str) -> Result<f64, ScenarioError> {
-        let x = *v.get_ref();
-        if x.is_finite() && x >= 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(
-                v.span(),
-                field,
-                format!("must be zero or positive, got {x}"),
-            ))
-        }
-    }
-
-    fn probability(&self, v: &Spanned<f64>, field: &str) -> Result<f64, ScenarioError> {
-        let x = *v.get_ref();
-        if (0.0..=1.0).contains(&x) {
-            Ok(x)
-        } else {
-            Err(self.err(
-                v.span(),
-                field,
-                format!("must be a probability in [0, 1], got {x}"),
-            ))
-        }
-    }
-
-    fn finite(&self, v: &Spanned<f64>, field: &str) -> Result<f64, ScenarioError> {
-        let x = *v.get_ref();
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(v.span(), field, format!("must be a finite number, got {x}")))
-        }
-    }
-
-    fn finite3(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<Vec3, ScenarioError> {
-        let a = *v.get_ref();
-        if a.iter().all(|x| x.is_finite()) {
-            Ok(Vec3::new(a[0], a[1], a[2]))
-        } else {
-            Err(self.err(
-                v.span(),
-                field,
-                format!("must be three finite numbers, got {a:?}"),
-            ))
-        }
     }
 
     /// A rotation vector in degrees → rad, its angle at most one turn.
