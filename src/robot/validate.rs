@@ -43,8 +43,6 @@ impl SpannedChecks for Ctx<'_> {
     }
 }
 
-impl Ctx<'_> {}
-
 /// Validates `raw` (parsed from `text`) and converts it to the SI [`Robot`].
 pub(crate) fn build(raw: RawRobot, text: &str, path: &Path) -> Result<Robot, RobotError> {
     let cx = Ctx { text, path };
