@@ -150,6 +150,19 @@ fn every_obstacle_kind_is_touched_by_the_disk_it_blocks() {
         ),
     )
     .unwrap();
+    // The same plate as an STL file.
+    let stl = dir.path().join("plate.stl");
+    let v = |y: f64, zz: f64| stl_io::Vector::new([x as f32, y as f32, zz as f32]);
+    let (za, zb) = (z - 4.0, z + 4.0);
+    let tri = |a, b, c| stl_io::Triangle {
+        normal: stl_io::Vector::new([-1.0, 0.0, 0.0]),
+        vertices: [a, b, c],
+    };
+    let tris = [
+        tri(v(-20.0, za), v(20.0, za), v(20.0, zb)),
+        tri(v(-20.0, za), v(20.0, zb), v(-20.0, zb)),
+    ];
+    stl_io::write_stl(&mut std::fs::File::create(&stl).unwrap(), tris.iter()).unwrap();
     let shapes = [
         ObstacleShape::Sphere {
             center_m: ahead,
@@ -166,6 +179,12 @@ fn every_obstacle_kind_is_touched_by_the_disk_it_blocks() {
         },
         ObstacleShape::Mesh {
             path: obj.clone(),
+            position_m: Vec3::zeros(),
+            rotation_rad: Vec3::zeros(),
+            scale: 1e-3,
+        },
+        ObstacleShape::Mesh {
+            path: stl.clone(),
             position_m: Vec3::zeros(),
             rotation_rad: Vec3::zeros(),
             scale: 1e-3,
