@@ -2,6 +2,7 @@
 //! obstacles, virtual trackers sample it, the pipeline watches the samples, the reaction acts on
 //! detections, and ground truth is kept for scoring.
 
+use super::stream::median_spacing_s;
 use crate::math::THETA_0;
 use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
 use crate::robot::{Robot, RobotError};
@@ -252,7 +253,7 @@ pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<Tria
         }
     }
 
-    let period = median_spacing(&sample_times);
+    let period = median_spacing_s(&sample_times);
     let info = PipelineInfo {
         config: pipeline_config,
         estimator_name: pipeline.estimator_name(),
@@ -320,13 +321,4 @@ fn tracker_preset(scenario: &Scenario) -> Result<TrackerPreset, RunError> {
         o.quantization_rotation_rad,
     );
     Ok(p)
-}
-
-fn median_spacing(times: &[f64]) -> f64 {
-    let mut dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    if dt.is_empty() {
-        return 0.0;
-    }
-    dt.sort_by(f64::total_cmp);
-    dt[dt.len() / 2]
 }

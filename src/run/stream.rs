@@ -54,7 +54,13 @@ pub fn run_stream(
 
 /// The median spacing of sample times (0 for fewer than two samples).
 pub fn median_period_s(samples: &[Sample]) -> f64 {
-    let mut dt: Vec<f64> = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
+    let times: Vec<f64> = samples.iter().map(|s| s.t_s).collect();
+    median_spacing_s(&times)
+}
+
+/// The median spacing of increasing instants (0 for fewer than two).
+pub fn median_spacing_s(times: &[f64]) -> f64 {
+    let mut dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
     if dt.is_empty() {
         return 0.0;
     }
