@@ -73,7 +73,8 @@ proptest! {
         let th = THETA_0 - psi.theta_l;
         let p = rot_z(-delta) * (L / th) * Vec3::new(1.0 - th.cos(), 0.0, th.sin());
         let r = rot_z(-delta) * rot_y(th) * rot_z(delta);
-        prop_assert!((got.p_g_in_b - p).norm() < 1e-15);
+        // The reference's own 1 − cos Θ loses ~ε/Θ² relatively: allow its rounding, (L/Θ)·4ε.
+        prop_assert!((got.p_g_in_b - p).norm() < 1e-15 + L / th * 4.0 * f64::EPSILON);
         prop_assert!((got.r_g_in_b - r).norm() < 1e-14);
         let free = ConstrainedSegment::free(L).unwrap().end_disk(psi);
         prop_assert!((got.p_g_in_b - free.p_g_in_b).norm() < 1e-15);

@@ -44,7 +44,7 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
-            dt_s: 0.005,
+            dt_s: 0.01,
             solver_iterations: 1,
             density_kg_m3: 7900.0,
             actuator_gain: 1.5,
