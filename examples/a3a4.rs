@@ -1,9 +1,7 @@
 //! Measures assumptions A3 and A4 on the simulated robot: a rod stops disk J of segment K while
 //! that segment bends straight → 45° (δ = 0) in 3 s; the others are commanded straight.
 //! `cargo run --release --example a3a4 [DT_S]` prints a Markdown table (docs/physics.md).
-use axode::math::THETA_0;
 use axode::robot::Robot;
-use axode::sample::Psi;
 use axode::sim::{gap_angles_rad, hit_rod, SimConfig, Simulator};
 use axode::synth::QuinticTrajectory;
 
@@ -12,21 +10,7 @@ fn main() {
     println!("| segment, disk | first contact s | proximal gaps: change after contact ° (mean, max) | distal gaps: extra bend vs free ° (mean) | proximal segments: max gap change ° | distal segments: max gap change ° | disk moved mm, turned ° |");
     println!("|---|---|---|---|---|---|---|");
     for (k, j) in [(1, 3), (1, 5), (2, 2), (2, 4), (2, 6), (3, 3), (3, 5)] {
-        let straight = Psi {
-            theta_l: THETA_0,
-            delta: 0.0,
-        };
-        let mut end = vec![straight; 3];
-        end[k - 1] = Psi {
-            theta_l: 45f64.to_radians(),
-            delta: 0.0,
-        };
-        let traj = QuinticTrajectory {
-            psi_start: vec![straight; 3],
-            psi_end: end,
-            t_start_s: 0.5,
-            duration_s: 3.0,
-        };
+        let traj = QuinticTrajectory::bend_one(3, k, 45f64.to_radians(), 0.5, 3.0);
         let psi_of = |t: f64| traj.at(t).0;
         let rod = hit_rod(&robot, &psi_of, k, j, 2.0, 0.003, 0.06, "rod");
         let dt_s = std::env::args()

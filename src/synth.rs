@@ -41,6 +41,29 @@ impl QuinticTrajectory {
         }
     }
 
+    /// Only segment `segment` bends, from straight to `bend_rad` in the x–z plane (δ = 0); the
+    /// other `n_segments − 1` are commanded straight throughout.
+    pub fn bend_one(
+        n_segments: usize,
+        segment: usize,
+        bend_rad: f64,
+        t_start_s: f64,
+        duration_s: f64,
+    ) -> Self {
+        let straight = Psi {
+            theta_l: crate::math::THETA_0,
+            delta: 0.0,
+        };
+        let mut end = vec![straight; n_segments];
+        end[segment - 1].theta_l = crate::math::THETA_0 - bend_rad;
+        Self {
+            psi_start: vec![straight; n_segments],
+            psi_end: end,
+            t_start_s,
+            duration_s,
+        }
+    }
+
     /// ψ(t) and ψ̇(t).
     pub fn at(&self, t_s: f64) -> (Vec<Psi>, Vec<PsiDot>) {
         let tau = ((t_s - self.t_start_s) / self.duration_s).clamp(0.0, 1.0);

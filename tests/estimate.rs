@@ -6,7 +6,6 @@ use axode::estimate::{
 };
 use axode::kinematics::ConstrainedSegment;
 use axode::math::{so3_exp, so3_log, Iso3, Mat3, Quat, Vec3};
-use axode::sample::{Psi, PsiDot};
 use axode::synth::QuinticTrajectory;
 
 fn feed(est: &mut dyn TwistEstimator, poses: &[RelativePose]) -> Vec<axode::estimate::SensedTwist> {
@@ -212,11 +211,4 @@ fn bad_estimator_settings_are_errors() {
     assert!(SavitzkyGolay::new(f64::NAN, 2, FitMode::Causal).is_err());
     assert!(SavitzkyGolay::new(0.4, 0, FitMode::Causal).is_err());
     assert!(SavitzkyGolay::new(0.4, 5, FitMode::Causal).is_err());
-    let _ = (
-        Psi {
-            theta_l: 0.0,
-            delta: 0.0,
-        },
-        PsiDot::default(),
-    );
 }

@@ -1,8 +1,7 @@
 //! Obstacles stop what they touch, and the ground truth names what touched.
 
-use axode::math::{Vec3, THETA_0};
+use axode::math::Vec3;
 use axode::robot::Robot;
-use axode::sample::Psi;
 use axode::sim::{
     gap_angles_rad, hit_rod, model_disk_pose, Compliance, Obstacle, ObstacleShape, SimConfig,
     Simulator, Snapshot,
@@ -16,21 +15,7 @@ fn robot() -> Robot {
 
 /// Segment `k` bends straight → 45° in the x–z plane over 3 s from 0.5 s; the others hold.
 fn bend(k: usize) -> QuinticTrajectory {
-    let straight = Psi {
-        theta_l: THETA_0,
-        delta: 0.0,
-    };
-    let mut end = vec![straight; 3];
-    end[k - 1] = Psi {
-        theta_l: 45f64.to_radians(),
-        delta: 0.0,
-    };
-    QuinticTrajectory {
-        psi_start: vec![straight; 3],
-        psi_end: end,
-        t_start_s: 0.5,
-        duration_s: 3.0,
-    }
+    QuinticTrajectory::bend_one(3, k, 45f64.to_radians(), 0.5, 3.0)
 }
 
 struct Run {
