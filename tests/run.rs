@@ -1,7 +1,7 @@
 //! Named scenarios end to end: determinism, ground truth, reactions, and the regression of
 //! detection on the scenarios that meet their expectations today.
 
-use axode::run::{check_trial, run_scenario, trial_seed};
+use axode::run::{check_trial, run_scenario, run_scenario_observed, trial_seed, RunObserver};
 use axode::scenario::{Reaction, Scenario};
 use std::process::Command;
 
@@ -18,6 +18,79 @@ fn the_same_seed_gives_byte_identical_json_and_another_seed_does_not() {
     assert_eq!(a, b);
     assert_ne!(a, c);
     assert!(a.contains("\"seed\":4"));
+}
+
+/// Counts what the loop tells an observer.
+#[derive(Default)]
+struct Tally {
+    started: usize,
+    obstacles: usize,
+    steps: usize,
+    tracker_samples: usize,
+    records: Vec<usize>,
+    first_contacts: Vec<usize>,
+    detections: Vec<usize>,
+}
+
+impl RunObserver for Tally {
+    fn start(&mut self, robot: &axode::robot::Robot, obstacles: &[axode::sim::Obstacle]) {
+        self.started += 1;
+        self.obstacles = obstacles.len();
+        self.records = vec![0; robot.n_segments()];
+    }
+    fn physics_step(&mut self, _: &axode::sim::Snapshot) {
+        self.steps += 1;
+    }
+    fn first_contact(&mut self, truth: &axode::run::GroundTruth) {
+        self.first_contacts.push(truth.segment);
+    }
+    fn tracker_sample(&mut self, _: &axode::sensors::TrackerSample) {
+        self.tracker_samples += 1;
+    }
+    fn pipeline_step(
+        &mut self,
+        _: &axode::sample::Sample,
+        records: &[(usize, axode::pipeline::SmdRecord)],
+    ) {
+        for (k, _) in records {
+            self.records[k - 1] += 1;
+        }
+    }
+    fn event(&mut self, e: &axode::pipeline::PipelineEvent) {
+        if let axode::pipeline::PipelineEvent::Detected { segment, .. } = e {
+            self.detections.push(*segment);
+        }
+    }
+}
+
+#[test]
+fn an_observer_sees_every_step_sample_record_and_event_and_changes_nothing() {
+    let s = scene("single-seg3");
+    let plain = run_scenario(&s, 0, s.seed).unwrap();
+    let mut tally = Tally::default();
+    let watched = run_scenario_observed(&s, 0, s.seed, &mut tally).unwrap();
+    assert_eq!(
+        serde_json::to_string(&plain).unwrap(),
+        serde_json::to_string(&watched).unwrap()
+    );
+    assert_eq!((tally.started, tally.obstacles), (1, s.obstacles.len()));
+    let dt_s = s.physics.apply(axode::sim::SimConfig::default()).dt_s;
+    assert_eq!(tally.steps, (s.duration_s / dt_s).round() as usize);
+    assert_eq!(tally.tracker_samples, plain.results.source.samples);
+    let lens: Vec<usize> = plain.mu.iter().map(Vec::len).collect();
+    assert_eq!(tally.records, lens);
+    let truth: Vec<usize> = plain.ground_truth.iter().map(|g| g.segment).collect();
+    assert_eq!(tally.first_contacts, truth);
+    let detected: Vec<usize> = plain
+        .results
+        .segments
+        .iter()
+        .filter(|r| r.detected_at_s.is_some())
+        .map(|r| r.segment)
+        .collect();
+    let mut seen = tally.detections.clone();
+    seen.sort();
+    assert_eq!(seen, detected);
 }
 
 #[test]

@@ -3,9 +3,13 @@
 //! [`run_stream`]; named scenarios through [`run_scenario`].
 
 mod expect;
+mod observer;
 mod scenario;
 mod stream;
 
 pub use expect::{check_trial, Verdict};
-pub use scenario::{run_scenario, trial_seed, GroundTruth, Latency, RunError, TrialResult};
-pub use stream::{median_period_s, run_stream, StreamRun, StreamSource};
+pub use observer::{NoObserver, RunObserver};
+pub use scenario::{
+    run_scenario, run_scenario_observed, trial_seed, GroundTruth, Latency, RunError, TrialResult,
+};
+pub use stream::{median_period_s, run_stream, run_stream_observed, StreamRun, StreamSource};

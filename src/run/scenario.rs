@@ -2,6 +2,7 @@
 //! obstacles, virtual trackers sample it, the pipeline watches the samples, the reaction acts on
 //! detections, and ground truth is kept for scoring.
 
+use super::observer::{NoObserver, RunObserver};
 use super::stream::median_spacing_s;
 use crate::math::THETA_0;
 use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
@@ -118,6 +119,17 @@ impl Command<'_> {
 
 /// Runs trial `trial` of `scenario` with `seed`.
 pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<TrialResult, RunError> {
+    run_scenario_observed(scenario, trial, seed, &mut NoObserver)
+}
+
+/// Runs trial `trial` of `scenario` with `seed`, telling `observer` what happens as it
+/// happens. The observer cannot change the run: the result is the same with any observer.
+pub fn run_scenario_observed(
+    scenario: &Scenario,
+    trial: usize,
+    seed: u64,
+    observer: &mut dyn RunObserver,
+) -> Result<TrialResult, RunError> {
     let name = scenario.name.clone();
     let sim_err = |source| RunError::Sim {
         scenario: name.clone(),
@@ -145,6 +157,7 @@ pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<Tria
     let t0 = sim.t_s();
 
     let free_path = |t: f64| scenario.trajectory.at(t).0;
+    let mut placed = Vec::new();
     for spec in &scenario.obstacles {
         let obstacle = match spec {
             ObstacleSpec::Explicit(o) => o.clone(),
@@ -171,7 +184,9 @@ pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<Tria
                 scenario: name.clone(),
                 source,
             })?;
+        placed.push(obstacle);
     }
+    observer.start(&robot, &placed);
 
     let preset = tracker_preset(scenario)?;
     let tracker_latency_s = preset.latency_s;
@@ -211,9 +226,11 @@ pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<Tria
                         disk: c.disk,
                         sigma_m: c.sigma_m,
                     });
+                    observer.first_contact(truth[k].as_ref().expect("just set"));
                 }
             }
         }
+        observer.physics_step(&snap);
         for s in trackers.observe(&snap) {
             contacts_timeline.push((s.t_s, snap.contacts.clone()));
             queue.push_back(s);
@@ -229,14 +246,21 @@ pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<Tria
                 .count();
             samples += 1;
             sample_times.push(s.t_s);
-            let events = pipeline
-                .push(&Sample {
-                    t_s: s.t_s,
-                    psi,
-                    psi_dot,
-                    sensors: s.poses,
-                })
-                .map_err(pipe_err)?;
+            observer.tracker_sample(&s);
+            let sample = Sample {
+                t_s: s.t_s,
+                psi,
+                psi_dot,
+                sensors: s.poses,
+            };
+            let before: Vec<usize> = (1..=robot.n_segments())
+                .map(|k| pipeline.records(k).len())
+                .collect();
+            let events = pipeline.push(&sample).map_err(pipe_err)?;
+            observer.pipeline_step(&sample, &new_records(&pipeline, &before));
+            for e in &events {
+                observer.event(e);
+            }
             for e in events {
                 if let PipelineEvent::Detected { segment, .. } = e {
                     match scenario.reaction {
@@ -294,6 +318,18 @@ pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<Tria
             .collect(),
         contacts: contacts_timeline,
     })
+}
+
+/// The records each segment appended since it held `before[k − 1]`.
+pub(super) fn new_records(pipeline: &Pipeline, before: &[usize]) -> Vec<(usize, SmdRecord)> {
+    before
+        .iter()
+        .enumerate()
+        .flat_map(|(i, &n)| {
+            let k = i + 1;
+            pipeline.records(k)[n..].iter().map(move |r| (k, *r))
+        })
+        .collect()
 }
 
 fn tracker_preset(scenario: &Scenario) -> Result<TrackerPreset, RunError> {

@@ -1,5 +1,7 @@
 //! The pipeline over a finished stream of samples (a replayed log).
 
+use super::observer::{NoObserver, RunObserver};
+use super::scenario::new_records;
 use crate::pipeline::{Pipeline, PipelineConfig, PipelineError, PipelineEvent};
 use crate::robot::Robot;
 use crate::sample::Sample;
@@ -25,12 +27,31 @@ pub fn run_stream(
     samples: &[Sample],
     config: &PipelineConfig,
     source: StreamSource,
+    on_event: impl FnMut(&PipelineEvent),
+) -> Result<StreamRun, PipelineError> {
+    run_stream_observed(robot, samples, config, source, on_event, &mut NoObserver)
+}
+
+/// [`run_stream`], telling `observer` about every sample, record and event as well.
+pub fn run_stream_observed(
+    robot: &Robot,
+    samples: &[Sample],
+    config: &PipelineConfig,
+    source: StreamSource,
     mut on_event: impl FnMut(&PipelineEvent),
+    observer: &mut dyn RunObserver,
 ) -> Result<StreamRun, PipelineError> {
     let mut pipeline = Pipeline::new(robot, config)?;
+    observer.start(robot, &[]);
     for sample in samples {
-        for event in pipeline.push(sample)? {
-            on_event(&event);
+        let before: Vec<usize> = (1..=robot.n_segments())
+            .map(|k| pipeline.records(k).len())
+            .collect();
+        let events = pipeline.push(sample)?;
+        observer.pipeline_step(sample, &new_records(&pipeline, &before));
+        for event in &events {
+            observer.event(event);
+            on_event(event);
         }
     }
     let dt_s = median_period_s(samples);

@@ -1,0 +1,35 @@
+//! What a viewer, a recorder or a measurement sees of a run while it happens. The loop calls
+//! these in time order; every method defaults to doing nothing, so an observer implements only
+//! what it needs. The core knows nothing of who listens (Rerun, a report, a test).
+
+use super::scenario::GroundTruth;
+use crate::pipeline::{PipelineEvent, SmdRecord};
+use crate::robot::Robot;
+use crate::sample::Sample;
+use crate::sensors::TrackerSample;
+use crate::sim::{Obstacle, Snapshot};
+
+/// A listener to one trial of a scenario or one replayed stream.
+#[allow(unused_variables)]
+pub trait RunObserver {
+    /// Before the first step (scenario time 0): the robot and the obstacles as placed (empty
+    /// for a replay).
+    fn start(&mut self, robot: &Robot, obstacles: &[Obstacle]) {}
+    /// After every physics step; `snapshot.t_s` is scenario time, the disk poses are true
+    /// poses in {W}. Never called in a replay.
+    fn physics_step(&mut self, snapshot: &Snapshot) {}
+    /// A segment's first true contact, at the step that found it.
+    fn first_contact(&mut self, truth: &GroundTruth) {}
+    /// A tracker sample at the moment it is delivered to the pipeline (measured poses beside
+    /// the true ones). Never called in a replay.
+    fn tracker_sample(&mut self, sample: &TrackerSample) {}
+    /// After the pipeline consumed `sample`: the records it appended, as (segment, record).
+    fn pipeline_step(&mut self, sample: &Sample, records: &[(usize, SmdRecord)]) {}
+    /// Something the pipeline found, right after the `pipeline_step` that produced it.
+    fn event(&mut self, event: &PipelineEvent) {}
+}
+
+/// Listens to nothing.
+pub struct NoObserver;
+
+impl RunObserver for NoObserver {}
