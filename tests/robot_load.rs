@@ -55,15 +55,17 @@ fn bajo2012_has_table_ii() {
         assert_close!(s.detection.zeta_rad_s, 0.1);
         assert_close!(s.detection.window_s, 0.5);
     }
-    // EI: segments 1-2 equal, about 6e-4 N·m²; segment 3 markedly more compliant.
+    // EI: segment 2's own backbones plus segment 3's it carries (the file's arithmetic); segment
+    // 3 markedly more compliant; segment 1 (a tube, calibrated) stiffer than both.
     let ei: Vec<f64> = r
         .segments
         .iter()
         .map(|s| s.bending_stiffness_n_m2)
         .collect();
-    assert_eq!(ei[0], ei[1]);
-    assert!((5e-4..7e-4).contains(&ei[0]), "{ei:?}");
-    assert!(ei[2] < 0.5 * ei[0], "{ei:?}");
+    let own = 6.0e-4;
+    assert_close!(ei[2], 0.3 * own);
+    assert_close!(ei[1], own + ei[2]);
+    assert!(ei[0] > own + ei[1], "{ei:?}");
     // Sensors on the base and every end disk, 80 Hz, identity mounts.
     assert_eq!(r.sensors.len(), 4);
     for id in 0..=3 {

@@ -94,6 +94,18 @@ fn an_observer_sees_every_step_sample_record_and_event_and_changes_nothing() {
 }
 
 #[test]
+fn mounts_a_scene_adds_are_tracked_and_let_every_segment_be_monitored() {
+    // DESectBot as built tracks only its tip: no segment has both ends tracked.
+    let mut s = scene("desectbot-contact");
+    s.duration_s = 1.0;
+    let r = run_scenario(&s, 0, s.seed).unwrap();
+    assert!(r.mu.iter().all(|m| !m.is_empty()), "with ids 0 and 1 added");
+    s.sensors.add_mounts.clear();
+    let r = run_scenario(&s, 0, s.seed).unwrap();
+    assert!(r.mu.iter().all(Vec::is_empty), "tip sensor only");
+}
+
+#[test]
 fn ground_truth_names_the_disk_the_rod_was_placed_for() {
     let s = scene("single-seg3");
     let r = run_scenario(&s, 0, s.seed).unwrap();
@@ -136,7 +148,15 @@ fn stop_segment_freezes_the_command_of_the_segment_that_detected() {
 /// expectations today (see docs/scenarios.md for those that do not yet).
 #[test]
 fn the_regression_scenarios_meet_their_expectations() {
-    for (name, trials) in [("free-motion", 4), ("single-seg3", 4), ("soft-obstacle", 2)] {
+    // The catalogue's scenes whose expectations hold here (docs/scenarios.md lists the others and
+    // why); trials run the scenes' own seeds 1, 2, …
+    for (name, trials) in [
+        ("free-motion", 4),
+        ("single-seg1", 2),
+        ("single-seg2", 2),
+        ("single-seg3", 2),
+        ("soft-obstacle", 2),
+    ] {
         let s = scene(name);
         for i in 0..trials {
             let r = run_scenario(&s, i, trial_seed(s.seed, i)).unwrap();

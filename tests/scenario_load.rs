@@ -695,6 +695,14 @@ fn sensors_pipeline_physics_rules() {
     let m = minimal();
     let with = |s: &str| m.clone() + s + "\n";
 
+    // bajo2012 mounts sensors 0-3 itself: nothing more fits, nothing beyond segment 3 exists.
+    let t = with("[sensors]\nadd_mounts = [4]");
+    let msg = assert_invalid(&t, "sensors.add_mounts[1]", "[4]", "4");
+    assert!(msg.contains("0 (base) to 3"), "{msg}");
+    let t = with("[sensors]\nadd_mounts = [2]");
+    let msg = assert_invalid(&t, "sensors.add_mounts[1]", "[2]", "2");
+    assert!(msg.contains("already mounted"), "{msg}");
+
     let t = with("[sensors]\npreset = \"polaris\"");
     let msg = assert_invalid(&t, "sensors.preset", "\"polaris\"", "\"");
     assert!(msg.contains("trakstar"), "{msg}");

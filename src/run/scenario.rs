@@ -4,9 +4,10 @@
 
 use super::observer::{NoObserver, RunObserver};
 use super::stream::median_spacing_s;
+use crate::math::Iso3;
 use crate::math::THETA_0;
 use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
-use crate::robot::{Robot, RobotError};
+use crate::robot::{Robot, RobotError, SensorMount};
 use crate::sample::{Psi, PsiDot, Sample};
 use crate::scenario::{ObstacleSpec, Reaction, Scenario};
 use crate::sensors::{SensorError, TrackerPreset, TrackerSample, TrackerSystem};
@@ -135,7 +136,16 @@ pub fn run_scenario_observed(
         scenario: name.clone(),
         source,
     };
-    let robot = Robot::load(&scenario.robot_file)?;
+    let mut robot = Robot::load(&scenario.robot_file)?;
+    // Added mounts sample with the robot's own sensors (one tracker, one clock).
+    let rate_hz = robot.sensors.first().and_then(|s| s.rate_hz);
+    for &id in &scenario.sensors.add_mounts {
+        robot.sensors.push(SensorMount {
+            id,
+            offset: Iso3::identity(),
+            rate_hz,
+        });
+    }
     let config = scenario.physics.apply(SimConfig::default());
     let dt_s = config.dt_s;
     let mut sim = Simulator::new(&robot, config).map_err(sim_err)?;

@@ -170,6 +170,10 @@ pub struct SensorSpec {
     /// One of [`SENSOR_PRESETS`].
     pub preset: String,
     pub overrides: SensorOverrides,
+    /// Sensor ids the scenario mounts beyond the robot file's (identity offset, the rate of the
+    /// robot's own sensors): a study may track a disk the robot as built does not (DESectBot has only a tip
+    /// sensor; per-segment detection needs one at every segment end).
+    pub add_mounts: Vec<usize>,
 }
 
 /// The tracker presets a scene may name.
@@ -180,6 +184,7 @@ impl Default for SensorSpec {
         Self {
             preset: "trakstar".into(),
             overrides: SensorOverrides::default(),
+            add_mounts: Vec::new(),
         }
     }
 }

@@ -196,6 +196,8 @@ pub(crate) struct RawSensors {
     pub quantization_position_mm: Option<S<f64>>,
     #[serde(default)]
     pub quantization_rotation_deg: Option<S<f64>>,
+    #[serde(default)]
+    pub add_mounts: Option<S<Vec<S<i64>>>>,
 }
 
 /// `[pipeline]`.

@@ -255,7 +255,7 @@ pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenari
     }
 
     let sensors = match &raw.sensors {
-        Some(s) => sensors(&cx, s.get_ref())?,
+        Some(s) => sensors(&cx, s.get_ref(), &robot)?,
         None => SensorSpec::default(),
     };
     let pipeline = match &raw.pipeline {
@@ -665,7 +665,8 @@ fn obstacle(
     }
 }
 
-fn sensors(cx: &Ctx<'_>, raw: &RawSensors) -> Result<SensorSpec, ScenarioError> {
+fn sensors(cx: &Ctx<'_>, raw: &RawSensors, robot: &Robot) -> Result<SensorSpec, ScenarioError> {
+    let n = robot.n_segments();
     let preset = match &raw.preset {
         Some(p) => {
             let s = p.get_ref().as_str();
@@ -726,7 +727,35 @@ fn sensors(cx: &Ctx<'_>, raw: &RawSensors) -> Result<SensorSpec, ScenarioError> 
             deg,
         )?,
     };
-    Ok(SensorSpec { preset, overrides })
+    let mut add_mounts = Vec::new();
+    if let Some(list) = &raw.add_mounts {
+        for (i, id) in list.get_ref().iter().enumerate() {
+            let v = *id.get_ref();
+            let field = format!("sensors.add_mounts[{}]", i + 1);
+            if v < 0 || v as usize > n {
+                return Err(cx.err(
+                    id.span(),
+                    &field,
+                    format!(
+                        "sensor id {v} out of range: 0 (base) to {n} (end disk of segment {n})"
+                    ),
+                ));
+            }
+            if robot.sensor(v as usize).is_some() || add_mounts.contains(&(v as usize)) {
+                return Err(cx.err(
+                    id.span(),
+                    &field,
+                    format!("sensor id {v} is already mounted (by the robot file or this list)"),
+                ));
+            }
+            add_mounts.push(v as usize);
+        }
+    }
+    Ok(SensorSpec {
+        preset,
+        overrides,
+        add_mounts,
+    })
 }
 
 fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, ScenarioError> {
