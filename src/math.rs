@@ -186,7 +186,17 @@ mod tests {
 
     #[test]
     fn so3_log_inverts_exp_for_tiny_moderate_and_near_pi_angles() {
-        for &th in &[0.0, 1e-12, 1.5e-6, 1e-3, 0.7, 2.9, 3.05, 3.14159] {
+        // Up to 2.7e-6 short of π, where the log's axis comes from the symmetric part.
+        for &th in &[
+            0.0,
+            1e-12,
+            1.5e-6,
+            1e-3,
+            0.7,
+            2.9,
+            3.05,
+            std::f64::consts::PI - 2.7e-6,
+        ] {
             let axis = Vec3::new(0.2, -0.9, 0.4).normalize();
             let phi = axis * th;
             let back = so3_log(&so3_exp(&phi));

@@ -148,7 +148,7 @@ fn pipeline_detects_the_constrained_segment_only_and_localizes_it() {
         let d = out[k - 1].detection.unwrap();
         let latency = d.detected_available_s - 3.0;
         // Q = 0.5 s plus the time μ needs to cross ε.
-        assert!(latency >= 0.5 && latency < 1.0, "latency {latency}");
+        assert!((0.5..1.0).contains(&latency), "latency {latency}");
         assert!(
             d.window_start_t_s >= 3.0,
             "no detection evidence before the contact"

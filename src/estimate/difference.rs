@@ -16,6 +16,8 @@ impl TwistEstimator for BackwardDifference {
     fn push(&mut self, pose: &RelativePose) -> Option<SensedTwist> {
         let prev = self.previous.replace(*pose)?;
         let dt = pose.t_s - prev.t_s;
+        // Negated on purpose: a NaN interval is rejected too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(dt > 0.0) {
             return None;
         }

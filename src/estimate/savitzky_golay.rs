@@ -122,6 +122,8 @@ impl SavitzkyGolay {
 impl TwistEstimator for SavitzkyGolay {
     fn push(&mut self, pose: &RelativePose) -> Option<SensedTwist> {
         if let Some(last) = self.buffer.back() {
+            // Negated on purpose: a NaN instant is rejected too.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             if !(pose.t_s > last.t_s) {
                 return None;
             }

@@ -43,6 +43,7 @@ pub fn model_disk_pose(robot: &Robot, psi: &[Psi], segment: usize, disk: usize) 
 /// A rod placed so that disk `disk` of `segment` reaches it at `at_s` while following
 /// `trajectory` on the free model: its axis in the disk's plane and across the disk's motion
 /// at that instant, its surface touching the disk's rim in the direction the disk moves.
+#[allow(clippy::too_many_arguments)] // the scene's `hit` fields, one by one
 pub fn hit_rod(
     robot: &Robot,
     trajectory: &dyn Fn(f64) -> Vec<Psi>,
