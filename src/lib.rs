@@ -12,6 +12,7 @@ pub mod localize;
 pub mod math;
 pub mod pipeline;
 pub mod replay;
+pub mod reproduce;
 pub mod robot;
 pub mod run;
 pub mod sample;

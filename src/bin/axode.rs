@@ -7,7 +7,7 @@ use axode::localize::Aggregate;
 use axode::pipeline::{PipelineConfig, PipelineEvent};
 use axode::replay::{read_log, write_log_file};
 use axode::robot::Robot;
-use axode::run::{run_stream, StreamSource};
+use axode::run::{run_stream, run_stream_observed, StreamSource};
 use axode::synth::{synthesize, ContactSpec, SynthConfig};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -39,6 +39,22 @@ enum Command {
     /// Write a synthetic tracker log from the constant-curvature model: the paper's quintic,
     /// contacts held per assumption A4, white jitter and dropouts from a seeded generator.
     Synth(SynthArgs),
+    /// Reproduce the paper's Section VIII side by side: Figs 4, 7–11 as plots, Tables III–V
+    /// beside the paper's numbers, A3/A4 measured; writes DIR/report.md with its images.
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(Args)]
+struct ReproduceArgs {
+    /// Directory for report.md, the figures (SVG, PNG), summary.json and runs/.
+    #[arg(long, default_value = "target/reproduce")]
+    out: PathBuf,
+    /// Trials of the repeating scenes (Fig 11, Tables III–V; default: each scene's own).
+    #[arg(long)]
+    trials: Option<usize>,
+    /// Directory of scene files.
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
 }
 
 #[derive(Args)]
@@ -54,6 +70,26 @@ struct ReplayArgs {
     json: Option<PathBuf>,
     #[command(flatten)]
     pipeline: PipelineArgs,
+    #[command(flatten)]
+    rerun: RerunArgs,
+}
+
+/// A Rerun recording of the run, with the flags Rerun's own tools use.
+#[derive(Args)]
+#[command(next_help_heading = "Rerun recording (run: trial 0 only)")]
+struct RerunArgs {
+    /// Save a Rerun recording here; open it with `rerun FILE.rrd` (viewer: pip install
+    /// rerun-sdk==0.36.3).
+    #[arg(long, value_name = "FILE.rrd")]
+    save: Option<PathBuf>,
+    /// Start a Rerun viewer (`rerun` on PATH) and stream to it; without one, say how to
+    /// install it and go on without a viewer.
+    #[arg(long, conflicts_with = "connect")]
+    spawn: bool,
+    /// Stream to a running Rerun viewer (default URL rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1,
+          default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+    connect: Option<String>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -178,7 +214,7 @@ struct RunArgs {
     /// Seed of the first trial (default: the scene's); trial i uses seed + i.
     #[arg(long)]
     seed: Option<u64>,
-    /// Number of trials (default: the scene's).
+    /// Number of trials (default: the scene's); --save/--spawn/--connect record trial 0 only.
     #[arg(long)]
     trials: Option<usize>,
     /// Write the results document (JSON) here.
@@ -190,6 +226,8 @@ struct RunArgs {
     /// Directory of scene files, for names.
     #[arg(long, default_value = "scenes")]
     scenes: PathBuf,
+    #[command(flatten)]
+    rerun: RerunArgs,
 }
 
 #[derive(Args)]
@@ -329,11 +367,90 @@ fn run(cli: Cli) -> Result<()> {
         Command::List(args) => list(args),
         Command::Run(args) => run_named(args),
         Command::Check(args) => check(args),
+        Command::Reproduce(args) => reproduce(args),
     }
+}
+
+fn reproduce(args: ReproduceArgs) -> Result<()> {
+    if args.trials == Some(0) {
+        bail!("--trials must be at least 1");
+    }
+    let options = axode::reproduce::Options {
+        out_dir: args.out.clone(),
+        scenes_dir: args.scenes,
+        trials: args.trials,
+        progress: true,
+    };
+    let summary = axode::reproduce::reproduce(&options)?;
+    println!(
+        "report written to {} ({} runs, {} images)",
+        args.out.join("report.md").display(),
+        summary.runs,
+        summary.images.len()
+    );
+    Ok(())
 }
 
 fn load_robot(path: &Path) -> Result<Robot> {
     Ok(Robot::load(path)?)
+}
+
+/// What records a run for the viewer: a Rerun sink, or (built without Rerun) nothing.
+#[cfg(feature = "rerun")]
+type Recorder = axode::sinks::rerun::RerunSink;
+#[cfg(not(feature = "rerun"))]
+type Recorder = axode::run::NoObserver;
+
+/// The recording the flags ask for, named `name` in the viewer; `None` when none is asked for
+/// or `--spawn` found no viewer (after saying so).
+#[cfg(feature = "rerun")]
+fn open_recording(args: &RerunArgs, name: &str) -> Result<Option<Recorder>> {
+    let target = axode::sinks::rerun::RerunTarget {
+        save: args.save.clone(),
+        spawn: args.spawn,
+        connect: args.connect.clone(),
+    };
+    if target.is_empty() {
+        return Ok(None);
+    }
+    let opened = axode::sinks::rerun::open(name, &target)?;
+    for w in &opened.warnings {
+        eprintln!("axode: warning: {w}");
+    }
+    Ok(opened.sink)
+}
+
+#[cfg(not(feature = "rerun"))]
+fn open_recording(args: &RerunArgs, _name: &str) -> Result<Option<Recorder>> {
+    if args.save.is_some() || args.spawn || args.connect.is_some() {
+        bail!(
+            "--save/--spawn/--connect: axode was built without Rerun support \
+             (rebuild with the default `rerun` feature)"
+        );
+    }
+    Ok(None)
+}
+
+/// Flushes the recording (waiting for a viewer to take it) and says where it went.
+#[cfg(feature = "rerun")]
+fn finish_recording(recorder: Option<Recorder>, args: &RerunArgs) -> Result<()> {
+    let Some(mut sink) = recorder else {
+        return Ok(());
+    };
+    sink.finish(std::time::Duration::from_secs(30))?;
+    if let Some(path) = &args.save {
+        println!(
+            "Rerun recording written to {} (open it with `rerun {}`)",
+            path.display(),
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn finish_recording(_recorder: Option<Recorder>, _args: &RerunArgs) -> Result<()> {
+    Ok(())
 }
 
 fn replay(args: ReplayArgs) -> Result<()> {
@@ -363,15 +480,21 @@ fn replay(args: ReplayArgs) -> Result<()> {
         log_file: Some(args.log.display().to_string()),
         dropouts: log.dropouts,
     };
-    let run = run_stream(&robot, &log.samples, &config, source, |event| {
+    let on_event = |event: &PipelineEvent| {
         if let PipelineEvent::Detected { segment, detection } = event {
             eprintln!(
                 "axode: segment {segment}: contact detected at {:.3} s",
                 detection.detected_available_s
             );
         }
-    })?;
+    };
+    let mut recorder = open_recording(&args.rerun, &format!("replay {}", args.log.display()))?;
+    let run = match recorder.as_mut() {
+        Some(r) => run_stream_observed(&robot, &log.samples, &config, source, on_event, r)?,
+        None => run_stream(&robot, &log.samples, &config, source, on_event)?,
+    };
     print!("{}", run.results.to_text());
+    finish_recording(recorder, &args.rerun)?;
     if let Some(path) = &args.json {
         std::fs::write(path, run.results.to_json())
             .with_context(|| format!("cannot write {}", path.display()))?;
@@ -525,10 +648,19 @@ fn run_trials(
     seed: u64,
     trials: usize,
 ) -> Result<Vec<axode::run::TrialResult>> {
+    run_trial_range(scenario, seed, 0..trials)
+}
+
+/// Runs trials `range` from `seed` on the machine's cores (rayon), in trial order.
+fn run_trial_range(
+    scenario: &axode::scenario::Scenario,
+    seed: u64,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<axode::run::TrialResult>> {
     use indicatif::{ProgressBar, ProgressStyle};
     use rayon::prelude::*;
-    let bar = if trials > 1 {
-        let b = ProgressBar::new(trials as u64);
+    let bar = if range.len() > 1 {
+        let b = ProgressBar::new(range.len() as u64);
         b.set_style(
             ProgressStyle::with_template(
                 "{msg} [{bar:30}] {pos}/{len} trials, {elapsed} (eta {eta})",
@@ -540,7 +672,7 @@ fn run_trials(
     } else {
         ProgressBar::hidden()
     };
-    let results: Vec<_> = (0..trials)
+    let results: Vec<_> = range
         .into_par_iter()
         .map(|i| {
             let r = axode::run::run_scenario(scenario, i, axode::run::trial_seed(seed, i));
@@ -567,7 +699,23 @@ fn run_named(args: RunArgs) -> Result<()> {
         seed,
         seed + trials as u64 - 1
     );
-    let results = run_trials(&scenario, seed, trials)?;
+    let name = format!("{} trial 0 (seed {seed})", scenario.name);
+    let mut recorder = open_recording(&args.rerun, &name)?;
+    let results = match recorder.as_mut() {
+        // The recorded trial runs alone (an observer sees one trial); the others in parallel.
+        Some(r) => {
+            let first = axode::run::run_scenario_observed(
+                &scenario,
+                0,
+                axode::run::trial_seed(seed, 0),
+                r,
+            )?;
+            let mut all = vec![first];
+            all.extend(run_trial_range(&scenario, seed, 1..trials)?);
+            all
+        }
+        None => run_trials(&scenario, seed, trials)?,
+    };
     for r in &results {
         if trials > 1 {
             println!("--- trial {} (seed {})", r.trial, r.seed);
@@ -590,6 +738,7 @@ fn run_named(args: RunArgs) -> Result<()> {
             println!("expectations missed: {}", v.failures.join("; "));
         }
     }
+    finish_recording(recorder, &args.rerun)?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         for r in &results {

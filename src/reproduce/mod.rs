@@ -1,0 +1,55 @@
+//! `axode reproduce`: the paper's Section VIII side by side with the simulator. Runs the scenes
+//! behind Figs 4, 7–11 and Tables III–V (in parallel, deterministically), measures assumptions
+//! A3/A4 against free-motion counterfactuals, and writes one self-contained report
+//! (`report.md`, SVG and PNG figures, `summary.json`, each run's results document).
+//!
+//! - `paper.rs`: the paper's numbers, transcribed.
+//! - `runs.rs`: which runs, and running them.
+//! - `figures.rs`, `tables.rs`, `a3a4.rs`: what is read off the runs.
+//! - `plot.rs`: the drawing (the only file that imports plotters).
+//! - `report.rs`: the Markdown and the files.
+
+mod a3a4;
+mod figures;
+pub mod paper;
+mod plot;
+mod report;
+mod runs;
+mod tables;
+
+pub use a3a4::{
+    A3A4Row, A4Verdict, Instant, A3_MOVED_DEG, A3_UNAFFECTED_DEG, A4_FAILS_FRACTION,
+    A4_HOLDS_FRACTION, MIN_FREE_MOTION_DEG,
+};
+pub use figures::{AxodeStats, Repeatability, SegmentInstants};
+pub use plot::PlotError;
+pub use report::{reproduce, FigureSummary, Options, Summary, TableComparison};
+pub use runs::{
+    free_counterfactual, Variant, AXODE_SCENE, LOCALIZE_PREFIX, REPEATABILITY_SCENE,
+    SMD_FIGURE_SCENES,
+};
+pub use tables::{OurRow, OurTable, TableSummary};
+
+/// Why the report could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReproduceError {
+    #[error("scenario {name}: {source}")]
+    Scenario {
+        name: String,
+        source: Box<crate::scenario::ScenarioError>,
+    },
+    #[error("scenario {name}, trial {trial}: {source}")]
+    Run {
+        name: String,
+        trial: usize,
+        source: Box<crate::run::RunError>,
+    },
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+}

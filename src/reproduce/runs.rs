@@ -1,0 +1,289 @@
+//! Which runs the report needs, and running them: one flat list of jobs in a fixed order, run
+//! on the machine's cores (rayon) and collected in that order, so the report is the same
+//! whatever the number of cores. Seeds are the scenes' own (trial i of a scene with seed s
+//! uses s + i, as `axode run`).
+
+use super::ReproduceError;
+use crate::run::{run_scenario, run_scenario_observed, trial_seed, RunObserver, TrialResult};
+use crate::scenario::{resolve, Reaction, Scenario, SensorOverrides};
+use crate::sim::Snapshot;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The scenario behind each of Figs 7–10, in figure order.
+pub const SMD_FIGURE_SCENES: [&str; 4] = [
+    "single-seg1",
+    "single-seg2",
+    "single-seg3",
+    "multi-seg1-seg2",
+];
+/// Fig 11.
+pub const REPEATABILITY_SCENE: &str = "repeatability-seg2";
+/// Fig 4.
+pub const AXODE_SCENE: &str = "noisy-axode";
+/// Tables III–V: every scene whose name starts with this.
+pub const LOCALIZE_PREFIX: &str = "localize-seg";
+
+/// How a job changes its scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Variant {
+    /// The scene as written.
+    AsScene,
+    /// The scene with the `ideal` tracker preset and no overrides (Fig 4(a)).
+    IdealSensor,
+    /// The scene without obstacles and without reaction: the free-motion counterfactual of
+    /// the A3/A4 measurements.
+    Free,
+}
+
+/// Every physics step of a run (true disk poses in {W}).
+#[derive(Debug, Clone, Default)]
+pub struct PoseTrace {
+    pub snapshots: Vec<Snapshot>,
+}
+
+impl RunObserver for PoseTrace {
+    fn physics_step(&mut self, snapshot: &Snapshot) {
+        self.snapshots.push(snapshot.clone());
+    }
+}
+
+impl PoseTrace {
+    /// The index of the step nearest `t_s`.
+    pub fn index_at(&self, t_s: f64) -> Option<usize> {
+        if self.snapshots.is_empty() {
+            return None;
+        }
+        let i = self.snapshots.partition_point(|s| s.t_s < t_s);
+        let candidates = [i.saturating_sub(1), i.min(self.snapshots.len() - 1)];
+        candidates.into_iter().min_by(|&a, &b| {
+            (self.snapshots[a].t_s - t_s)
+                .abs()
+                .total_cmp(&(self.snapshots[b].t_s - t_s).abs())
+        })
+    }
+}
+
+/// One finished job.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The scene's name (also for the free counterfactual, whose `trial.scenario` says the
+    /// same).
+    pub scene: String,
+    pub variant: Variant,
+    pub trial: TrialResult,
+    /// Recorded for trial 0 of every scene and for the counterfactuals.
+    pub trace: Option<PoseTrace>,
+}
+
+/// Everything the report is made of.
+#[derive(Debug, Clone)]
+pub struct Runs {
+    /// Scenes by name as loaded.
+    pub scenes: BTreeMap<String, Scenario>,
+    /// The localization scenes in name order.
+    pub localize_scenes: Vec<String>,
+    pub runs: Vec<Run>,
+    /// Free counterfactual of each recorded scene: scene name → index into `runs`.
+    pub free_of: BTreeMap<String, usize>,
+    /// Trials of the repeating scenes as run (after `--trials`).
+    pub trials: BTreeMap<String, usize>,
+}
+
+impl Runs {
+    /// The runs of one scene and variant, in trial order.
+    pub fn of(&self, scene: &str, variant: Variant) -> Vec<&Run> {
+        self.runs
+            .iter()
+            .filter(|r| r.scene == scene && r.variant == variant)
+            .collect()
+    }
+
+    /// Trial 0 of a scene as written.
+    pub fn first(&self, scene: &str) -> Option<&Run> {
+        self.of(scene, Variant::AsScene).into_iter().next()
+    }
+
+    /// The free-motion counterfactual of `scene`.
+    pub fn free(&self, scene: &str) -> Option<&Run> {
+        self.free_of.get(scene).map(|&i| &self.runs[i])
+    }
+}
+
+struct Job {
+    scene: String,
+    scenario: Scenario,
+    variant: Variant,
+    trial: usize,
+    seed: u64,
+    record: bool,
+}
+
+/// The free counterfactual of a scene: no obstacles, no reaction, same robot, trajectory,
+/// physics and duration.
+pub fn free_counterfactual(s: &Scenario) -> Scenario {
+    let mut free = s.clone();
+    free.obstacles.clear();
+    free.reaction = Reaction::None;
+    free
+}
+
+/// The key under which scenes share one counterfactual (the simulation does not depend on the
+/// trackers or the seed when nothing reacts).
+fn physics_key(s: &Scenario) -> String {
+    serde_json::to_string(&(&s.robot_file, &s.trajectory, &s.physics, s.duration_s))
+        .expect("plain data")
+}
+
+fn load(name: &str, scenes_dir: &Path) -> Result<Scenario, ReproduceError> {
+    let path = resolve(name, scenes_dir);
+    Scenario::load(&path).map_err(|source| ReproduceError::Scenario {
+        name: name.to_string(),
+        source: Box::new(source),
+    })
+}
+
+/// Loads the scenes, plans the jobs and runs them (in parallel, collected in plan order).
+pub fn run_all(
+    scenes_dir: &Path,
+    trials_override: Option<usize>,
+    progress: bool,
+) -> Result<Runs, ReproduceError> {
+    use indicatif::{ProgressBar, ProgressStyle};
+    use rayon::prelude::*;
+
+    let catalogue =
+        crate::scenario::catalogue(scenes_dir).map_err(|source| ReproduceError::Scenario {
+            name: scenes_dir.display().to_string(),
+            source: Box::new(source),
+        })?;
+    let localize_scenes: Vec<String> = catalogue
+        .iter()
+        .map(|(n, _)| n.clone())
+        .filter(|n| n.starts_with(LOCALIZE_PREFIX))
+        .collect();
+    let mut scenes = BTreeMap::new();
+    for name in SMD_FIGURE_SCENES
+        .iter()
+        .chain([&REPEATABILITY_SCENE, &AXODE_SCENE])
+        .map(|s| s.to_string())
+        .chain(localize_scenes.iter().cloned())
+    {
+        let s = load(&name, scenes_dir)?;
+        scenes.insert(name, s);
+    }
+
+    let mut jobs = Vec::new();
+    let mut trials = BTreeMap::new();
+    let push_scene = |jobs: &mut Vec<Job>, name: &str, s: &Scenario, n: usize| {
+        for i in 0..n {
+            jobs.push(Job {
+                scene: name.to_string(),
+                scenario: s.clone(),
+                variant: Variant::AsScene,
+                trial: i,
+                seed: trial_seed(s.seed, i),
+                record: i == 0,
+            });
+        }
+    };
+    for name in SMD_FIGURE_SCENES {
+        push_scene(&mut jobs, name, &scenes[name], 1);
+    }
+    let repeat = &scenes[REPEATABILITY_SCENE];
+    let n_repeat = trials_override.unwrap_or(repeat.trials).max(1);
+    trials.insert(REPEATABILITY_SCENE.to_string(), n_repeat);
+    push_scene(&mut jobs, REPEATABILITY_SCENE, repeat, n_repeat);
+    for name in &localize_scenes {
+        let s = &scenes[name];
+        let n = trials_override.unwrap_or(s.trials).max(1);
+        trials.insert(name.clone(), n);
+        push_scene(&mut jobs, name, s, n);
+    }
+    let axode = &scenes[AXODE_SCENE];
+    push_scene(&mut jobs, AXODE_SCENE, axode, 1);
+    let mut ideal = axode.clone();
+    ideal.sensors.preset = "ideal".into();
+    ideal.sensors.overrides = SensorOverrides::default();
+    jobs.push(Job {
+        scene: AXODE_SCENE.to_string(),
+        scenario: ideal,
+        variant: Variant::IdealSensor,
+        trial: 0,
+        seed: axode.seed,
+        record: true,
+    });
+    // One free counterfactual per distinct physics among the scenes with obstacles.
+    let mut free_jobs: BTreeMap<String, usize> = BTreeMap::new();
+    let mut free_scene_of_key: Vec<(String, String)> = Vec::new();
+    let with_obstacles: Vec<(&String, &Scenario)> = scenes
+        .iter()
+        .filter(|(_, s)| !s.obstacles.is_empty())
+        .collect();
+    for (name, s) in &with_obstacles {
+        let key = physics_key(s);
+        if !free_jobs.contains_key(&key) {
+            free_jobs.insert(key.clone(), jobs.len());
+            jobs.push(Job {
+                scene: (*name).clone(),
+                scenario: free_counterfactual(s),
+                variant: Variant::Free,
+                trial: 0,
+                seed: s.seed,
+                record: true,
+            });
+        }
+        free_scene_of_key.push(((*name).clone(), key));
+    }
+
+    let bar = if progress {
+        let b = ProgressBar::new(jobs.len() as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "reproduce [{bar:30}] {pos}/{len} runs, {elapsed} (eta {eta}) {msg}",
+            )
+            .expect("valid template"),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let results: Vec<Result<Run, ReproduceError>> = jobs
+        .par_iter()
+        .map(|job| {
+            let outcome = if job.record {
+                let mut trace = PoseTrace::default();
+                run_scenario_observed(&job.scenario, job.trial, job.seed, &mut trace)
+                    .map(|t| (t, Some(trace)))
+            } else {
+                run_scenario(&job.scenario, job.trial, job.seed).map(|t| (t, None))
+            };
+            bar.inc(1);
+            bar.set_message(job.scene.clone());
+            let (trial, trace) = outcome.map_err(|source| ReproduceError::Run {
+                name: job.scene.clone(),
+                trial: job.trial,
+                source: Box::new(source),
+            })?;
+            Ok(Run {
+                scene: job.scene.clone(),
+                variant: job.variant,
+                trial,
+                trace,
+            })
+        })
+        .collect();
+    bar.finish_and_clear();
+    let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let free_of = free_scene_of_key
+        .into_iter()
+        .map(|(name, key)| (name, free_jobs[&key]))
+        .collect();
+    Ok(Runs {
+        scenes,
+        localize_scenes,
+        runs,
+        free_of,
+        trials,
+    })
+}

@@ -1,0 +1,153 @@
+//! Where things go in a recording: the entity paths, what is logged once (static), and the
+//! blueprint that lays the 3-D view beside one μ_k plot per segment and the event log.
+
+use super::style::{self, Rgba};
+use super::RerunError;
+use crate::robot::Robot;
+use ::rerun::blueprint::{
+    Blueprint, BlueprintActivation, ContainerLike, Spatial3DView, TextLogView, TimeSeriesView,
+    Vertical,
+};
+use ::rerun::RecordingStream;
+
+pub const WORLD: &str = "world";
+pub const BACKBONE: &str = "world/robot/backbone";
+pub const CONTACTS_TRUTH: &str = "world/contacts/truth";
+pub const ESTIMATE: &str = "world/contacts/estimate";
+pub const EVENTS: &str = "events";
+/// Every detection-window start and reset (many, with noise); not in the default view.
+pub const WINDOW_EVENTS: &str = "events/windows";
+
+/// Disk j of segment k (j = 0 only for segment 1: the robot's base).
+pub fn disk_path(k: usize, j: usize) -> String {
+    format!("world/robot/seg{k}/disk{j}")
+}
+
+pub fn sensor_path(s: usize) -> String {
+    format!("world/sensors/{s}")
+}
+
+pub fn sensor_truth_path(s: usize) -> String {
+    format!("world/sensors_truth/{s}")
+}
+
+pub fn axode_path(k: usize, which: &str) -> String {
+    format!("world/axode/seg{k}/{which}")
+}
+
+pub fn smd_path(k: usize) -> String {
+    format!("plots/smd/seg{k}")
+}
+
+pub fn epsilon_path(k: usize) -> String {
+    format!("plots/smd/seg{k}/epsilon")
+}
+
+/// μ_k while the gate was closed; not in the default view (it would set the plot's scale).
+pub fn gated_path(k: usize) -> String {
+    format!("plots/smd/seg{k}/gated")
+}
+
+pub fn obstacle_path(name: &str) -> String {
+    // An entity path part may hold any text, but '/' would split it.
+    format!("world/obstacles/{}", name.replace('/', "_"))
+}
+
+fn err(e: impl std::fmt::Display) -> RerunError {
+    RerunError::log(e)
+}
+
+/// Which entities have their static part (a disk's cylinder, a sensor's axes) logged: each is
+/// drawn only once it has a pose, so a replay, which knows only the tracked disks and has no
+/// true sensor poses, shows nothing stuck at the origin.
+#[derive(Debug, Default)]
+pub struct StaticOnce {
+    logged: std::collections::HashSet<String>,
+}
+
+impl StaticOnce {
+    /// Disk j of segment k's cylinder (its frame's z along the backbone, centred).
+    pub fn disk(
+        &mut self,
+        rec: &RecordingStream,
+        robot: &Robot,
+        k: usize,
+        j: usize,
+    ) -> Result<(), RerunError> {
+        let path = disk_path(k, j);
+        let Some(seg) = robot.segment(k) else {
+            return Ok(());
+        };
+        if !self.logged.insert(path.clone()) {
+            return Ok(());
+        }
+        let colour: Rgba = if k == 1 && j == 0 {
+            style::BASE_DISK
+        } else {
+            style::segment_colour(k)
+        };
+        let disk = ::rerun::Cylinders3D::from_lengths_and_radii(
+            [seg.disk_height_m as f32],
+            [seg.disk_radius_m as f32],
+        )
+        .with_colors([colour])
+        .with_fill_mode(::rerun::FillMode::Solid);
+        rec.log_static(path, &disk).map_err(err)
+    }
+
+    /// A sensor frame's axes.
+    pub fn axes(&mut self, rec: &RecordingStream, path: &str) -> Result<(), RerunError> {
+        if !self.logged.insert(path.to_string()) {
+            return Ok(());
+        }
+        rec.log_static(path, &::rerun::TransformAxes3D::new(style::SENSOR_AXIS_M))
+            .map_err(err)
+    }
+}
+
+/// What never changes: the world's up axis, the series' names and colours.
+pub fn log_static(rec: &RecordingStream, robot: &Robot) -> Result<(), RerunError> {
+    rec.log_static(WORLD, &::rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
+        .map_err(err)?;
+    for k in 1..=robot.n_segments() {
+        let line = |name: String, colour: Rgba| {
+            ::rerun::SeriesLines::new()
+                .with_names([name])
+                .with_colors([colour])
+        };
+        rec.log_static(
+            smd_path(k),
+            &line(format!("μ_{k}"), style::segment_colour(k)),
+        )
+        .map_err(err)?;
+        rec.log_static(epsilon_path(k), &line(format!("ε_{k}"), style::EPSILON))
+            .map_err(err)?;
+        let gated = line(format!("μ_{k}, gate closed"), style::GATED_SERIES);
+        rec.log_static(gated_path(k), &gated).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The 3-D world on the left; on the right one μ_k/ε_k plot per segment above the event log.
+pub fn send_blueprint(rec: &RecordingStream, n_segments: usize) -> Result<(), RerunError> {
+    let mut right: Vec<ContainerLike> = (1..=n_segments)
+        .map(|k| {
+            TimeSeriesView::new(format!("segment {k}: μ_{k} vs ε_{k} [m]"))
+                .with_origin(smd_path(k))
+                .with_contents(["+ $origin/**", "- $origin/gated"])
+                .into()
+        })
+        .collect();
+    right.push(
+        TextLogView::new("events")
+            .with_origin(EVENTS)
+            .with_contents(["+ $origin/**", "- $origin/windows"])
+            .into(),
+    );
+    let world: ContainerLike = Spatial3DView::new("world").with_origin(WORLD).into();
+    let root = ::rerun::blueprint::Horizontal::new([world, Vertical::new(right).into()])
+        .with_column_shares([0.6, 0.4]);
+    Blueprint::new(root)
+        .send(rec, BlueprintActivation::default())
+        .map_err(err)
+}

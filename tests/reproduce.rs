@@ -1,0 +1,206 @@
+//! `axode reproduce`, reduced to two trials of the repeating scenes: the report is written,
+//! every image is a valid SVG and PNG, the summary's figures lie inside bounds that follow from
+//! their definitions (not from one seed's outcome), and the report is byte-identical whatever
+//! the number of threads and the output directory. docs/reproduce.md states the bounds and why.
+
+use axode::reproduce::{paper, reproduce, Options, Summary};
+use std::path::{Path, PathBuf};
+
+fn options(out: PathBuf) -> Options {
+    Options {
+        out_dir: out,
+        scenes_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"),
+        trials: Some(2),
+        progress: false,
+    }
+}
+
+fn check_png(path: &Path) {
+    let file = std::fs::File::open(path).unwrap();
+    let decoder = png::Decoder::new(file);
+    let mut reader = decoder
+        .read_info()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader
+        .next_frame(&mut buf)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        info.width >= 600 && info.height >= 400,
+        "{}",
+        path.display()
+    );
+    // Not blank: some pixels are far from white.
+    let dark = buf.chunks(3).filter(|p| p.iter().all(|&c| c < 100)).count();
+    assert!(dark > 1000, "{} looks empty", path.display());
+}
+
+fn check_svg(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let start = text.trim_start();
+    assert!(
+        start.starts_with("<svg") || start.starts_with("<?xml"),
+        "{}",
+        path.display()
+    );
+    assert!(text.contains("<svg"), "{}", path.display());
+    assert!(text.trim_end().ends_with("</svg>"), "{}", path.display());
+    assert!(
+        text.contains("<text") && text.contains("<polyline"),
+        "{}",
+        path.display()
+    );
+}
+
+fn check_bounds(s: &Summary) {
+    // Figs 7–10: every instant on the scenario clock, latencies positive (a detection before
+    // the contact would be a false alarm in a contact scene) and below the duration.
+    assert_eq!(s.figures.len(), 4);
+    for f in &s.figures {
+        assert_eq!(f.segments.len(), 3, "{}", f.scenario);
+        for g in &f.segments {
+            let within = |t: f64| (0.0..=f.duration_s).contains(&t);
+            for t in g.gate_on_s.iter().chain(&g.gate_off_s) {
+                assert!(
+                    within(*t),
+                    "{} segment {}: gate at {t}",
+                    f.scenario,
+                    g.segment
+                );
+            }
+            if let (Some(w), Some(d)) = (g.window_start_s, g.detected_s) {
+                assert!(within(w) && within(d) && w < d, "{}", f.scenario);
+            }
+            if let Some(l) = g.latency_s {
+                assert!(
+                    l > 0.0 && l < f.duration_s,
+                    "{} segment {}: latency {l}",
+                    f.scenario,
+                    g.segment
+                );
+            }
+            if let Some(d) = g.localized_disk {
+                assert!(d <= 7, "{}", f.scenario);
+            }
+        }
+        // The order lists each detected segment once.
+        let detected = f.segments.iter().filter(|g| g.detected_s.is_some()).count();
+        assert_eq!(f.detection_order.len(), detected, "{}", f.scenario);
+    }
+    // Fig 11: as many trials as asked, a spread between 0 and the duration.
+    let r = &s.repeatability;
+    assert_eq!(r.trials, 2);
+    assert!(r.detected_at_s.len() <= r.trials);
+    if let Some(spread) = r.spread_s {
+        assert!((0.0..7.0).contains(&spread));
+    }
+    // Tables: counts nest, rates in [0, 1], a mean error of at most N disks (the candidates
+    // are d_0..d_N, a touched disk is 1..N), the paper's summaries as its tables print them.
+    assert_eq!(s.tables.len(), 3);
+    let paper_counts = [(3, 15, 15), (9, 20, 20), (4, 14, 15)];
+    for (t, (exact, within, rows)) in s.tables.iter().zip(paper_counts) {
+        assert_eq!(
+            (t.paper.exact, t.paper.within_one, t.paper.rows),
+            (exact, within, rows),
+            "Table {}",
+            t.table
+        );
+        if let Some(o) = &t.ours {
+            assert!(o.exact <= o.within_one && o.within_one <= o.detected && o.detected <= o.rows);
+            assert!(o.rows >= 2, "two trials of at least one scene");
+            if let Some(m) = o.mean_abs_error_disks {
+                assert!((0.0..=o.disks as f64).contains(&m));
+                let pct = o.mean_abs_error_pct_of_l.unwrap();
+                assert!((0.0..=100.0).contains(&pct));
+            }
+        }
+    }
+    // A3/A4: angles of rotations are in [0°, 180°], distances finite, t₁ after the contact.
+    assert!(!s.a3a4.is_empty());
+    for a in &s.a3a4 {
+        assert!(a.t1_s > a.contact_s && a.contact_s >= 0.0, "{}", a.scene);
+        for v in [a.proximal_moved_mean_deg, a.proximal_moved_max_deg]
+            .into_iter()
+            .flatten()
+            .chain([a.disk_turned_deg, a.disk_free_turned_deg])
+            .chain(a.proximal_segments_max_deg)
+            .chain(a.distal_segments_max_deg)
+        {
+            assert!((0.0..=180.0).contains(&v), "{}: {v}", a.scene);
+        }
+        assert!(a.proximal_fraction_of_free.is_none_or(|f| f >= 0.0));
+        assert!(a.disk_moved_mm.is_finite() && a.disk_moved_mm >= 0.0);
+    }
+    // Fig 4: the noisy tracker's gated μ is above the ideal tracker's (what the figure shows).
+    assert_eq!(s.axode.len(), 2);
+    let (ideal, noisy) = (&s.axode[0], &s.axode[1]);
+    assert!(ideal.sensor == "ideal" && ideal.sensed_isas > 0 && noisy.sensed_isas > 0);
+    assert!(ideal.median_mu_gate_open_mm.unwrap() < noisy.median_mu_gate_open_mm.unwrap());
+}
+
+#[test]
+fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a");
+    let summary = reproduce(&options(a.clone())).unwrap();
+
+    let md = std::fs::read_to_string(a.join("report.md")).unwrap();
+    for heading in [
+        "## At a glance",
+        "## Fig. 4",
+        "## Fig. 7",
+        "## Fig. 8",
+        "## Fig. 9",
+        "## Fig. 10",
+        "## Section VIII-B",
+        "## Fig. 11",
+        "## Table III",
+        "## Table IV",
+        "## Table V",
+        "## Assumptions A3 and A4, measured",
+        "## Differences from the paper, and why",
+    ] {
+        assert!(md.contains(heading), "report.md lacks {heading:?}");
+    }
+    // The paper's numbers are in it (a cell of each table, Fig 11's spread).
+    let spread = format!("{:.2} s", paper::FIG_11_SPREAD_S);
+    for cell in ["16.5", "20.9", "20.1", spread.as_str()] {
+        assert!(md.contains(cell), "report.md lacks the paper's {cell}");
+    }
+    assert_eq!(summary.images.len(), 12);
+    for image in &summary.images {
+        let path = a.join(image);
+        assert!(
+            md.contains(image.as_str()),
+            "report.md does not show {image}"
+        );
+        if image.ends_with(".png") {
+            check_png(&path);
+        } else {
+            check_svg(&path);
+        }
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["runs"].as_u64().unwrap() as usize, summary.runs);
+    assert_eq!(
+        std::fs::read_dir(a.join("runs")).unwrap().count(),
+        summary.runs
+    );
+    check_bounds(&summary);
+
+    // The same report on one thread, in another directory.
+    let b = dir.path().join("b");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| reproduce(&options(b.clone()))).unwrap();
+    for file in ["report.md", "summary.json", "fig08-single-seg2.svg"] {
+        assert_eq!(
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+            "{file} differs between 1 and several threads"
+        );
+    }
+}
