@@ -12,7 +12,6 @@ use axode::sinks::rerun::RerunSink;
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::external::re_log_types::StoreKind;
 use rerun::log::{Chunk, LogMsg};
-use rerun::Archetype as _;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;

@@ -105,10 +105,14 @@ impl StaticOnce {
     }
 }
 
-/// What never changes: the world's up axis, the series' names and colours.
+/// What never changes: the world's up axis, the backbone's look, the series' names and colours.
 pub fn log_static(rec: &RecordingStream, robot: &Robot) -> Result<(), RerunError> {
     rec.log_static(WORLD, &::rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
         .map_err(err)?;
+    let backbone = ::rerun::LineStrips3D::update_fields()
+        .with_colors([style::BACKBONE])
+        .with_radii([style::BACKBONE_RADIUS_M]);
+    rec.log_static(BACKBONE, &backbone).map_err(err)?;
     for k in 1..=robot.n_segments() {
         let line = |name: String, colour: Rgba| {
             ::rerun::SeriesLines::new()

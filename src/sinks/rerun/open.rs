@@ -88,9 +88,9 @@ pub fn open(recording_name: &str, target: &RerunTarget) -> Result<Opened, RerunE
             warnings,
         });
     }
-    // Rows are gathered into one chunk per entity per tick; a file gains nothing from 5 ticks a
-    // second but a chunk's overhead, so a file-only recording ticks every 2 s (measured on
-    // single-seg2: about 4× fewer chunks); a viewer gets the default 0.2 s.
+    // What is logged row by row is gathered into one chunk per entity per tick; a file gains
+    // nothing from 5 ticks a second but a chunk's overhead, so a file-only recording ticks every
+    // 2 s (docs/decisions.md, "Batching"); a viewer gets the default 0.2 s.
     let batcher = ::rerun::log::ChunkBatcherConfig {
         flush_tick: if to_viewer {
             ::rerun::log::ChunkBatcherConfig::DEFAULT.flush_tick

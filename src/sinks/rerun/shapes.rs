@@ -1,7 +1,7 @@
-//! The 3-D things of a recording: poses, the backbone, contacts, sensors, obstacles and the
-//! highlight of the localized disk, as Rerun archetypes in {W}, metres.
+//! The 3-D shapes of a recording: contacts, obstacles and the highlight of the localized disk,
+//! as Rerun archetypes in {W}, metres (poses over time are in `columns.rs`).
 
-use super::layout::{self, StaticOnce};
+use super::layout;
 use super::style;
 use super::RerunError;
 use crate::math::{Iso3, Quat, Vec3};
@@ -11,36 +11,6 @@ use ::rerun::RecordingStream;
 
 fn err(e: impl std::fmt::Display) -> RerunError {
     RerunError::log(e)
-}
-
-/// The entity's frame at `pose` (its shapes, logged statically in that frame, move with it).
-pub fn log_pose(rec: &RecordingStream, path: &str, pose: &Iso3) -> Result<(), RerunError> {
-    let (t, q) = style::pose_parts(pose);
-    rec.log(path, &::rerun::Transform3D::from_translation_rotation(t, q))
-        .map_err(err)
-}
-
-/// A sensor's frame, with its axes drawn.
-pub fn log_sensor(
-    rec: &RecordingStream,
-    once: &mut StaticOnce,
-    path: &str,
-    pose: &Iso3,
-) -> Result<(), RerunError> {
-    once.axes(rec, path)?;
-    log_pose(rec, path, pose)
-}
-
-/// The backbone as line strips (one in a run: through every disk centre; one per segment in a
-/// replay: the model's arc from the segment's measured base).
-pub fn log_backbone(
-    rec: &RecordingStream,
-    strips: impl IntoIterator<Item = Vec<[f32; 3]>>,
-) -> Result<(), RerunError> {
-    let strips = ::rerun::LineStrips3D::new(strips)
-        .with_colors([style::BACKBONE])
-        .with_radii([style::BACKBONE_RADIUS_M]);
-    rec.log(layout::BACKBONE, &strips).map_err(err)
 }
 
 /// The touching contacts' points (an empty list clears the previous ones).

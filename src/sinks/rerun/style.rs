@@ -21,9 +21,10 @@ pub const BASE_DISK: Rgba = [140, 140, 140, 255];
 /// Dark, to stand out on the viewer's light and dark backgrounds alike.
 pub const BACKBONE: Rgba = [50, 50, 60, 255];
 pub const OBSTACLE: Rgba = [150, 150, 160, 160];
-/// The expected (model) axode: green; the sensed one: magenta, as two clearly different hues.
-pub const EXPECTED: Rgba = [60, 210, 90, 230];
-pub const SENSED: Rgba = [235, 60, 200, 230];
+/// The expected (model) axode: green; the sensed one: magenta, as two clearly different hues,
+/// the sensed one lighter, since it is noisier and would hide the model's otherwise.
+pub const EXPECTED: Rgba = [40, 190, 70, 255];
+pub const SENSED: Rgba = [235, 60, 200, 140];
 /// Samples with the gate closed (‖ω‖ < ζ): faint grey, as the paper draws them dashed.
 pub const GATED: Rgba = [170, 170, 170, 45];
 pub const CONTACT_TRUTH: Rgba = [255, 40, 40, 255];

@@ -1,0 +1,146 @@
+//! What the pipeline found, in a recording: μ_k and ε_k, the axodes, the events and the
+//! localized disk's highlight.
+
+use super::{axode, frames, layout, shapes, Localized, RerunError, RerunSink};
+use crate::pipeline::{PipelineEvent, SmdRecord};
+
+impl RerunSink {
+    pub(super) fn log_records(&mut self, records: &[(usize, SmdRecord)]) -> Result<(), RerunError> {
+        let Some(robot) = &self.robot else {
+            return Ok(());
+        };
+        for (k, r) in records {
+            let i = k - 1;
+            let step = &r.step;
+            let mu = step.score.unwrap_or(f64::NAN);
+            // Near rest the sensed axis is noise and μ runs to decimetres: with the gate
+            // closed it goes to its own series, so the plot's scale shows μ_k against ε_k.
+            self.mu[i].push(step.t_s, if step.gate_open { mu } else { f64::NAN });
+            if !step.gate_open && step.score.is_some() {
+                self.gated[i].push(step.t_s, mu);
+            }
+            self.epsilon[i].push(step.t_s, step.threshold);
+            for s in [&mut self.mu[i], &mut self.gated[i], &mut self.epsilon[i]] {
+                s.flush_if_full(&self.rec)?;
+            }
+            let Some(base) = self
+                .frames
+                .at(step.t_s)
+                .and_then(|b| b.get(i).copied().flatten())
+            else {
+                continue;
+            };
+            let sizes = axode::Sizes::of(robot, *k);
+            // Without commanded motion there is no expected axis, and the sensed one is tracker
+            // noise pointing anywhere: such samples are not drawn (their μ is still plotted).
+            let Some(expected) = &step.isa_expected else {
+                continue;
+            };
+            let (t, open) = (step.t_s, step.gate_open);
+            self.expected[i].push(&self.rec, t, &base, expected, sizes, open)?;
+            if let Some(isa) = &step.isa_sensed {
+                self.sensed[i].push(&self.rec, t, &base, isa, sizes, open)?;
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn log_event(&mut self, event: &PipelineEvent) {
+        match event {
+            PipelineEvent::WindowStarted { segment, t_s } => self.log_text(
+                layout::WINDOW_EVENTS,
+                *t_s,
+                "DEBUG",
+                format!("segment {segment}: μ over ε, detection window started"),
+            ),
+            PipelineEvent::WindowReset { segment, t_s } => self.log_text(
+                layout::WINDOW_EVENTS,
+                *t_s,
+                "DEBUG",
+                format!("segment {segment}: detection window reset"),
+            ),
+            PipelineEvent::Detected { segment, detection } => {
+                self.last_detection_s = detection.detected_available_s;
+                // Noise starts and resets windows all the time; the main log shows the one
+                // window that led to the detection, at its start.
+                self.log_text(
+                    layout::EVENTS,
+                    detection.window_start_available_s,
+                    "INFO",
+                    format!(
+                        "segment {segment}: detection window started (μ_{segment} > ε_{segment} \
+                         with the gate open from here to the detection)"
+                    ),
+                );
+                self.log_text(
+                    layout::EVENTS,
+                    detection.detected_available_s,
+                    "WARN",
+                    format!(
+                        "segment {segment}: contact DETECTED at {:.3} s (window from {:.3} s)",
+                        detection.detected_available_s, detection.window_start_available_s
+                    ),
+                );
+            }
+            PipelineEvent::Localized {
+                segment,
+                localization,
+            } => {
+                let t_s = self.last_detection_s;
+                self.log_text(
+                    layout::EVENTS,
+                    t_s,
+                    "WARN",
+                    format!(
+                        "segment {segment}: localized at disk {} (σ = {:.1} mm)",
+                        localization.disk,
+                        localization.sigma_m * 1e3
+                    ),
+                );
+                self.localized.push(Localized {
+                    segment: *segment,
+                    disk: localization.disk,
+                });
+                let r = self.log_estimate_shape(t_s, *segment, localization.disk);
+                self.keep(r);
+            }
+        }
+    }
+
+    /// The highlight of the localized disk: its shape now, its pose at once (from the last
+    /// snapshot in a run, from the model at the newest ψ in a replay) and with every pose after.
+    fn log_estimate_shape(
+        &mut self,
+        t_s: f64,
+        segment: usize,
+        disk: usize,
+    ) -> Result<(), RerunError> {
+        let Some(robot) = &self.robot else {
+            return Ok(());
+        };
+        self.set_time(t_s);
+        shapes::log_estimate(&self.rec, robot, segment, disk)?;
+        let pose = if self.simulated {
+            self.disks
+                .get(segment - 1)
+                .and_then(|d| d.get(disk))
+                .copied()
+        } else {
+            let base = self
+                .frames
+                .at(t_s)
+                .and_then(|b| b.get(segment - 1).copied().flatten());
+            let psi = self.psi.get(segment - 1).copied();
+            match (base, psi) {
+                (Some(b), Some(p)) => {
+                    frames::model_disk_in_base(&robot.segments[segment - 1], p, disk).map(|l| b * l)
+                }
+                _ => None,
+            }
+        };
+        if let Some(pose) = pose {
+            self.tracks.pose(&self.rec, layout::ESTIMATE, t_s, &pose)?;
+        }
+        Ok(())
+    }
+}
