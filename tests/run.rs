@@ -120,6 +120,27 @@ fn ground_truth_names_the_disk_the_rod_was_placed_for() {
     assert!(l.latency_s > 0.0 && l.latency_s < 1.0, "{}", l.latency_s);
 }
 
+/// A later hit is placed on the path the trial takes after the earlier contact and the stop it
+/// causes, so its disk meets it at its instant, not before; on the free path (the model) it was
+/// missed in half the seeds.
+#[test]
+fn a_later_hit_is_met_at_its_instant_on_the_path_the_earlier_contacts_leave() {
+    let s = scene("multi-seg1-seg2");
+    for trial in 0..2 {
+        let r = run_scenario(&s, trial, trial_seed(s.seed, trial)).unwrap();
+        let seg2 = r.ground_truth.iter().find(|g| g.segment == 2).unwrap();
+        assert_eq!(seg2.disk, 7);
+        assert!(
+            (seg2.first_contact_s - 4.0).abs() < 0.05,
+            "trial {trial}: rod 2 first touched at {} s, placed for 4.0 s",
+            seg2.first_contact_s
+        );
+        // Segment 1 stopped before that: the placement saw the reaction.
+        let seg1 = r.results.segments[0].detected_at_s.unwrap();
+        assert!(seg1 < seg2.first_contact_s, "{seg1}");
+    }
+}
+
 #[test]
 fn stop_segment_freezes_the_command_of_the_segment_that_detected() {
     let mut s = scene("single-seg3");
@@ -156,6 +177,7 @@ fn the_regression_scenarios_meet_their_expectations() {
         ("single-seg2", 2),
         ("single-seg3", 2),
         ("soft-obstacle", 2),
+        ("multi-seg1-seg2", 2),
     ] {
         let s = scene(name);
         for i in 0..trials {

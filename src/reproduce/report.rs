@@ -924,8 +924,8 @@ fn no_contact_reason(runs: &Runs, scene: &str, k: usize) -> String {
         }
         (_, Some(at), Some(&(t, by))) if t < at => format!(
             "; it was never touched: the {} reaction froze segment {by} at {t:.2} s, before the \
-             instant ({at:.1} s) for which the rod of segment {k} was placed on the free path, \
-             so the changed motion misses the rod",
+             instant ({at:.1} s) for which the rod of segment {k} was placed, and the changed \
+             motion misses the rod",
             match s.reaction {
                 Reaction::StopSegment => "stop-segment",
                 _ => "hold-all",
@@ -1532,8 +1532,9 @@ fn range_of(v: &[f64], prec: usize) -> String {
 
 const GENERAL_DIFFERENCES: &str = "\
 - **The robot is simulated.** Disks on multibody ball joints with elastic gaps, \
-length-controlled backbones, a rigid rod placed where the named disk's free path will be at the \
-named instant (`hit = { segment, disk, at_s }`), virtual EM trackers (`docs/physics.md`, \
+length-controlled backbones, a rigid rod placed where the named disk will be at the named instant \
+(`hit = { segment, disk, at_s }`: on the free path for a scene's first rod, on the path the \
+trial takes after the earlier contacts for the others), virtual EM trackers (`docs/physics.md`, \
 `docs/scenarios.md`). The bending stiffnesses, disk radius and pitch radius are chosen, not \
 given by the paper (`scenes/robots/bajo2012.toml`); segment 3 is made markedly more compliant as \
 the paper says of its robot.\n\

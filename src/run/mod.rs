@@ -4,6 +4,7 @@
 
 mod expect;
 mod observer;
+mod placement;
 mod scenario;
 mod stream;
 

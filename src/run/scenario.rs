@@ -9,9 +9,9 @@ use crate::math::THETA_0;
 use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
 use crate::robot::{Robot, RobotError, SensorMount};
 use crate::sample::{Psi, PsiDot, Sample};
-use crate::scenario::{ObstacleSpec, Reaction, Scenario};
+use crate::scenario::{Reaction, Scenario};
 use crate::sensors::{SensorError, TrackerPreset, TrackerSample, TrackerSystem};
-use crate::sim::{hit_rod, ContactTruth, ObstacleError, SimConfig, SimError, Simulator};
+use crate::sim::{ContactTruth, Obstacle, ObstacleError, SimConfig, SimError, Simulator};
 use crate::sinks::report::{PipelineInfo, Results, SourceInfo};
 use std::collections::VecDeque;
 
@@ -131,11 +131,21 @@ pub fn run_scenario_observed(
     seed: u64,
     observer: &mut dyn RunObserver,
 ) -> Result<TrialResult, RunError> {
-    let name = scenario.name.clone();
-    let sim_err = |source| RunError::Sim {
-        scenario: name.clone(),
-        source,
-    };
+    let robot = robot_with_mounts(scenario)?;
+    let placed = super::placement::place_obstacles(scenario, &robot, trial, seed)?;
+    run_trial(
+        scenario,
+        &robot,
+        trial,
+        seed,
+        &placed,
+        observer,
+        scenario.duration_s,
+    )
+}
+
+/// The scenario's robot with the sensors the scene adds (`[sensors] add_mounts`).
+pub(super) fn robot_with_mounts(scenario: &Scenario) -> Result<Robot, RunError> {
     let mut robot = Robot::load(&scenario.robot_file)?;
     // Added mounts sample with the robot's own sensors (one tracker, one clock).
     let rate_hz = robot.sensors.first().and_then(|s| s.rate_hz);
@@ -146,9 +156,28 @@ pub fn run_scenario_observed(
             rate_hz,
         });
     }
+    Ok(robot)
+}
+
+/// One trial among `obstacles` (already placed), up to scenario time `until_s` (the scenario's
+/// duration, or less for a placement's look-ahead).
+pub(super) fn run_trial(
+    scenario: &Scenario,
+    robot: &Robot,
+    trial: usize,
+    seed: u64,
+    obstacles: &[Obstacle],
+    observer: &mut dyn RunObserver,
+    until_s: f64,
+) -> Result<TrialResult, RunError> {
+    let name = scenario.name.clone();
+    let sim_err = |source| RunError::Sim {
+        scenario: name.clone(),
+        source,
+    };
     let config = scenario.physics.apply(SimConfig::default());
     let dt_s = config.dt_s;
-    let mut sim = Simulator::new(&robot, config).map_err(sim_err)?;
+    let mut sim = Simulator::new(robot, config).map_err(sim_err)?;
 
     // Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts.
     let psi0 = scenario.trajectory.at(0.0).0;
@@ -166,42 +195,19 @@ pub fn run_scenario_observed(
     }
     let t0 = sim.t_s();
 
-    let free_path = |t: f64| scenario.trajectory.at(t).0;
-    let mut placed = Vec::new();
-    for spec in &scenario.obstacles {
-        let obstacle = match spec {
-            ObstacleSpec::Explicit(o) => o.clone(),
-            ObstacleSpec::Hit {
-                name,
-                segment,
-                disk,
-                at_s,
-                radius_m,
-                length_m,
-                friction,
-                compliance,
-            } => {
-                let mut rod = hit_rod(
-                    &robot, &free_path, *segment, *disk, *at_s, *radius_m, *length_m, name,
-                );
-                rod.friction = *friction;
-                rod.compliance = *compliance;
-                rod
-            }
-        };
-        sim.add_obstacle(&obstacle)
+    for obstacle in obstacles {
+        sim.add_obstacle(obstacle)
             .map_err(|source| RunError::Obstacle {
                 scenario: name.clone(),
                 source,
             })?;
-        placed.push(obstacle);
     }
-    observer.start(&robot, &placed);
+    observer.start(robot, obstacles);
 
     let preset = tracker_preset(scenario)?;
     let tracker_latency_s = preset.latency_s;
     let mut trackers =
-        TrackerSystem::new(&robot, &preset, seed).map_err(|source| RunError::Sensors {
+        TrackerSystem::new(robot, &preset, seed).map_err(|source| RunError::Sensors {
             scenario: name.clone(),
             source,
         })?;
@@ -210,7 +216,7 @@ pub fn run_scenario_observed(
         source,
     };
     let pipeline_config = scenario.pipeline.to_config();
-    let mut pipeline = Pipeline::new(&robot, &pipeline_config).map_err(pipe_err)?;
+    let mut pipeline = Pipeline::new(robot, &pipeline_config).map_err(pipe_err)?;
 
     let mut command = Command {
         scenario,
@@ -221,7 +227,7 @@ pub fn run_scenario_observed(
     let mut contacts_timeline = Vec::new();
     let (mut samples, mut dropouts, mut sample_times) = (0usize, 0usize, Vec::new());
     let mut t = 0.0;
-    while t < scenario.duration_s - 0.5 * dt_s {
+    while t < until_s.min(scenario.duration_s) - 0.5 * dt_s {
         sim.set_command(&command.at(t).0).map_err(sim_err)?;
         sim.step().map_err(sim_err)?;
         t = sim.t_s() - t0;
@@ -302,7 +308,7 @@ pub fn run_scenario_observed(
         sample_period_s: period,
     };
     let outcomes = pipeline.outcomes();
-    let results = Results::new(&robot, &outcomes, |k| pipeline.records(k), info, source);
+    let results = Results::new(robot, &outcomes, |k| pipeline.records(k), info, source);
     let ground_truth: Vec<GroundTruth> = truth.into_iter().flatten().collect();
     let latency_s = outcomes
         .iter()

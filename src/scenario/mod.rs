@@ -116,8 +116,9 @@
 //! ```
 //!
 //! An obstacle is either a *hit* (`hit = { segment, disk, at_s }`: a rod that the run loop
-//! places where that disk's free, contact-free path will be at `at_s`, so that the motion runs
-//! into it then) or an explicit shape (`kind = ...`, world frame {W} = {B_1}); giving both, or
+//! places where that disk will be at `at_s`, so that the motion runs into it then: the first hit
+//! on the free, contact-free path, a later one on the path the trial takes after the earlier
+//! contacts and reactions) or an explicit shape (`kind = ...`, world frame {W} = {B_1}); giving both, or
 //! a key of another shape (`center_mm` on a rod), is an error at that key. Keys that belong to
 //! the other trajectory kind or estimator are errors the same way.
 //!

@@ -19,7 +19,7 @@ pub use config::SimConfig;
 pub use contacts::ContactTruth;
 pub use error::SimError;
 pub use obstacle::{Compliance, Obstacle, ObstacleError, ObstacleShape};
-pub use placement::{hit_rod, model_disk_pose};
+pub use placement::{hit_rod, model_disk_pose, rod_across_motion};
 pub use shape::{model_end_disks, settle_shape, PoseOut, ShapeReport, ShapeSegment};
 pub use simulator::{gap_angles_rad, Simulator};
 pub use snapshot::{ActuatorState, Snapshot};

@@ -1,0 +1,225 @@
+//! The obstacles of one trial: explicit ones as written, hit rods placed in the order of their
+//! instants, each where its disk will be on the path the trial actually takes.
+//!
+//! The earliest hit goes where the disk's free path (the constant-curvature model along the
+//! trajectory) is at `at_s`: before any contact the simulated robot follows that path. A later
+//! hit cannot: the earlier contacts, and the reaction to their detection, move the robot off its
+//! free path (on `multi-seg1-seg2`, a rod placed on segment 2's free path was touched in 5 of 10
+//! seeds). So each later hit is placed from a look-ahead run of the same trial (same seed, same
+//! noise, same pipeline and reaction) among the obstacles placed so far, stopped just after
+//! `at_s`: the rod goes where that run's simulated disk is at `at_s`, moving the way it moves
+//! there. Up to the new rod's contact the real trial is that run, so its disk meets the rod at
+//! `at_s`. A trial with n hits costs up to n runs, the later ones shorter.
+
+use super::observer::RunObserver;
+use super::scenario::{run_trial, RunError};
+use crate::math::{Iso3, Vec3};
+use crate::robot::Robot;
+use crate::scenario::{ObstacleSpec, Scenario};
+use crate::sim::{hit_rod, rod_across_motion, Obstacle, ObstacleShape, Snapshot};
+
+/// Half the span over which a look-ahead run's disk velocity is measured, s: long enough to
+/// average the disk's vibration over several physics steps, short against the trajectory.
+const MOTION_HALF_SPAN_S: f64 = 0.02;
+
+/// How long before its instant a hit may first be touched, s: the disk closes the last
+/// millimetre of its approach in about this long at the slowest speeds seen (≈ 2 mm/s).
+const CLEARANCE_GRACE_S: f64 = 0.5;
+/// A shortened rod is at least this many disk radii long, so that it still blocks the disk.
+const MIN_ROD_LENGTH_FACTOR: f64 = 2.0;
+/// Disk centres are recorded for the clearance check every this long, s.
+const PATH_STEP_S: f64 = 0.01;
+
+/// The obstacles of trial `trial` (seed `seed`) of `scenario`, in the scene's order.
+pub(super) fn place_obstacles(
+    scenario: &Scenario,
+    robot: &Robot,
+    trial: usize,
+    seed: u64,
+) -> Result<Vec<Obstacle>, RunError> {
+    let mut slots: Vec<Option<Obstacle>> = scenario
+        .obstacles
+        .iter()
+        .map(|spec| match spec {
+            ObstacleSpec::Explicit(o) => Some(o.clone()),
+            ObstacleSpec::Hit { .. } => None,
+        })
+        .collect();
+    let mut hits: Vec<usize> = (0..scenario.obstacles.len())
+        .filter(|&i| slots[i].is_none())
+        .collect();
+    hits.sort_by(|&a, &b| {
+        hit_at_s(&scenario.obstacles[a]).total_cmp(&hit_at_s(&scenario.obstacles[b]))
+    });
+
+    let free_path = |t: f64| scenario.trajectory.at(t).0;
+    for (n, &i) in hits.iter().enumerate() {
+        let ObstacleSpec::Hit {
+            name,
+            segment,
+            disk,
+            at_s,
+            radius_m,
+            length_m,
+            friction,
+            compliance,
+        } = &scenario.obstacles[i]
+        else {
+            unreachable!("hits holds the indices of hit obstacles")
+        };
+        let model_rod = || {
+            hit_rod(
+                robot, &free_path, *segment, *disk, *at_s, *radius_m, *length_m, name,
+            )
+        };
+        let mut rod = if n == 0 {
+            model_rod()
+        } else {
+            let so_far: Vec<Obstacle> = slots.iter().flatten().cloned().collect();
+            let mut probe = DiskProbe::new(*segment, *disk, *at_s);
+            run_trial(
+                scenario,
+                robot,
+                trial,
+                seed,
+                &so_far,
+                &mut probe,
+                at_s + 2.0 * MOTION_HALF_SPAN_S,
+            )?;
+            match probe.pose_and_motion() {
+                Some((pose, motion)) => {
+                    let seg = &robot.segments[segment - 1];
+                    // Across the motion in the disk's plane is undefined only if the disk
+                    // moves along its own axis; the disk's x axis is then as good as any.
+                    let fallback = pose.rotation * Vec3::x();
+                    let rod_of_length = |l: f64| {
+                        rod_across_motion(
+                            &pose,
+                            &motion,
+                            &fallback,
+                            seg.disk_radius_m,
+                            *radius_m,
+                            l,
+                            name,
+                        )
+                    };
+                    // A rod across the disk's motion *now* can lie along where the robot was
+                    // earlier (a path that turns; on multi-seg1-seg2 segment 2's disk reached
+                    // a full-length rod at t = 0): shorten it until nothing came near it
+                    // before the hit.
+                    let mut l = *length_m;
+                    while probe.touched_before(&rod_of_length(l), robot, *at_s - CLEARANCE_GRACE_S)
+                        && l > MIN_ROD_LENGTH_FACTOR * seg.disk_radius_m
+                    {
+                        l *= 0.5;
+                    }
+                    rod_of_length(l)
+                }
+                // The scenario ends before `at_s`: the rod is never reached either way.
+                None => model_rod(),
+            }
+        };
+        rod.friction = *friction;
+        rod.compliance = *compliance;
+        slots[i] = Some(rod);
+    }
+    Ok(slots.into_iter().flatten().collect())
+}
+
+fn hit_at_s(spec: &ObstacleSpec) -> f64 {
+    match spec {
+        ObstacleSpec::Hit { at_s, .. } => *at_s,
+        ObstacleSpec::Explicit(_) => f64::NEG_INFINITY,
+    }
+}
+
+/// Watches one disk's true pose around one instant of a look-ahead run.
+struct DiskProbe {
+    segment: usize,
+    disk: usize,
+    at_s: f64,
+    /// (t, pose) of the first step at or after at_s − span, the step nearest at_s, and the last
+    /// step at or before at_s + span.
+    before: Option<(f64, Iso3)>,
+    nearest: Option<(f64, Iso3)>,
+    after: Option<(f64, Iso3)>,
+    /// Every disk centre (t, segment, centre in {W}) every [`PATH_STEP_S`].
+    path: Vec<(f64, usize, Vec3)>,
+}
+
+impl DiskProbe {
+    fn new(segment: usize, disk: usize, at_s: f64) -> Self {
+        Self {
+            segment,
+            disk,
+            at_s,
+            before: None,
+            nearest: None,
+            after: None,
+            path: Vec::new(),
+        }
+    }
+
+    /// Whether a disk, taken as a ball of its radius (a disk is thinner: this errs towards a
+    /// shorter rod), came within `rod` before scenario time `until_s`.
+    fn touched_before(&self, rod: &Obstacle, robot: &Robot, until_s: f64) -> bool {
+        let ObstacleShape::Rod { a_m, b_m, radius_m } = rod.shape else {
+            return false;
+        };
+        self.path
+            .iter()
+            .take_while(|(t, ..)| *t < until_s)
+            .any(|(_, k, c)| {
+                let ab = b_m - a_m;
+                let u = ((c - a_m).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+                (c - (a_m + ab * u)).norm() < robot.segments[k - 1].disk_radius_m + radius_m
+            })
+    }
+
+    /// The disk's pose at at_s and its displacement across the span (a direction, not scaled).
+    fn pose_and_motion(&self) -> Option<(Iso3, Vec3)> {
+        let (_, here) = self.nearest?;
+        let (t_b, before) = self.before?;
+        let (t_a, after) = self.after?;
+        (t_a > t_b).then(|| (here, after.translation.vector - before.translation.vector))
+    }
+}
+
+impl RunObserver for DiskProbe {
+    fn physics_step(&mut self, snapshot: &Snapshot) {
+        let t = snapshot.t_s;
+        if self
+            .path
+            .last()
+            .is_none_or(|(t_last, ..)| t - t_last >= PATH_STEP_S - 1e-9)
+        {
+            for (i, disks) in snapshot.disks.iter().enumerate() {
+                // Disk 0 of segment k > 1 is segment k − 1's end disk, already recorded.
+                let skip = usize::from(i > 0);
+                for d in &disks[skip..] {
+                    self.path.push((t, i + 1, d.translation.vector));
+                }
+            }
+        }
+        if (t - self.at_s).abs() > MOTION_HALF_SPAN_S + 1e-9 {
+            return;
+        }
+        let Some(pose) = snapshot
+            .disks
+            .get(self.segment - 1)
+            .and_then(|d| d.get(self.disk))
+        else {
+            return;
+        };
+        if self.before.is_none() {
+            self.before = Some((t, *pose));
+        }
+        self.after = Some((t, *pose));
+        if self
+            .nearest
+            .is_none_or(|(t_n, _)| (t - self.at_s).abs() < (t_n - self.at_s).abs())
+        {
+            self.nearest = Some((t, *pose));
+        }
+    }
+}
