@@ -60,6 +60,9 @@ pub struct AxodeTrail {
     pending: Vec<f64>,
 }
 
+/// A gated axis is drawn this fraction of an open-gate axis's length.
+const GATED_LENGTH_FRACTION: f64 = 0.4;
+
 impl AxodeTrail {
     fn new(path: String, colour: Rgba) -> Self {
         Self {
@@ -100,7 +103,13 @@ impl AxodeTrail {
     ) -> Result<(), RerunError> {
         let point = base * nalgebra::Point3::from(isa.point);
         let dir = base.rotation * isa.direction;
-        let half_m = sizes.half_m;
+        // A gated axis is tracker noise more than motion: shorter and paler, so that the many
+        // near rest do not hide the robot and the open-gate axodes.
+        let half_m = if gate_open {
+            sizes.half_m
+        } else {
+            GATED_LENGTH_FRACTION * sizes.half_m
+        };
         let reach_m = if gate_open {
             sizes.reach_m
         } else {

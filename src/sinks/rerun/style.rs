@@ -25,8 +25,9 @@ pub const OBSTACLE: Rgba = [150, 150, 160, 160];
 /// the sensed one lighter, since it is noisier and would hide the model's otherwise.
 pub const EXPECTED: Rgba = [40, 190, 70, 255];
 pub const SENSED: Rgba = [235, 60, 200, 140];
-/// Samples with the gate closed (‖ω‖ < ζ): faint grey, as the paper draws them dashed.
-pub const GATED: Rgba = [170, 170, 170, 45];
+/// Samples with the gate closed (‖ω‖ < ζ): faint grey, as the paper draws them dashed (the
+/// viewer draws lines nearly opaque whatever their alpha, so the grey itself is pale).
+pub const GATED: Rgba = [205, 205, 205, 70];
 pub const CONTACT_TRUTH: Rgba = [255, 40, 40, 255];
 pub const ESTIMATE: Rgba = [255, 150, 0, 150];
 /// μ_k is drawn in its segment's colour; ε_k in grey.
