@@ -178,6 +178,7 @@ fn the_regression_scenarios_meet_their_expectations() {
         ("single-seg3", 2),
         ("soft-obstacle", 2),
         ("multi-seg1-seg2", 2),
+        ("total-arm", 2),
     ] {
         let s = scene(name);
         for i in 0..trials {
