@@ -186,6 +186,10 @@ fn bad_settings_are_errors() {
             actuator_gain: f64::NAN,
             ..SimConfig::default()
         },
+        SimConfig {
+            actuation_yield: Some(0.0),
+            ..SimConfig::default()
+        },
     ] {
         assert!(matches!(
             Simulator::new(&robot, config),
@@ -197,4 +201,46 @@ fn bad_settings_are_errors() {
         sim.set_command(&psi_deg(&[(45.0, 0.0)])),
         Err(SimError::CommandShape { .. })
     ));
+}
+
+/// Compliant actuation follows the stiff servo exactly in free motion (the shadow robot's
+/// tensions are the ones applied) and yields more to a load it did not plan for.
+#[test]
+fn compliant_actuation_matches_free_motion_and_yields_to_an_external_load() {
+    let robot = robot("bajo2012");
+    let compliant = SimConfig {
+        actuation_yield: Some(0.3),
+        ..SimConfig::default()
+    };
+    let command = psi_deg(&[(60.0, 0.0), (60.0, 0.0), (60.0, 0.0)]);
+    let settle = |config: SimConfig, torque: Option<Vec3>| {
+        let mut sim = Simulator::new(&robot, config).unwrap();
+        sim.set_command(&command).unwrap();
+        if let Some(t) = torque {
+            // On segment 1's end disk: segment 1's actuators carry it.
+            sim.apply_torque(1, robot.segments[0].disks, t);
+        }
+        sim.run_until(3.0).unwrap();
+        sim.snapshot()
+    };
+    let free_stiff = settle(SimConfig::default(), None);
+    let free_compliant = settle(compliant.clone(), None);
+    assert_eq!(
+        free_stiff.disks, free_compliant.disks,
+        "free motion is the same motion"
+    );
+
+    // A torque about the bending-plane normal, against the bend.
+    let torque = Some(Vec3::new(0.0, -0.01, 0.0));
+    let angle_from_free = |s: &axode::sim::Snapshot| {
+        let free = free_stiff.end_disk(1).unwrap().rotation;
+        let loaded = s.end_disk(1).unwrap().rotation;
+        free.angle_to(&loaded)
+    };
+    let stiff = angle_from_free(&settle(SimConfig::default(), torque));
+    let soft = angle_from_free(&settle(compliant, torque));
+    assert!(
+        soft > 2.0 * stiff && soft > 1e-3,
+        "stiff servo deflected {stiff} rad, compliant {soft} rad"
+    );
 }

@@ -91,6 +91,7 @@
 //! [physics]                        # optional overrides of SimConfig
 //! dt_s = 0.002                     # > 0
 //! solver_iterations = 1            # >= 1
+//! actuation_yield = 0.3            # optional: compliant actuation lines, × k_len, > 0
 //!
 //! [expect]                         # optional; empty expects nothing
 //! detect = [2]                     # segments that must detect

@@ -264,6 +264,9 @@ pub struct PhysicsSpec {
     pub dt_s: Option<f64>,
     /// Solver iterations per step (≥ 1).
     pub solver_iterations: Option<usize>,
+    /// Compliant actuation lines, their stiffness as a multiple of k_len (> 0); see
+    /// [`SimConfig::actuation_yield`].
+    pub actuation_yield: Option<f64>,
 }
 
 impl PhysicsSpec {
@@ -272,6 +275,7 @@ impl PhysicsSpec {
         SimConfig {
             dt_s: self.dt_s.unwrap_or(base.dt_s),
             solver_iterations: self.solver_iterations.unwrap_or(base.solver_iterations),
+            actuation_yield: self.actuation_yield.or(base.actuation_yield),
             ..base
         }
     }

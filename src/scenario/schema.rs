@@ -255,6 +255,8 @@ pub(crate) struct RawPhysics {
     pub dt_s: Option<S<f64>>,
     #[serde(default)]
     pub solver_iterations: Option<S<i64>>,
+    #[serde(default)]
+    pub actuation_yield: Option<S<f64>>,
 }
 
 /// `[expect]`.

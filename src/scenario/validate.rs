@@ -850,6 +850,10 @@ fn physics(cx: &Ctx<'_>, raw: &RawPhysics) -> Result<PhysicsSpec, ScenarioError>
             Some(v) => Some(cx.int_at_least(v, "physics.solver_iterations", 1)?),
             None => None,
         },
+        actuation_yield: match &raw.actuation_yield {
+            Some(v) => Some(cx.positive(v, "physics.actuation_yield")?),
+            None => None,
+        },
     })
 }
 

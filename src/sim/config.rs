@@ -19,6 +19,11 @@ pub struct SimConfig {
     pub actuator_integral_per_s: f64,
     /// Damping of the servo on the rate of the path length, as a multiple of k_len, s.
     pub actuator_damping_s: f64,
+    /// Compliant actuation lines: `Some(c)` makes each actuator yield to loads beyond those of
+    /// free motion like a spring of stiffness c·k_len, while following its command in free
+    /// motion exactly as the stiff servo does. `None` (the default): the stiff servo alone. See
+    /// `Simulator` ("compliant actuation") for how.
+    pub actuation_yield: Option<f64>,
     /// Twist stiffness of each gap as a multiple of its bending stiffness (twist is locked in
     /// the real robot by the backbones; a stiff spring holds it here).
     pub twist_stiffness_factor: f64,
@@ -50,6 +55,7 @@ impl Default for SimConfig {
             actuator_gain: 1.5,
             actuator_integral_per_s: 7.5,
             actuator_damping_s: 0.0,
+            actuation_yield: None,
             twist_stiffness_factor: 100.0,
             gap_damping_s: 0.1,
             armature_time_s: 3.4e-3,

@@ -31,6 +31,11 @@ pub struct Simulator {
     integral_m_s: Vec<f64>,
     previous_m: Vec<Option<f64>>,
     tension_n: Vec<f64>,
+    /// Each actuator's path length at the start of the last step, m.
+    lengths_m: Vec<f64>,
+    /// With compliant actuation: the same robot without obstacles, driven by the stiff servo
+    /// with the same commands. Its tensions are what free motion needs.
+    shadow: Option<Box<Simulator>>,
     actuation: bool,
     /// Collider of every disk (global index) and of every obstacle with its name.
     disk_colliders: Vec<ColliderHandle>,
@@ -59,6 +64,16 @@ impl Simulator {
             .collect();
         let commanded_m = calibrated_lengths_m(robot, &straight);
         let n = paths.len();
+        let shadow = match config.actuation_yield {
+            Some(_) => Some(Box::new(Simulator::new(
+                robot,
+                SimConfig {
+                    actuation_yield: None,
+                    ..config.clone()
+                },
+            )?)),
+            None => None,
+        };
         let k_len = paths
             .iter()
             .map(|p| {
@@ -81,6 +96,8 @@ impl Simulator {
             integral_m_s: vec![0.0; n],
             previous_m: vec![None; n],
             tension_n: vec![0.0; n],
+            lengths_m: vec![0.0; n],
+            shadow,
             actuation: true,
             disk_colliders: built.colliders,
             obstacles: Vec::new(),
@@ -108,6 +125,9 @@ impl Simulator {
             });
         }
         self.commanded_m = calibrated_lengths_m(&self.robot, psi);
+        if let Some(shadow) = &mut self.shadow {
+            shadow.set_command(psi)?;
+        }
         Ok(())
     }
 
@@ -179,6 +199,9 @@ impl Simulator {
 
     /// Advances one physics step.
     pub fn step(&mut self) -> Result<(), SimError> {
+        if let Some(shadow) = &mut self.shadow {
+            shadow.step()?;
+        }
         let poses = self.poses();
         for &h in &self.bodies[1..] {
             let body = &mut self.world.bodies[h];
@@ -261,12 +284,30 @@ impl Simulator {
             .iter()
             .map(|p| p.length_m(&self.layout, poses))
             .collect();
+        self.lengths_m.clone_from(&lengths);
+        if let (Some(shadow), Some(c)) = (&self.shadow, self.config.actuation_yield) {
+            // Compliant actuation: the tension free motion needs here (the shadow's, at the
+            // shadow's length) plus a spring on how far this robot's path is from the
+            // shadow's. In free motion the two robots are one, and the spring is slack.
+            let tensions: Vec<f64> = (0..self.paths.len())
+                .map(|a| {
+                    let t = shadow.tension_n[a]
+                        + c * self.k_len[a] * (lengths[a] - shadow.lengths_m[a]);
+                    if self.paths[a].drive == Drive::PullOnly {
+                        t.max(0.0)
+                    } else {
+                        t
+                    }
+                })
+                .collect();
+            self.apply_tensions(&tensions, poses);
+            return;
+        }
         let errors: Vec<f64> = lengths
             .iter()
             .zip(&self.commanded_m)
             .map(|(l, c)| l - c)
             .collect();
-        let mut loads: Vec<(usize, Vec3, Vec3)> = Vec::new();
         for (a, path) in self.paths.iter().enumerate() {
             let (sum, count) = self
                 .paths
@@ -297,6 +338,16 @@ impl Simulator {
                 self.integral_m_s[a] = candidate;
             }
             self.tension_n[a] = tension;
+        }
+        let tensions = self.tension_n.clone();
+        self.apply_tensions(&tensions, poses);
+    }
+
+    /// Each actuator's tension acting on every disk along its path.
+    fn apply_tensions(&mut self, tensions: &[f64], poses: &[Iso3]) {
+        self.tension_n.copy_from_slice(tensions);
+        let mut loads: Vec<(usize, Vec3, Vec3)> = Vec::new();
+        for (path, &tension) in self.paths.iter().zip(tensions) {
             if tension == 0.0 {
                 continue;
             }
@@ -452,6 +503,14 @@ fn validate(c: &SimConfig) -> Result<(), SimError> {
             return Err(SimError::Config {
                 field,
                 message: format!("must be finite and ≥ 0, got {v}"),
+            });
+        }
+    }
+    if let Some(v) = c.actuation_yield {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(SimError::Config {
+                field: "actuation_yield",
+                message: format!("must be positive and finite, got {v}"),
             });
         }
     }
