@@ -210,6 +210,7 @@ epsilon_mm = [12, 8, 8.5]
 [physics]
 dt_s = 0.001
 solver_iterations = 2
+actuation_yield = 0.5
 
 [expect]
 detect = [3, 2]
@@ -363,7 +364,8 @@ fn the_full_example_loads_in_si() {
         s.physics,
         PhysicsSpec {
             dt_s: Some(0.001),
-            solver_iterations: Some(2)
+            solver_iterations: Some(2),
+            actuation_yield: Some(0.5),
         }
     );
     let sim = s.physics.apply(SimConfig::default());
@@ -372,6 +374,7 @@ fn the_full_example_loads_in_si() {
         SimConfig {
             dt_s: 0.001,
             solver_iterations: 2,
+            actuation_yield: Some(0.5),
             ..SimConfig::default()
         }
     );
@@ -744,6 +747,8 @@ fn sensors_pipeline_physics_rules() {
     assert_invalid(&t, "physics.dt_s", "dt_s = 0", "0");
     let t = with("[physics]\nsolver_iterations = 0");
     assert_invalid(&t, "physics.solver_iterations", "= 0", "0");
+    let t = with("[physics]\nactuation_yield = -1.0");
+    assert_invalid(&t, "physics.actuation_yield", "-1.0", "-");
 }
 
 #[test]
