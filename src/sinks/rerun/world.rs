@@ -13,7 +13,7 @@ impl RerunSink {
             .last_robot_t_s
             .is_none_or(|t| snap.t_s - t >= ROBOT_PERIOD_S - 1e-9);
         let touching = !snap.contacts.is_empty();
-        if !due && !(touching || self.contacts_shown) {
+        if !(due || touching || self.contacts_shown) {
             return Ok(());
         }
         let t = snap.t_s;
