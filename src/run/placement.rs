@@ -104,14 +104,14 @@ pub(super) fn place_obstacles(
                         )
                     };
                     // A rod across the disk's motion *now* can lie along where the robot was
-                    // earlier (a path that turns; on multi-seg1-seg2 segment 2's disk reached
-                    // a full-length rod at t = 0): shorten it until nothing came near it
-                    // before the hit.
+                    // earlier, on a path that turns (seen while choosing multi-seg1-seg2's
+                    // rods: segment 2's disk 4 rested on a full-length rod from t = 0):
+                    // shorten it until nothing came near it before the hit.
+                    let min_m = MIN_ROD_LENGTH_FACTOR * seg.disk_radius_m;
                     let mut l = *length_m;
-                    while probe.touched_before(&rod_of_length(l), robot, *at_s - CLEARANCE_GRACE_S)
-                        && l > MIN_ROD_LENGTH_FACTOR * seg.disk_radius_m
-                    {
-                        l *= 0.5;
+                    let until_s = *at_s - CLEARANCE_GRACE_S;
+                    while l > min_m && probe.touched_before(&rod_of_length(l), robot, until_s) {
+                        l = (0.5 * l).max(min_m);
                     }
                     rod_of_length(l)
                 }
@@ -221,5 +221,43 @@ impl RunObserver for DiskProbe {
         {
             self.nearest = Some((t, *pose));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rod_through(c: Vec3, axis: Vec3) -> Obstacle {
+        Obstacle {
+            name: "rod".into(),
+            shape: ObstacleShape::Rod {
+                a_m: c - axis * 0.03,
+                b_m: c + axis * 0.03,
+                radius_m: 0.003,
+            },
+            friction: 0.5,
+            compliance: None,
+        }
+    }
+
+    #[test]
+    fn a_rod_is_touched_before_only_where_a_disk_came_within_its_radius_before_the_instant() {
+        let robot = Robot::load(std::path::Path::new("scenes/robots/bajo2012.toml")).unwrap();
+        let rim = robot.segments[0].disk_radius_m;
+        let mut probe = DiskProbe::new(1, 3, 2.0);
+        probe.path.push((0.5, 1, Vec3::new(0.1, 0.0, 0.0)));
+        let across = rod_through(Vec3::new(0.1, 0.0, 0.0), Vec3::y());
+        assert!(probe.touched_before(&across, &robot, 1.0));
+        assert!(
+            !probe.touched_before(&across, &robot, 0.5),
+            "only before the instant"
+        );
+        // Just clear of the disk's ball: rim + rod radius away from the axis.
+        let clear = rod_through(Vec3::new(0.1 + rim + 0.003 + 1e-4, 0.0, 0.0), Vec3::y());
+        assert!(!probe.touched_before(&clear, &robot, 1.0));
+        // A short rod whose end stops short of the disk.
+        let short = rod_through(Vec3::new(0.1, 0.05, 0.0), Vec3::y());
+        assert!(!probe.touched_before(&short, &robot, 1.0));
     }
 }
