@@ -98,6 +98,23 @@ pub fn instants(trial: &TrialResult) -> Vec<SegmentInstants> {
         .collect()
 }
 
+/// The "detection enabled/disabled" instants (‖ω‖ crossing ζ) of a segment, as marks.
+fn gate_marks(ins: &SegmentInstants) -> Vec<Mark> {
+    let on = ins.gate_on_s.iter().map(|&t| Mark {
+        t_s: t,
+        kind: MarkKind::GateOn,
+        label: format!("detection enabled {t:.2} s"),
+        color: 0,
+    });
+    let off = ins.gate_off_s.iter().map(|&t| Mark {
+        t_s: t,
+        kind: MarkKind::GateOff,
+        label: format!("detection disabled {t:.2} s"),
+        color: 0,
+    });
+    on.chain(off).collect()
+}
+
 fn mu_points(recs: &[SmdRecord]) -> Vec<(f64, f64, bool)> {
     recs.iter()
         .filter_map(|r| {
@@ -122,23 +139,7 @@ pub fn smd_figure(title: &str, trial: &TrialResult, duration_s: f64) -> TimeFigu
         .map(|ins| {
             let k = ins.segment;
             let recs: &[SmdRecord] = trial.mu.get(k - 1).map_or(&[], |v| v.as_slice());
-            let mut marks = Vec::new();
-            for &t in &ins.gate_on_s {
-                marks.push(Mark {
-                    t_s: t,
-                    kind: MarkKind::GateOn,
-                    label: format!("detection enabled {t:.2} s"),
-                    color: 0,
-                });
-            }
-            for &t in &ins.gate_off_s {
-                marks.push(Mark {
-                    t_s: t,
-                    kind: MarkKind::GateOff,
-                    label: format!("detection disabled {t:.2} s"),
-                    color: 0,
-                });
-            }
+            let mut marks = gate_marks(&ins);
             if let (Some(t), Some(d)) = (ins.first_contact_s, ins.contact_disk) {
                 marks.push(Mark {
                     t_s: t,
@@ -291,22 +292,7 @@ pub fn repeatability_figure(
         .as_ref()
         .and_then(|v| v.iter().find(|s| s.segment == k).cloned())
     {
-        for &t in &me.gate_on_s {
-            marks.push(Mark {
-                t_s: t,
-                kind: MarkKind::GateOn,
-                label: format!("detection enabled {t:.2} s"),
-                color: 0,
-            });
-        }
-        for &t in &me.gate_off_s {
-            marks.push(Mark {
-                t_s: t,
-                kind: MarkKind::GateOff,
-                label: format!("detection disabled {t:.2} s"),
-                color: 0,
-            });
-        }
+        marks.extend(gate_marks(&me));
         if let Some(t) = me.first_contact_s {
             marks.push(Mark {
                 t_s: t,
