@@ -131,6 +131,7 @@ fn bench_localize(c: &mut Criterion) {
                 psi,
                 psi_dot,
                 sensed_isa_point: point + nudge,
+                base: None,
             }
         })
         .collect();

@@ -1,9 +1,9 @@
 //! Algorithm 2: estimation of the contact location along a segment that detected a collision.
 
 use crate::kinematics::{ConstrainedSegment, KinematicsError};
-use crate::math::Vec3;
+use crate::math::{Iso3, Vec3};
 use crate::sample::{Psi, PsiDot};
-use crate::screw::isa;
+use crate::screw::{isa, Isa, Twist};
 
 /// How the SMDs of the detection window are summarised per candidate. Algorithm 2's text says
 /// the arithmetic mean (the default), its comment the median.
@@ -15,6 +15,28 @@ pub enum Aggregate {
     Median,
 }
 
+/// Where a candidate's contact frame {C_k} stays fixed after the contact (assumption A4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactAnchor {
+    /// In the segment's own base frame {B_k}: eqs 1–12 as the paper writes them (the default).
+    #[default]
+    Base,
+    /// In the robot's base frame {B_1} (the world, for a fixed robot and obstacle): the base of
+    /// segment k may go on moving after the contact, as it does when the proximal segments keep
+    /// following their commands; its sensed motion is taken out (docs/decisions.md).
+    World,
+}
+
+/// The sensed motion of segment k's base {B_k} in the robot's base frame {B_1}.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaseMotion {
+    /// Pose of {B_k} in {B_1}.
+    pub pose_in_b1: Iso3,
+    /// Twist of {B_k} in {B_1}: v of its origin and ω, both written in {B_1}.
+    pub twist_in_b1: Twist,
+}
+
 /// One instant of the detection window as Algorithm 2 needs it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowSample {
@@ -23,6 +45,9 @@ pub struct WindowSample {
     pub psi_dot: PsiDot,
     /// r̄_k: the sensed ISA's point closest to the origin of {B_k}, m.
     pub sensed_isa_point: Vec3,
+    /// The base's sensed motion, needed by [`ContactAnchor::World`] (instants without it are
+    /// skipped there); `None` for segment 1, whose base is {B_1}.
+    pub base: Option<BaseMotion>,
 }
 
 /// One candidate σ = j·L/N: a column of the paper's Tables III–V.
@@ -60,7 +85,8 @@ pub struct Localization {
 
 /// Algorithm 2 for a segment of `length_m` with `disks` = N: for every σ = j·L/N, j = 0..N, the
 /// constrained model frozen at `psi_at_contact` (ψ(t_c)) predicts an ISA at each window instant;
-/// the candidate whose predictions stay closest to the sensed ISAs wins.
+/// the candidate whose predictions stay closest to the sensed ISAs wins. The paper's form: the
+/// contact fixed in {B_k} ([`localize_anchored`] with [`ContactAnchor::Base`]).
 ///
 /// `Ok(None)` when the window holds no instant with a defined score.
 pub fn localize(
@@ -70,6 +96,29 @@ pub fn localize(
     window: &[WindowSample],
     aggregate: Aggregate,
 ) -> Result<Option<Localization>, KinematicsError> {
+    localize_anchored(
+        length_m,
+        disks,
+        psi_at_contact,
+        window,
+        aggregate,
+        ContactAnchor::Base,
+    )
+}
+
+/// Algorithm 2 with the contact frame fixed where `anchor` says. With [`ContactAnchor::World`]
+/// the base's displacement since the window's first instant, ΔB = B(t_c)⁻¹·B(t), is taken out of
+/// each candidate's end-disk motion: G(t) = ΔB⁻¹·G_model(ψ(t)) in {B_k(t)}. A segment whose
+/// base does not move (segment 1, or a window without base motion) scores as with `Base`.
+pub fn localize_anchored(
+    length_m: f64,
+    disks: usize,
+    psi_at_contact: Psi,
+    window: &[WindowSample],
+    aggregate: Aggregate,
+    anchor: ContactAnchor,
+) -> Result<Option<Localization>, KinematicsError> {
+    let base_at_contact = window.first().and_then(|w| w.base);
     let mut candidates = Vec::with_capacity(disks + 1);
     for j in 0..=disks {
         // j·L/N, with the end disk exactly at L (no rounding past it).
@@ -82,8 +131,16 @@ pub fn localize(
         let mut smd: Vec<f64> = window
             .iter()
             .filter_map(|w| {
-                let twist = model.twist(w.psi, w.psi_dot);
-                let expected = isa(&model.end_disk(w.psi).p_g_in_b, &twist)?;
+                let expected = match (anchor, base_at_contact, w.base) {
+                    (ContactAnchor::World, Some(at_c), Some(now)) => {
+                        world_anchored_isa(&model, w, &at_c, &now)
+                    }
+                    (ContactAnchor::World, Some(_), None) => None,
+                    _ => isa(
+                        &model.end_disk(w.psi).p_g_in_b,
+                        &model.twist(w.psi, w.psi_dot),
+                    ),
+                }?;
                 Some((expected.point - w.sensed_isa_point).norm())
             })
             .collect();
@@ -105,6 +162,29 @@ pub fn localize(
         aggregate,
         candidates,
     }))
+}
+
+/// The candidate's ISA in {B_k(t)} when its contact frame is fixed in {B_1} and the base has
+/// moved by ΔB = (R_Δ, p_Δ) since t_c: with the model's end disk p_m and twist (v_m, ω_m) in
+/// {B_k(t_c)}, and the base's own twist (v_b, ω_b) written in {B_k(t)},
+/// p = R_Δᵀ(p_m − p_Δ), ω = R_Δᵀω_m − ω_b, v = R_Δᵀv_m − v_b − ω_b × p.
+fn world_anchored_isa(
+    model: &ConstrainedSegment,
+    w: &WindowSample,
+    at_contact: &BaseMotion,
+    now: &BaseMotion,
+) -> Option<Isa> {
+    let delta = at_contact.pose_in_b1.inverse() * now.pose_in_b1;
+    let r_t = delta.rotation.inverse();
+    let r_now_t = now.pose_in_b1.rotation.inverse();
+    let v_b = r_now_t * now.twist_in_b1.v;
+    let w_b = r_now_t * now.twist_in_b1.omega;
+    let g = model.end_disk(w.psi);
+    let t = model.twist(w.psi, w.psi_dot);
+    let p = r_t * (g.p_g_in_b - delta.translation.vector);
+    let omega = r_t * t.omega - w_b;
+    let v = r_t * t.v - v_b - w_b.cross(&p);
+    isa(&p, &Twist { v, omega })
 }
 
 fn mean(x: &[f64]) -> Option<f64> {

@@ -13,7 +13,9 @@ use crate::estimate::{
     disk_pose_from_sensor, relative_pose, EstimatorConfig, EstimatorError, TwistEstimator,
 };
 use crate::kinematics::KinematicsError;
-use crate::localize::{localize, Aggregate, Localization, WindowSample};
+use crate::localize::{
+    localize_anchored, Aggregate, BaseMotion, ContactAnchor, Localization, WindowSample,
+};
 use crate::math::Iso3;
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
@@ -30,6 +32,8 @@ pub struct PipelineConfig {
     pub window_q_s: Option<f64>,
     /// Overrides ε_k per segment (index k − 1), m.
     pub epsilon_m: Option<Vec<f64>>,
+    /// Where Algorithm 2's candidates hold the contact frame: {B_k} (the paper) or {B_1}.
+    pub contact_anchor: ContactAnchor,
 }
 
 impl Default for PipelineConfig {
@@ -40,6 +44,7 @@ impl Default for PipelineConfig {
             gate_on_sensed: false,
             window_q_s: None,
             epsilon_m: None,
+            contact_anchor: ContactAnchor::Base,
         }
     }
 }
@@ -113,6 +118,12 @@ struct Channel {
     base_sensor: Option<(usize, Iso3)>,
     end_sensor: Option<(usize, Iso3)>,
     estimator: Box<dyn TwistEstimator>,
+    /// For [`ContactAnchor::World`] on segments 2..n: the sensed motion of {B_k} in {B_1}, from
+    /// the same estimator run on the base's pose relative to the robot's base.
+    base_estimator: Option<Box<dyn TwistEstimator>>,
+    robot_base_sensor: Option<(usize, Iso3)>,
+    base_track: VecDeque<(f64, BaseMotion)>,
+    anchor: ContactAnchor,
     detector: SmdDetector,
     /// Recent commanded (t, ψ, ψ̇), to read them at the instant an estimate describes.
     commanded: VecDeque<(f64, Psi, PsiDot)>,
@@ -168,6 +179,13 @@ impl Pipeline {
                 base_sensor: mount(k - 1),
                 end_sensor: mount(k),
                 estimator: config.estimator.build()?,
+                base_estimator: match config.contact_anchor {
+                    ContactAnchor::World if k > 1 => Some(config.estimator.build()?),
+                    _ => None,
+                },
+                robot_base_sensor: mount(0),
+                base_track: VecDeque::new(),
+                anchor: config.contact_anchor,
                 detector,
                 commanded: VecDeque::new(),
                 records: Vec::new(),
@@ -275,6 +293,7 @@ impl Channel {
         ) else {
             return Ok(());
         };
+        self.track_base(sample, &base);
         let rel = relative_pose(sample.t_s, &base, &end);
         let Some(sensed) = self.estimator.push(&rel) else {
             return Ok(());
@@ -334,15 +353,58 @@ impl Channel {
                     psi: r.psi,
                     psi_dot: r.psi_dot,
                     sensed_isa_point: s.point,
+                    base: self.base_at(r.step.t_s),
                 })
             })
             .collect();
-        localize(self.length_m, self.disks, first.psi, &window, aggregate).map_err(|source| {
-            PipelineError::Kinematics {
-                segment: self.segment,
-                source,
-            }
+        localize_anchored(
+            self.length_m,
+            self.disks,
+            first.psi,
+            &window,
+            aggregate,
+            self.anchor,
+        )
+        .map_err(|source| PipelineError::Kinematics {
+            segment: self.segment,
+            source,
         })
+    }
+
+    /// Feeds the base's pose relative to the robot's base to the base estimator, if any.
+    fn track_base(&mut self, sample: &Sample, base: &Iso3) {
+        let Some(estimator) = &mut self.base_estimator else {
+            return;
+        };
+        let robot_base = match self.robot_base_sensor {
+            Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
+            None => Some(Iso3::identity()),
+        };
+        let Some(robot_base) = robot_base else {
+            return;
+        };
+        if let Some(est) = estimator.push(&relative_pose(sample.t_s, &robot_base, base)) {
+            let pose_in_b1 = Iso3::from_parts(
+                nalgebra::Translation3::from(est.p_g_in_b),
+                nalgebra::UnitQuaternion::from_matrix(&est.r_g_in_b),
+            );
+            self.base_track.push_back((
+                est.t_s,
+                BaseMotion {
+                    pose_in_b1,
+                    twist_in_b1: est.twist,
+                },
+            ));
+        }
+    }
+
+    /// The base's sensed motion at exactly `t_s` (both estimators see the same instants).
+    fn base_at(&self, t_s: f64) -> Option<BaseMotion> {
+        let i = self.base_track.partition_point(|(t, _)| *t < t_s);
+        self.base_track
+            .get(i)
+            .filter(|(t, _)| (*t - t_s).abs() < 1e-9)
+            .map(|(_, b)| *b)
     }
 }
 

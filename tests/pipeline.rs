@@ -66,6 +66,7 @@ fn localize_from_contact(
                     psi,
                     psi_dot,
                     sensed_isa_point: axis.point,
+                    base: None,
                 });
             }
         }

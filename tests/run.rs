@@ -141,6 +141,31 @@ fn a_later_hit_is_met_at_its_instant_on_the_path_the_earlier_contacts_leave() {
     }
 }
 
+/// With segment 1 stopped by its own contact, segment 2's base still moves (segment 1 yields to
+/// the second rod, A3), and the paper's candidates (contact fixed in {B_2}) miss disk 7; the
+/// world anchor takes the sensed base motion out and lands within one disk (10 of 10 seeds
+/// measured, docs/scenarios.md).
+#[test]
+fn the_world_anchor_localizes_segment_2_within_a_disk_when_segment_1_has_stopped() {
+    let mut s = scene("multi-seg1-seg2");
+    s.pipeline.contact_anchor = axode::localize::ContactAnchor::World;
+    let r = run_scenario(&s, 0, s.seed).unwrap();
+    let truth = r.ground_truth.iter().find(|g| g.segment == 2).unwrap();
+    let loc = r.results.segments[1].localization.as_ref().unwrap();
+    assert!(
+        loc.disk.abs_diff(truth.disk) <= 1,
+        "localized at disk {} for disk {}",
+        loc.disk,
+        truth.disk
+    );
+    // Segment 1's base is the robot's: the anchor changes nothing there.
+    let paper = run_scenario(&scene("multi-seg1-seg2"), 0, s.seed).unwrap();
+    assert_eq!(
+        paper.results.segments[0].localization,
+        r.results.segments[0].localization
+    );
+}
+
 #[test]
 fn stop_segment_freezes_the_command_of_the_segment_that_detected() {
     let mut s = scene("single-seg3");

@@ -3,7 +3,7 @@
 
 use anyhow::{bail, Context, Result};
 use axode::estimate::{EstimatorConfig, FitMode};
-use axode::localize::Aggregate;
+use axode::localize::{Aggregate, ContactAnchor};
 use axode::pipeline::{PipelineConfig, PipelineEvent};
 use axode::replay::{read_log, write_log_file};
 use axode::robot::Robot;
@@ -135,6 +135,16 @@ struct PipelineArgs {
     /// Thresholds ε_k, mm, one per segment, comma-separated (default: the robot file's).
     #[arg(long, value_delimiter = ',')]
     epsilon_mm: Option<Vec<f64>>,
+    /// Where Algorithm 2 holds the contact frame: in the segment's base (the paper) or in the
+    /// robot's base, with the segment base's sensed motion taken out.
+    #[arg(long, value_enum, default_value = "base")]
+    contact_anchor: AnchorKind,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AnchorKind {
+    Base,
+    World,
 }
 
 impl PipelineArgs {
@@ -162,6 +172,10 @@ impl PipelineArgs {
                 .epsilon_mm
                 .as_ref()
                 .map(|v| v.iter().map(|e| e * 1e-3).collect()),
+            contact_anchor: match self.contact_anchor {
+                AnchorKind::Base => ContactAnchor::Base,
+                AnchorKind::World => ContactAnchor::World,
+            },
         }
     }
 }

@@ -87,6 +87,8 @@
 //! gate_on_sensed = false
 //! window_q_s = 0.5                 # optional: overrides the robot's detection window Q, >= 0
 //! epsilon_mm = [10, 8, 8]          # optional: overrides ε_k, one per segment, each > 0
+//! contact_anchor = "base"          # Algorithm 2's contact frame: "base" ({B_k}, the paper,
+//!                                  # default) | "world" ({B_1}: the base's sensed motion out)
 //!
 //! [physics]                        # optional overrides of SimConfig
 //! dt_s = 0.002                     # > 0

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::estimate::EstimatorConfig;
-use crate::localize::Aggregate;
+use crate::localize::{Aggregate, ContactAnchor};
 use crate::pipeline::PipelineConfig;
 use crate::sample::{Psi, PsiDot};
 use crate::sim::{Compliance, Obstacle, SimConfig};
@@ -223,6 +223,13 @@ pub struct PipelineSpec {
     pub window_q_s: Option<f64>,
     /// Overrides ε_k, m (> 0), exactly one per segment.
     pub epsilon_m: Option<Vec<f64>>,
+    /// Where Algorithm 2 holds the contact frame (not written when it is the paper's {B_k}).
+    #[serde(skip_serializing_if = "is_base_anchor")]
+    pub contact_anchor: ContactAnchor,
+}
+
+fn is_base_anchor(a: &ContactAnchor) -> bool {
+    *a == ContactAnchor::Base
 }
 
 impl PipelineSpec {
@@ -234,6 +241,7 @@ impl PipelineSpec {
             gate_on_sensed: self.gate_on_sensed,
             window_q_s: self.window_q_s,
             epsilon_m: self.epsilon_m.clone(),
+            contact_anchor: self.contact_anchor,
         }
     }
 }
@@ -246,6 +254,7 @@ impl From<PipelineConfig> for PipelineSpec {
             gate_on_sensed: c.gate_on_sensed,
             window_q_s: c.window_q_s,
             epsilon_m: c.epsilon_m,
+            contact_anchor: c.contact_anchor,
         }
     }
 }

@@ -220,6 +220,16 @@ pub(crate) struct RawPipeline {
     pub window_q_s: Option<S<f64>>,
     #[serde(default)]
     pub epsilon_mm: Option<S<Vec<S<f64>>>>,
+    #[serde(default)]
+    pub contact_anchor: Option<S<RawContactAnchor>>,
+}
+
+/// `contact_anchor = "base" | "world"`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawContactAnchor {
+    Base,
+    World,
 }
 
 /// `estimator = "savitzky-golay" | "difference"`.

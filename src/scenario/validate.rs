@@ -16,7 +16,7 @@ use toml::Spanned;
 use crate::text_pos::SpannedChecks;
 
 use crate::estimate::{EstimatorConfig, FitMode};
-use crate::localize::Aggregate;
+use crate::localize::{Aggregate, ContactAnchor};
 use crate::math::Vec3;
 use crate::robot::Robot;
 use crate::sample::Psi;
@@ -28,9 +28,9 @@ use super::model::{
     SensorSpec, Trajectory, SENSOR_PRESETS,
 };
 use super::schema::{
-    RawAggregate, RawCompliance, RawEstimator, RawExpect, RawFitMode, RawObstacle, RawPhysics,
-    RawPipeline, RawReaction, RawScenario, RawSensors, RawShapeKind, RawTrajectory,
-    RawTrajectoryKind,
+    RawAggregate, RawCompliance, RawContactAnchor, RawEstimator, RawExpect, RawFitMode,
+    RawObstacle, RawPhysics, RawPipeline, RawReaction, RawScenario, RawSensors, RawShapeKind,
+    RawTrajectory, RawTrajectoryKind,
 };
 
 const MM: f64 = 1e-3;
@@ -831,12 +831,18 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
         }
         None => defaults.epsilon_m,
     };
+    let contact_anchor = match raw.contact_anchor.as_ref().map(|a| *a.get_ref()) {
+        Some(RawContactAnchor::Base) => ContactAnchor::Base,
+        Some(RawContactAnchor::World) => ContactAnchor::World,
+        None => defaults.contact_anchor,
+    };
     Ok(PipelineSpec {
         estimator,
         aggregate,
         gate_on_sensed,
         window_q_s,
         epsilon_m,
+        contact_anchor,
     })
 }
 
