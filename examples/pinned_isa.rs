@@ -10,29 +10,15 @@
 //! defaults to `scenes/robots/bajo2012.toml`. Two rows are printed, each the mean over 0.8 s after
 //! the first contact of the distance between the true ISA point and a candidate's, in mm:
 //! - `A4 in {B}`: the candidates of eqs 1–12 (the contact frame fixed in the segment's base);
-//! - `A4 in {W}`: the same candidates with the contact frame fixed in the world instead, the
-//!   base's true motion since the contact taken out (G = ΔB⁻¹·G_model, ΔB = B(t_c)⁻¹·B(t)).
+//! - `A4 in {W}`: the same candidates with the contact frame fixed in the robot's base instead,
+//!   the base's true motion taken out (`contact_anchor = "world"`).
 //!
 //! docs/scenarios.md ("What the true poses say") has the table this prints.
-use axode::kinematics::ConstrainedSegment;
-use axode::math::{so3_log, Iso3};
+use axode::localize::{localize_anchored, Aggregate, BaseMotion, ContactAnchor, WindowSample};
 use axode::robot::Robot;
-use axode::screw::{isa, Twist};
+use axode::screw::{isa, twist_between};
 use axode::sim::{hit_rod, SimConfig, Simulator, Snapshot};
 use axode::synth::QuinticTrajectory;
-use nalgebra::{Translation3, UnitQuaternion};
-
-/// The twist of a pose sampled at t − h/2 and t + h/2, as central differences.
-fn twist(a: &Iso3, b: &Iso3, h: f64) -> Twist {
-    Twist {
-        v: (b.translation.vector - a.translation.vector) / h,
-        omega: so3_log(
-            &(b.rotation * a.rotation.inverse())
-                .to_rotation_matrix()
-                .into_inner(),
-        ) / h,
-    }
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -70,59 +56,42 @@ fn main() {
         println!("segment {k} disk {j} ({mode}): no contact");
         return;
     };
-    let seg = &robot.segments[k - 1];
-    let n = seg.disks;
-    let psi_c = traj.at(tc).0[k - 1];
-    let models: Vec<ConstrainedSegment> = (0..=n)
-        .map(|d| {
-            let sigma = (seg.length_m * d as f64 / n as f64).min(seg.length_m);
-            ConstrainedSegment::new(seg.length_m, sigma, psi_c).unwrap()
+    // The window: every physics step for 0.8 s after the contact, with the true relative twist
+    // of the end disk and the true motion of the base in {B_1} (central differences).
+    let i_c = snaps.iter().position(|s| s.t_s >= tc).unwrap();
+    let n = robot.segments[k - 1].disks;
+    let window: Vec<WindowSample> = (i_c + 1..(i_c + 80).min(snaps.len() - 1))
+        .filter_map(|i| {
+            let (a, s, b) = (&snaps[i - 1], &snaps[i], &snaps[i + 1]);
+            let h = b.t_s - a.t_s;
+            let end_in_base = |s: &Snapshot| s.disks[k - 1][0].inverse() * s.disks[k - 1][n];
+            let base_in_b1 = |s: &Snapshot| s.disks[0][0].inverse() * s.disks[k - 1][0];
+            let twist = twist_between(&end_in_base(a), &end_in_base(b), h);
+            let sensed = isa(&end_in_base(s).translation.vector, &twist)?;
+            let (psi, psi_dot) = traj.at(s.t_s);
+            Some(WindowSample {
+                psi: psi[k - 1],
+                psi_dot: psi_dot[k - 1],
+                sensed_isa_point: sensed.point,
+                base: (k > 1).then(|| BaseMotion {
+                    pose_in_b1: base_in_b1(s),
+                    twist_in_b1: twist_between(&base_in_b1(a), &base_in_b1(b), h),
+                }),
+            })
         })
         .collect();
-    let i_c = snaps.iter().position(|s| s.t_s >= tc).unwrap();
-    let base_at_contact = snaps[i_c].disks[k - 1][0];
-    let (mut in_b, mut in_w, mut count) = (vec![0.0; n + 1], vec![0.0; n + 1], 0);
-    let end_in_base = |s: &Snapshot| s.disks[k - 1][0].inverse() * s.disks[k - 1][n];
-    // The model's end disk in the current base frame when its contact frame is fixed in {W}.
-    let world_fixed = |m: &ConstrainedSegment, s: &Snapshot| {
-        let g = m.end_disk(traj.at(s.t_s).0[k - 1]);
-        let g = Iso3::from_parts(
-            Translation3::from(g.p_g_in_b),
-            UnitQuaternion::from_matrix(&g.r_g_in_b),
-        );
-        (base_at_contact.inverse() * s.disks[k - 1][0]).inverse() * g
-    };
-    for i in i_c + 1..(i_c + 80).min(snaps.len() - 1) {
-        let (a, s, b) = (&snaps[i - 1], &snaps[i], &snaps[i + 1]);
-        let h = b.t_s - a.t_s;
-        let g = end_in_base(s);
-        let Some(sensed) = isa(
-            &g.translation.vector,
-            &twist(&end_in_base(a), &end_in_base(b), h),
-        ) else {
-            continue;
-        };
-        let (psi, psi_dot) = traj.at(s.t_s);
-        count += 1;
-        for (d, m) in models.iter().enumerate() {
-            let tw = m.twist(psi[k - 1], psi_dot[k - 1]);
-            if let Some(e) = isa(&m.end_disk(psi[k - 1]).p_g_in_b, &tw) {
-                in_b[d] += (e.point - sensed.point).norm();
-            }
-            let (ea, es, eb) = (world_fixed(m, a), world_fixed(m, s), world_fixed(m, b));
-            if let Some(e) = isa(&es.translation.vector, &twist(&ea, &eb, h)) {
-                in_w[d] += (e.point - sensed.point).norm();
-            }
-        }
-    }
-    let row = |x: &[f64]| {
-        let best = (0..x.len()).min_by(|&a, &b| x[a].total_cmp(&x[b])).unwrap();
-        let cells: Vec<String> = x
+    let seg = &robot.segments[k - 1];
+    let psi_c = traj.at(tc).0[k - 1];
+    let row = |anchor| {
+        let loc = localize_anchored(seg.length_m, n, psi_c, &window, Aggregate::Mean, anchor)
+            .unwrap()
+            .expect("a window with defined scores");
+        let cells: Vec<String> = loc
+            .candidates
             .iter()
-            .enumerate()
-            .map(|(d, v)| {
-                let mm = v / count as f64 * 1e3;
-                if d == best {
+            .map(|c| {
+                let mm = c.mean_smd_m.map_or(f64::NAN, |v| v * 1e3);
+                if c.disk == loc.disk {
                     format!("[{mm:.1}]")
                 } else {
                     format!("{mm:.1}")
@@ -132,8 +101,9 @@ fn main() {
         cells.join(" ")
     };
     println!(
-        "segment {k} disk {j} ({mode}, {robot_path}): first contact {tc:.3} s, {count} instants"
+        "segment {k} disk {j} ({mode}, {robot_path}): first contact {tc:.3} s, {} instants",
+        window.len()
     );
-    println!("  A4 in {{B}}: {}", row(&in_b));
-    println!("  A4 in {{W}}: {}", row(&in_w));
+    println!("  A4 in {{B}}: {}", row(ContactAnchor::Base));
+    println!("  A4 in {{W}}: {}", row(ContactAnchor::World));
 }

@@ -107,7 +107,7 @@ pub fn localize(
 }
 
 /// Algorithm 2 with the contact frame fixed where `anchor` says. With [`ContactAnchor::World`]
-/// the base's displacement since the window's first instant, ΔB = B(t_c)⁻¹·B(t), is taken out of
+/// the base's displacement since the window's first instant with base motion, ΔB = B(t_c)⁻¹·B(t), is taken out of
 /// each candidate's end-disk motion: G(t) = ΔB⁻¹·G_model(ψ(t)) in {B_k(t)}. A segment whose
 /// base does not move (segment 1, or a window without base motion) scores as with `Base`.
 pub fn localize_anchored(
@@ -118,7 +118,9 @@ pub fn localize_anchored(
     aggregate: Aggregate,
     anchor: ContactAnchor,
 ) -> Result<Option<Localization>, KinematicsError> {
-    let base_at_contact = window.first().and_then(|w| w.base);
+    // The reference is the window's first instant with a base estimate (a dropout of the robot's
+    // base sensor can leave the very first without one).
+    let base_at_contact = window.iter().find_map(|w| w.base);
     let mut candidates = Vec::with_capacity(disks + 1);
     for j in 0..=disks {
         // j·L/N, with the end disk exactly at L (no rounding past it).

@@ -96,6 +96,12 @@ fn series(
         .sum()
 }
 
+/// The pose with position `p` and rotation matrix `r` (orthonormal; re-orthonormalised by the
+/// quaternion conversion).
+pub fn iso3(p: &Vec3, r: &Mat3) -> Iso3 {
+    Iso3::from_parts((*p).into(), Quat::from_matrix(r))
+}
+
 /// Logarithm of SO(3) as a rotation vector (axis × angle, |angle| ≤ π).
 ///
 /// The angle comes from atan2 of the skew and symmetric parts, so small rotations keep full

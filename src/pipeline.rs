@@ -16,7 +16,7 @@ use crate::kinematics::KinematicsError;
 use crate::localize::{
     localize_anchored, Aggregate, BaseMotion, ContactAnchor, Localization, WindowSample,
 };
-use crate::math::Iso3;
+use crate::math::{iso3, Iso3};
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
 use std::collections::VecDeque;
@@ -122,8 +122,7 @@ struct Channel {
     /// the same estimator run on the base's pose relative to the robot's base.
     base_estimator: Option<Box<dyn TwistEstimator>>,
     robot_base_sensor: Option<(usize, Iso3)>,
-    base_track: VecDeque<(f64, BaseMotion)>,
-    anchor: ContactAnchor,
+    base_track: Vec<(f64, BaseMotion)>,
     detector: SmdDetector,
     /// Recent commanded (t, ψ, ψ̇), to read them at the instant an estimate describes.
     commanded: VecDeque<(f64, Psi, PsiDot)>,
@@ -184,8 +183,7 @@ impl Pipeline {
                     _ => None,
                 },
                 robot_base_sensor: mount(0),
-                base_track: VecDeque::new(),
-                anchor: config.contact_anchor,
+                base_track: Vec::new(),
                 detector,
                 commanded: VecDeque::new(),
                 records: Vec::new(),
@@ -261,9 +259,8 @@ impl Channel {
     /// base sensor takes the tracker frame as its base.
     fn base_pose(&self, sample: &Sample) -> Option<Iso3> {
         match self.base_sensor {
-            Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
-            None if self.segment == 1 => Some(Iso3::identity()),
-            None => None,
+            None if self.segment > 1 => None,
+            mount => mounted_pose_or_origin(sample, mount),
         }
     }
 
@@ -357,13 +354,19 @@ impl Channel {
                 })
             })
             .collect();
+        // Only segments with a base estimator have base motion to take out.
+        let anchor = if self.base_estimator.is_some() {
+            ContactAnchor::World
+        } else {
+            ContactAnchor::Base
+        };
         localize_anchored(
             self.length_m,
             self.disks,
             first.psi,
             &window,
             aggregate,
-            self.anchor,
+            anchor,
         )
         .map_err(|source| PipelineError::Kinematics {
             segment: self.segment,
@@ -376,22 +379,14 @@ impl Channel {
         let Some(estimator) = &mut self.base_estimator else {
             return;
         };
-        let robot_base = match self.robot_base_sensor {
-            Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
-            None => Some(Iso3::identity()),
-        };
-        let Some(robot_base) = robot_base else {
+        let Some(robot_base) = mounted_pose_or_origin(sample, self.robot_base_sensor) else {
             return;
         };
         if let Some(est) = estimator.push(&relative_pose(sample.t_s, &robot_base, base)) {
-            let pose_in_b1 = Iso3::from_parts(
-                nalgebra::Translation3::from(est.p_g_in_b),
-                nalgebra::UnitQuaternion::from_matrix(&est.r_g_in_b),
-            );
-            self.base_track.push_back((
+            self.base_track.push((
                 est.t_s,
                 BaseMotion {
-                    pose_in_b1,
+                    pose_in_b1: iso3(&est.p_g_in_b, &est.r_g_in_b),
                     twist_in_b1: est.twist,
                 },
             ));
@@ -405,6 +400,15 @@ impl Channel {
             .get(i)
             .filter(|(t, _)| (*t - t_s).abs() < 1e-9)
             .map(|(_, b)| *b)
+    }
+}
+
+/// The pose of the disk at `mount`, or the tracker frame's origin when nothing is mounted (the
+/// robot's base, taken as the tracker frame); `None` on a dropout.
+fn mounted_pose_or_origin(sample: &Sample, mount: Option<(usize, Iso3)>) -> Option<Iso3> {
+    match mount {
+        Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
+        None => Some(Iso3::identity()),
     }
 }
 

@@ -1,6 +1,6 @@
 //! Twists and instantaneous screw axes (Bajo & Simaan 2012, eqs 17–22).
 
-use crate::math::{skew, Mat3, Vec3};
+use crate::math::{skew, so3_log, Iso3, Mat3, Vec3};
 
 /// A rigid-body twist: `v` is the velocity of a named body point and `omega` the angular
 /// velocity, both in one frame (for the pipeline: the segment base frame {B_k}, m/s and rad/s).
@@ -71,4 +71,25 @@ pub fn isa_point_least_squares(p: &Vec3, twist: &Twist) -> Option<Vec3> {
     let b = nalgebra::Vector4::new(top.x, top.y, top.z, 0.0);
     let pinv = a.pseudo_inverse(1e-12 * w2.sqrt()).ok()?;
     Some(pinv * b)
+}
+
+/// The constant twist that carries pose `a` to pose `b` in `dt_s` (both poses in one frame):
+/// v of the origin and ω in that frame, by first-order differences. Centred on the midpoint
+/// when `a` and `b` straddle it, so second-order accurate there.
+///
+/// # Examples
+/// ```
+/// use axode::{math::{Iso3, Vec3}, screw::twist_between};
+/// let a = Iso3::identity();
+/// let b = Iso3::new(Vec3::new(0.0, 0.0, 1e-3), Vec3::new(0.0, 0.0, 2e-3));
+/// let t = twist_between(&a, &b, 1e-3);
+/// assert!((t.v - Vec3::z()).norm() < 1e-12);
+/// assert!((t.omega - Vec3::new(0.0, 0.0, 2.0)).norm() < 1e-9);
+/// ```
+pub fn twist_between(a: &Iso3, b: &Iso3, dt_s: f64) -> Twist {
+    let turn = (b.rotation * a.rotation.inverse()).to_rotation_matrix();
+    Twist {
+        v: (b.translation.vector - a.translation.vector) / dt_s,
+        omega: so3_log(turn.matrix()) / dt_s,
+    }
 }

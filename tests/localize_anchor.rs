@@ -3,9 +3,9 @@
 //! from a moving base and a world-fixed contact, differentiated numerically.
 use axode::kinematics::ConstrainedSegment;
 use axode::localize::{localize_anchored, Aggregate, BaseMotion, ContactAnchor, WindowSample};
-use axode::math::{so3_log, Iso3, Vec3};
+use axode::math::{iso3, Iso3, Vec3};
 use axode::sample::{Psi, PsiDot};
-use axode::screw::{isa, Twist};
+use axode::screw::{isa, twist_between};
 use nalgebra::{Translation3, UnitQuaternion};
 
 const L: f64 = 0.05;
@@ -36,21 +36,6 @@ fn base_at(t: f64, moving: bool) -> Iso3 {
     )
 }
 
-fn to_iso(p: Vec3, r: &axode::math::Mat3) -> Iso3 {
-    Iso3::from_parts(Translation3::from(p), UnitQuaternion::from_matrix(r))
-}
-
-fn central_twist(a: &Iso3, b: &Iso3, h: f64) -> Twist {
-    Twist {
-        v: (b.translation.vector - a.translation.vector) / h,
-        omega: so3_log(
-            &(b.rotation * a.rotation.inverse())
-                .to_rotation_matrix()
-                .into_inner(),
-        ) / h,
-    }
-}
-
 /// The window a segment pinned at disk `disk` from t = 0 produces, its base moving or not.
 fn window(disk: usize, moving: bool) -> (Psi, Vec<WindowSample>) {
     let psi_c = psi_at(0.0).0;
@@ -58,7 +43,7 @@ fn window(disk: usize, moving: bool) -> (Psi, Vec<WindowSample>) {
     // The end disk in {B_1}: the contact frame stays where it was at t = 0.
     let end_in_b1 = |t: f64| {
         let g = truth.end_disk(psi_at(t).0);
-        base_at(0.0, moving) * to_iso(g.p_g_in_b, &g.r_g_in_b)
+        base_at(0.0, moving) * iso3(&g.p_g_in_b, &g.r_g_in_b)
     };
     let h = 1e-5;
     let samples = (0..40)
@@ -67,7 +52,7 @@ fn window(disk: usize, moving: bool) -> (Psi, Vec<WindowSample>) {
             let rel = |t: f64| base_at(t, moving).inverse() * end_in_b1(t);
             let sensed = isa(
                 &rel(t).translation.vector,
-                &central_twist(&rel(t - h / 2.0), &rel(t + h / 2.0), h),
+                &twist_between(&rel(t - h / 2.0), &rel(t + h / 2.0), h),
             )
             .unwrap();
             let (psi, psi_dot) = psi_at(t);
@@ -77,7 +62,7 @@ fn window(disk: usize, moving: bool) -> (Psi, Vec<WindowSample>) {
                 sensed_isa_point: sensed.point,
                 base: Some(BaseMotion {
                     pose_in_b1: base_at(t, moving),
-                    twist_in_b1: central_twist(
+                    twist_in_b1: twist_between(
                         &base_at(t - h / 2.0, moving),
                         &base_at(t + h / 2.0, moving),
                         h,

@@ -2,16 +2,13 @@
 
 use super::obstacle::{Obstacle, ObstacleShape};
 use crate::kinematics::ConstrainedSegment;
-use crate::math::{rot_z, Iso3, Vec3};
+use crate::math::{iso3, rot_z, Iso3, Vec3};
 use crate::robot::Robot;
 use crate::sample::Psi;
-use nalgebra::UnitQuaternion;
 
 /// World pose of disk `disk` of segment `segment` on the constant-curvature model at ψ.
 pub fn model_disk_pose(robot: &Robot, psi: &[Psi], segment: usize, disk: usize) -> Iso3 {
-    let to_iso = |p: crate::kinematics::EndDiskPose| {
-        Iso3::from_parts(p.p_g_in_b.into(), UnitQuaternion::from_matrix(&p.r_g_in_b))
-    };
+    let to_iso = |p: crate::kinematics::EndDiskPose| iso3(&p.p_g_in_b, &p.r_g_in_b);
     let mut pose = Iso3::identity();
     for (i, seg) in robot.segments.iter().enumerate().take(segment) {
         let k = i + 1;
@@ -113,7 +110,7 @@ pub fn rod_across_motion(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Translation3;
+    use nalgebra::{Translation3, UnitQuaternion};
 
     fn rod_ends(o: &Obstacle) -> (Vec3, Vec3, f64) {
         match o.shape {

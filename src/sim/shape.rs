@@ -7,10 +7,9 @@ use super::error::SimError;
 use super::obstacle::Obstacle;
 use super::simulator::{gap_angles_rad, Simulator};
 use crate::kinematics::ConstrainedSegment;
-use crate::math::{Iso3, THETA_0};
+use crate::math::{iso3, Iso3, THETA_0};
 use crate::robot::Robot;
 use crate::sample::Psi;
-use nalgebra::UnitQuaternion;
 
 /// A pose as the JSON of `axode shape` writes it.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -70,8 +69,7 @@ pub fn model_end_disks(robot: &Robot, psi: &[Psi]) -> Vec<Iso3> {
             let e = ConstrainedSegment::free(seg.length_m)
                 .expect("validated robot")
                 .end_disk(p);
-            let rel = Iso3::from_parts(e.p_g_in_b.into(), UnitQuaternion::from_matrix(&e.r_g_in_b));
-            pose *= rel;
+            pose *= iso3(&e.p_g_in_b, &e.r_g_in_b);
             pose
         })
         .collect()

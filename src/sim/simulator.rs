@@ -289,18 +289,16 @@ impl Simulator {
             // Compliant actuation: the tension free motion needs here (the shadow's, at the
             // shadow's length) plus a spring on how far this robot's path is from the
             // shadow's. In free motion the two robots are one, and the spring is slack.
-            let tensions: Vec<f64> = (0..self.paths.len())
-                .map(|a| {
-                    let t = shadow.tension_n[a]
-                        + c * self.k_len[a] * (lengths[a] - shadow.lengths_m[a]);
-                    if self.paths[a].drive == Drive::PullOnly {
-                        t.max(0.0)
-                    } else {
-                        t
-                    }
-                })
-                .collect();
-            self.apply_tensions(&tensions, poses);
+            for (a, (tension, path)) in self.tension_n.iter_mut().zip(&self.paths).enumerate() {
+                let t =
+                    shadow.tension_n[a] + c * self.k_len[a] * (lengths[a] - shadow.lengths_m[a]);
+                *tension = if path.drive == Drive::PullOnly {
+                    t.max(0.0)
+                } else {
+                    t
+                };
+            }
+            self.apply_tensions(poses);
             return;
         }
         let errors: Vec<f64> = lengths
@@ -339,15 +337,13 @@ impl Simulator {
             }
             self.tension_n[a] = tension;
         }
-        let tensions = self.tension_n.clone();
-        self.apply_tensions(&tensions, poses);
+        self.apply_tensions(poses);
     }
 
-    /// Each actuator's tension acting on every disk along its path.
-    fn apply_tensions(&mut self, tensions: &[f64], poses: &[Iso3]) {
-        self.tension_n.copy_from_slice(tensions);
+    /// Each actuator's tension (`tension_n`) acting on every disk along its path.
+    fn apply_tensions(&mut self, poses: &[Iso3]) {
         let mut loads: Vec<(usize, Vec3, Vec3)> = Vec::new();
-        for (path, &tension) in self.paths.iter().zip(tensions) {
+        for (path, &tension) in self.paths.iter().zip(&self.tension_n) {
             if tension == 0.0 {
                 continue;
             }

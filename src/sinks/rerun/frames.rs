@@ -4,10 +4,9 @@
 
 use crate::estimate::disk_pose_from_sensor;
 use crate::kinematics::ConstrainedSegment;
-use crate::math::{Iso3, THETA_0};
+use crate::math::{iso3, Iso3, THETA_0};
 use crate::robot::{Robot, Segment};
 use crate::sample::{Psi, Sample};
-use nalgebra::UnitQuaternion;
 use std::collections::VecDeque;
 
 /// How far back an estimate's instant can lie behind the newest sample, s (a centred fit looks
@@ -95,10 +94,7 @@ pub fn model_disk_in_base(seg: &Segment, psi: Psi, j: usize) -> Option<Iso3> {
         delta: psi.delta,
     };
     let p = ConstrainedSegment::free(sigma).ok()?.end_disk(part);
-    Some(Iso3::from_parts(
-        p.p_g_in_b.into(),
-        UnitQuaternion::from_matrix(&p.r_g_in_b),
-    ))
+    Some(iso3(&p.p_g_in_b, &p.r_g_in_b))
 }
 
 /// The model's backbone in a replay: for each segment whose base was measured, its arc at the
