@@ -16,15 +16,22 @@ use crate::kinematics::KinematicsError;
 use crate::localize::{
     localize_anchored, Aggregate, BaseMotion, ContactAnchor, Localization, WindowSample,
 };
-use crate::math::{iso3, Iso3};
+use crate::math::{iso3, Iso3, Vec3};
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
+use crate::screw::isa;
 use std::collections::VecDeque;
 
 /// How the pipeline is run, beyond what the robot file fixes.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PipelineConfig {
+    /// The twist estimator Algorithm 1 (detection) watches.
     pub estimator: EstimatorConfig,
+    /// The window of the Savitzky–Golay fit whose twists Algorithm 2 scores, s; `None`, or a
+    /// backward-difference estimator, scores the detection estimator's own. A fit reaches back
+    /// its whole window, so near the contact a long one mixes in the motion before it; detection
+    /// wants the long window's steadier μ, localization the short one's (docs/decisions.md).
+    pub localization_window_s: Option<f64>,
     pub aggregate: Aggregate,
     /// Also require the sensed ‖ω̄‖ > ζ_k to enable detection.
     pub gate_on_sensed: bool,
@@ -36,10 +43,31 @@ pub struct PipelineConfig {
     pub contact_anchor: ContactAnchor,
 }
 
+/// The default window of the twists Algorithm 2 scores, s (see
+/// [`PipelineConfig::localization_window_s`]).
+pub const DEFAULT_LOCALIZATION_WINDOW_S: f64 = 0.4;
+
+impl PipelineConfig {
+    /// The estimator whose twists Algorithm 2 scores.
+    pub fn localization_estimator(&self) -> EstimatorConfig {
+        match (self.estimator, self.localization_window_s) {
+            (EstimatorConfig::SavitzkyGolay { order, mode, .. }, Some(window_s)) => {
+                EstimatorConfig::SavitzkyGolay {
+                    window_s,
+                    order,
+                    mode,
+                }
+            }
+            (estimator, _) => estimator,
+        }
+    }
+}
+
 impl Default for PipelineConfig {
     fn default() -> Self {
         Self {
             estimator: EstimatorConfig::default(),
+            localization_window_s: Some(DEFAULT_LOCALIZATION_WINDOW_S),
             aggregate: Aggregate::Mean,
             gate_on_sensed: false,
             window_q_s: None,
@@ -118,8 +146,12 @@ struct Channel {
     base_sensor: Option<(usize, Iso3)>,
     end_sensor: Option<(usize, Iso3)>,
     estimator: Box<dyn TwistEstimator>,
+    /// When Algorithm 2 scores other twists than the detector's: their estimator, and the sensed
+    /// ISA point it gives at each instant.
+    loc_estimator: Option<Box<dyn TwistEstimator>>,
+    loc_isa: Vec<(f64, Vec3)>,
     /// For [`ContactAnchor::World`] on segments 2..n: the sensed motion of {B_k} in {B_1}, from
-    /// the same estimator run on the base's pose relative to the robot's base.
+    /// the localization estimator run on the base's pose relative to the robot's base.
     base_estimator: Option<Box<dyn TwistEstimator>>,
     robot_base_sensor: Option<(usize, Iso3)>,
     base_track: Vec<(f64, BaseMotion)>,
@@ -155,6 +187,7 @@ impl Pipeline {
             }
         }
         let mount = |id: usize| robot.sensor(id).map(|m| (id, m.offset));
+        let loc_config = config.localization_estimator();
         let mut channels = Vec::with_capacity(n);
         for (i, seg) in robot.segments.iter().enumerate() {
             let k = i + 1;
@@ -178,8 +211,14 @@ impl Pipeline {
                 base_sensor: mount(k - 1),
                 end_sensor: mount(k),
                 estimator: config.estimator.build()?,
+                loc_estimator: if loc_config == config.estimator {
+                    None
+                } else {
+                    Some(loc_config.build()?)
+                },
+                loc_isa: Vec::new(),
                 base_estimator: match config.contact_anchor {
-                    ContactAnchor::World if k > 1 => Some(config.estimator.build()?),
+                    ContactAnchor::World if k > 1 => Some(loc_config.build()?),
                     _ => None,
                 },
                 robot_base_sensor: mount(0),
@@ -190,10 +229,11 @@ impl Pipeline {
                 localization: None,
             });
         }
-        let history_s = match config.estimator {
-            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
-            EstimatorConfig::Difference => 1.0,
+        let reach_s = |e: EstimatorConfig| match e {
+            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s,
+            EstimatorConfig::Difference => 0.0,
         };
+        let history_s = reach_s(config.estimator).max(reach_s(loc_config)) + 1.0;
         Ok(Self {
             channels,
             aggregate: config.aggregate,
@@ -243,10 +283,18 @@ impl Pipeline {
             .map_or(0.0, |c| c.estimator.delay_s(dt_s))
     }
 
+    /// The detector's estimator, and Algorithm 2's when it scores another one.
     pub fn estimator_name(&self) -> String {
         self.channels
             .first()
-            .map_or_else(String::new, |c| c.estimator.describe())
+            .map_or_else(String::new, |c| match &c.loc_estimator {
+                None => c.estimator.describe(),
+                Some(loc) => format!(
+                    "{} for detection, {} for localization",
+                    c.estimator.describe(),
+                    loc.describe()
+                ),
+            })
     }
 }
 
@@ -292,6 +340,11 @@ impl Channel {
         };
         self.track_base(sample, &base);
         let rel = relative_pose(sample.t_s, &base, &end);
+        if let Some(loc) = self.loc_estimator.as_mut().and_then(|e| e.push(&rel)) {
+            if let Some(s) = isa(&loc.p_g_in_b, &loc.twist) {
+                self.loc_isa.push((loc.t_s, s.point));
+            }
+        }
         let Some(sensed) = self.estimator.push(&rel) else {
             return Ok(());
         };
@@ -346,10 +399,10 @@ impl Channel {
         let window: Vec<WindowSample> = in_window
             .iter()
             .filter_map(|r| {
-                r.step.isa_sensed.map(|s| WindowSample {
+                self.sensed_isa_point(r).map(|p| WindowSample {
                     psi: r.psi,
                     psi_dot: r.psi_dot,
-                    sensed_isa_point: s.point,
+                    sensed_isa_point: p,
                     base: self.base_at(r.step.t_s),
                 })
             })
@@ -393,14 +446,30 @@ impl Channel {
         }
     }
 
+    /// The sensed ISA point Algorithm 2 scores at a record's instant: the localization
+    /// estimator's at exactly that instant, or the detector's own.
+    fn sensed_isa_point(&self, r: &SmdRecord) -> Option<Vec3> {
+        if self.loc_estimator.is_none() {
+            return r.step.isa_sensed.map(|s| s.point);
+        }
+        at_instant(&self.loc_isa, r.step.t_s).copied()
+    }
+
     /// The base's sensed motion at exactly `t_s` (both estimators see the same instants).
     fn base_at(&self, t_s: f64) -> Option<BaseMotion> {
-        let i = self.base_track.partition_point(|(t, _)| *t < t_s);
-        self.base_track
-            .get(i)
-            .filter(|(t, _)| (*t - t_s).abs() < 1e-9)
-            .map(|(_, b)| *b)
+        at_instant(&self.base_track, t_s).copied()
     }
+}
+
+/// The entry of a time-ordered track at exactly `t_s`. Causal estimators of any window give
+/// their estimates at the newest sample's instant, so their tracks share instants; a centred
+/// one of another window does not, and its missing instants are skipped.
+fn at_instant<T>(track: &[(f64, T)], t_s: f64) -> Option<&T> {
+    let i = track.partition_point(|(t, _)| *t < t_s);
+    track
+        .get(i)
+        .filter(|(t, _)| (*t - t_s).abs() < 1e-9)
+        .map(|(_, x)| x)
 }
 
 /// The pose of the disk at `mount`, or the tracker frame's origin when nothing is mounted (the

@@ -355,3 +355,54 @@ fn the_example_log_is_what_synth_makes_from_its_seed() {
         "example log differs from its regeneration"
     );
 }
+
+/// Algorithm 2 scores the short localization fit; the detector keeps its long one. Noise-free,
+/// every disk the detector sees is then localized exactly, as it is with one 0.4 s fit for both.
+/// Scoring the detector's own 0.6 s fit instead (the window reaches back before the contact)
+/// moves some of them a disk: that is what the separate window is for.
+#[test]
+fn the_localization_window_keeps_noise_free_localization_exact() {
+    let robot = robot("bajo2012");
+    let own = PipelineConfig {
+        localization_window_s: None,
+        ..PipelineConfig::default()
+    };
+    let (mut exact, mut exact_own, mut detected) = (0, 0, 0);
+    for k in 1..=3 {
+        for disk in 1..=robot.segments[k - 1].disks {
+            let samples = contact_log(&robot, k, disk, 3.0, 0.0, 0);
+            let split = run(&robot, &samples, &PipelineConfig::default());
+            let Some(loc) = &split[k - 1].localization else {
+                continue;
+            };
+            detected += 1;
+            exact += usize::from(loc.disk == disk);
+            let one = run(&robot, &samples, &own);
+            // The localization window changes nothing the detector does.
+            assert_eq!(split[k - 1].detection, one[k - 1].detection);
+            exact_own += usize::from(one[k - 1].localization.as_ref().unwrap().disk == disk);
+        }
+    }
+    assert!(detected >= 12, "{detected} of 22 contacts detected");
+    assert_eq!(exact, detected, "every detected contact exact");
+    assert!(exact_own < detected, "{exact_own} of {detected}");
+}
+
+/// A localization window equal to the detector's is the detector's own twists, to the bit.
+#[test]
+fn a_localization_window_equal_to_the_detectors_is_the_detectors_own() {
+    let robot = robot("bajo2012");
+    let samples = contact_log(&robot, 2, 5, 3.0, 0.05, 3);
+    let EstimatorConfig::SavitzkyGolay { window_s, .. } = EstimatorConfig::default() else {
+        panic!("the default is a Savitzky–Golay fit")
+    };
+    let same = PipelineConfig {
+        localization_window_s: Some(window_s),
+        ..PipelineConfig::default()
+    };
+    let own = PipelineConfig {
+        localization_window_s: None,
+        ..PipelineConfig::default()
+    };
+    assert_eq!(run(&robot, &samples, &same), run(&robot, &samples, &own));
+}

@@ -214,6 +214,26 @@ fn the_regression_scenarios_meet_their_expectations() {
     }
 }
 
+/// The bounds are the worst latency over 30 seeds plus 0.25 s, so a detector only half a second
+/// slower than today's (Q = 1.0 s instead of 0.5 s) must already miss them, not just one slowed
+/// to seconds.
+#[test]
+fn a_detector_half_a_second_slower_misses_the_single_contact_bounds() {
+    for name in ["single-seg1", "single-seg2", "single-seg3"] {
+        let mut s = scene(name);
+        let r = run_scenario(&s, 0, s.seed).unwrap();
+        assert!(check_trial(&s, &r).passed, "{name} passes as it is");
+        s.pipeline.window_q_s = Some(1.0);
+        let r = run_scenario(&s, 0, s.seed).unwrap();
+        let v = check_trial(&s, &r);
+        assert!(
+            !v.passed,
+            "{name}: Q = 1.0 s still passes: {:?}",
+            r.latency_s
+        );
+    }
+}
+
 #[test]
 fn the_cli_lists_runs_and_checks() {
     let bin = env!("CARGO_BIN_EXE_axode");

@@ -202,6 +202,7 @@ estimator = "savitzky-golay"
 window_s = 0.41
 order = 3
 mode = "centred"
+localization_window_s = 0.3
 aggregate = "median"
 gate_on_sensed = true
 window_q_s = 0.1
@@ -345,6 +346,7 @@ fn the_full_example_loads_in_si() {
             mode: FitMode::Centred
         }
     );
+    assert_close!(p.localization_window_s.unwrap(), 0.3);
     assert_eq!(p.aggregate, Aggregate::Median);
     assert!(p.gate_on_sensed);
     assert_close!(p.window_q_s.unwrap(), 0.1);
@@ -736,10 +738,17 @@ fn sensors_pipeline_physics_rules() {
     let t = with("[pipeline]\nestimator = \"difference\"\nwindow_s = 0.4");
     let msg = assert_invalid(&t, "pipeline.window_s", "window_s = 0.4", "0");
     assert!(msg.contains("does not apply"), "{msg}");
+    let t = with("[pipeline]\nlocalization_window_s = -0.2");
+    assert_invalid(&t, "pipeline.localization_window_s", "-0.2", "-");
+    let t = with("[pipeline]\nestimator = \"difference\"\nlocalization_window_s = 0.4");
+    let msg = assert_invalid(&t, "pipeline.localization_window_s", "= 0.4", "0");
+    assert!(msg.contains("does not apply"), "{msg}");
     let t = with("[pipeline]\nestimator = \"difference\"\nmode = \"causal\"");
     assert_invalid(&t, "pipeline.mode", "\"causal\"", "\"");
     let s = load(&with("[pipeline]\nestimator = \"difference\"")).unwrap();
     assert_eq!(s.pipeline.estimator, EstimatorConfig::Difference);
+    // A difference estimator scores its own twists: no localization window is kept.
+    assert_eq!(s.pipeline.localization_window_s, None);
     let t = with("[pipeline]\nwindow_q_s = -0.5");
     assert_invalid(&t, "pipeline.window_q_s", "-0.5", "-");
 

@@ -2,9 +2,9 @@
 //! library. anyhow lives only here.
 
 use anyhow::{bail, Context, Result};
-use axode::estimate::{EstimatorConfig, FitMode};
+use axode::estimate::{self, EstimatorConfig, FitMode};
 use axode::localize::{Aggregate, ContactAnchor};
-use axode::pipeline::{PipelineConfig, PipelineEvent};
+use axode::pipeline::{self, PipelineConfig, PipelineEvent};
 use axode::replay::{read_log, write_log_file};
 use axode::robot::Robot;
 use axode::run::{run_stream, run_stream_observed, StreamSource};
@@ -114,10 +114,13 @@ struct PipelineArgs {
     #[arg(long, value_enum, default_value = "savitzky-golay")]
     estimator: EstimatorKind,
     /// Savitzky–Golay window, s.
-    #[arg(long, default_value_t = 0.4)]
+    #[arg(long, default_value_t = estimate::DEFAULT_WINDOW_S)]
     window_s: f64,
+    /// Savitzky–Golay window of the twists Algorithm 2 scores, s (detection uses --window-s).
+    #[arg(long, default_value_t = pipeline::DEFAULT_LOCALIZATION_WINDOW_S)]
+    localization_window_s: f64,
     /// Savitzky–Golay polynomial order (1–4).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = estimate::DEFAULT_ORDER)]
     order: usize,
     /// Evaluate the fit at the window's centre (look-ahead of half the window) instead of at the
     /// newest sample.
@@ -161,6 +164,10 @@ impl PipelineArgs {
                         FitMode::Causal
                     },
                 },
+            },
+            localization_window_s: match self.estimator {
+                EstimatorKind::Difference => None,
+                EstimatorKind::SavitzkyGolay => Some(self.localization_window_s),
             },
             aggregate: match self.aggregate {
                 AggregateKind::Mean => Aggregate::Mean,

@@ -56,12 +56,19 @@ pub enum EstimatorConfig {
     },
 }
 
+/// The default Savitzky–Golay window, s (see [`EstimatorConfig::default`]).
+pub const DEFAULT_WINDOW_S: f64 = 0.6;
+/// The default Savitzky–Golay polynomial order.
+pub const DEFAULT_ORDER: usize = 2;
+
 impl Default for EstimatorConfig {
-    /// A causal quadratic fit over 0.4 s: DESIGN.md's measured choice (0.41 s at 80 Hz).
+    /// A causal quadratic fit over 0.6 s, chosen on the simulated catalogue (docs/decisions.md,
+    /// "Twist estimators"): against DESIGN.md's 0.4 s it halves the worst detection latency and
+    /// localizes more contacts exactly, for about 0.05 s of median latency.
     fn default() -> Self {
         Self::SavitzkyGolay {
-            window_s: 0.4,
-            order: 2,
+            window_s: DEFAULT_WINDOW_S,
+            order: DEFAULT_ORDER,
             mode: FitMode::Causal,
         }
     }

@@ -80,8 +80,9 @@
 //!
 //! [pipeline]                       # optional; defaults are PipelineConfig::default()
 //! estimator = "savitzky-golay"     # (default) | "difference"
-//! window_s = 0.4                   # savitzky-golay only: default 0.4
+//! window_s = 0.6                   # savitzky-golay only: default 0.6
 //! order = 2                        # savitzky-golay only: 1..=4, default 2
+//! localization_window_s = 0.4      # savitzky-golay only: the fit Algorithm 2 scores, default 0.4
 //! mode = "causal"                  # savitzky-golay only: "causal" (default) | "centred"
 //! aggregate = "mean"               # "mean" (default) | "median"
 //! gate_on_sensed = false

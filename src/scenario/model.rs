@@ -216,6 +216,8 @@ pub struct SensorOverrides {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PipelineSpec {
     pub estimator: EstimatorConfig,
+    /// Window of the fit Algorithm 2 scores, s (Savitzky–Golay only).
+    pub localization_window_s: Option<f64>,
     pub aggregate: Aggregate,
     /// Also gate on the sensed ‖ω̄‖.
     pub gate_on_sensed: bool,
@@ -237,6 +239,7 @@ impl PipelineSpec {
     pub fn to_config(&self) -> PipelineConfig {
         PipelineConfig {
             estimator: self.estimator,
+            localization_window_s: self.localization_window_s,
             aggregate: self.aggregate,
             gate_on_sensed: self.gate_on_sensed,
             window_q_s: self.window_q_s,
@@ -250,6 +253,7 @@ impl From<PipelineConfig> for PipelineSpec {
     fn from(c: PipelineConfig) -> Self {
         Self {
             estimator: c.estimator,
+            localization_window_s: c.localization_window_s,
             aggregate: c.aggregate,
             gate_on_sensed: c.gate_on_sensed,
             window_q_s: c.window_q_s,

@@ -213,6 +213,8 @@ pub(crate) struct RawPipeline {
     #[serde(default)]
     pub mode: Option<S<RawFitMode>>,
     #[serde(default)]
+    pub localization_window_s: Option<S<f64>>,
+    #[serde(default)]
     pub aggregate: Option<S<RawAggregate>>,
     #[serde(default)]
     pub gate_on_sensed: Option<S<bool>>,

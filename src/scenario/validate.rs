@@ -766,6 +766,12 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
             not_applicable(cx, &raw.window_s, "pipeline.window_s", ctx)?;
             not_applicable(cx, &raw.order, "pipeline.order", ctx)?;
             not_applicable(cx, &raw.mode, "pipeline.mode", ctx)?;
+            not_applicable(
+                cx,
+                &raw.localization_window_s,
+                "pipeline.localization_window_s",
+                ctx,
+            )?;
             EstimatorConfig::Difference
         }
         None | Some(RawEstimator::SavitzkyGolay) => {
@@ -796,6 +802,11 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
                 mode,
             }
         }
+    };
+    let localization_window_s = match (&raw.localization_window_s, estimator) {
+        (_, EstimatorConfig::Difference) => None,
+        (Some(v), _) => Some(cx.positive(v, "pipeline.localization_window_s")?),
+        (None, _) => defaults.localization_window_s,
     };
     let aggregate = match raw.aggregate.as_ref().map(|a| *a.get_ref()) {
         Some(RawAggregate::Mean) => Aggregate::Mean,
@@ -838,6 +849,7 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
     };
     Ok(PipelineSpec {
         estimator,
+        localization_window_s,
         aggregate,
         gate_on_sensed,
         window_q_s,
