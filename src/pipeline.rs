@@ -447,29 +447,48 @@ impl Channel {
     }
 
     /// The sensed ISA point Algorithm 2 scores at a record's instant: the localization
-    /// estimator's at exactly that instant, or the detector's own.
+    /// estimator's nearest to that instant, or the detector's own.
     fn sensed_isa_point(&self, r: &SmdRecord) -> Option<Vec3> {
         if self.loc_estimator.is_none() {
             return r.step.isa_sensed.map(|s| s.point);
         }
-        at_instant(&self.loc_isa, r.step.t_s).copied()
+        nearest_instant(&self.loc_isa, r.step.t_s).copied()
     }
 
-    /// The base's sensed motion at exactly `t_s` (both estimators see the same instants).
+    /// The base's sensed motion nearest to `t_s`.
     fn base_at(&self, t_s: f64) -> Option<BaseMotion> {
-        at_instant(&self.base_track, t_s).copied()
+        nearest_instant(&self.base_track, t_s).copied()
     }
 }
 
-/// The entry of a time-ordered track at exactly `t_s`. Causal estimators of any window give
-/// their estimates at the newest sample's instant, so their tracks share instants; a centred
-/// one of another window does not, and its missing instants are skipped.
-fn at_instant<T>(track: &[(f64, T)], t_s: f64) -> Option<&T> {
+/// The entry of a time-ordered track nearest to `t_s`, if it is within half the track's local
+/// sample spacing. Causal fits of any window estimate at the newest sample's instant, so their
+/// tracks share instants exactly. A centred fit estimates half its window back, which for
+/// another window, or irregular samples, falls between the other track's instants; the nearest
+/// estimate is then at most half a sample period away. An instant outside the track (the
+/// other fit not yet full, or a dropout gap) finds nothing and its record is skipped.
+fn nearest_instant<T>(track: &[(f64, T)], t_s: f64) -> Option<&T> {
+    const EXACT_S: f64 = 1e-9;
     let i = track.partition_point(|(t, _)| *t < t_s);
-    track
-        .get(i)
-        .filter(|(t, _)| (*t - t_s).abs() < 1e-9)
-        .map(|(_, x)| x)
+    let j = match (i.checked_sub(1), track.get(i)) {
+        (Some(a), Some((tb, _))) if t_s - track[a].0 < tb - t_s => a,
+        (_, Some(_)) => i,
+        (Some(a), None) => a,
+        (None, None) => return None,
+    };
+    let t_j = track[j].0;
+    let spacing = [j.checked_sub(1), Some(j + 1)]
+        .into_iter()
+        .flatten()
+        .filter_map(|n| track.get(n))
+        .map(|(t, _)| (t - t_j).abs())
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = if spacing.is_finite() {
+        0.5 * spacing + EXACT_S
+    } else {
+        EXACT_S
+    };
+    ((t_j - t_s).abs() <= tolerance).then(|| &track[j].1)
 }
 
 /// The pose of the disk at `mount`, or the tracker frame's origin when nothing is mounted (the

@@ -383,7 +383,7 @@ fn the_localization_window_keeps_noise_free_localization_exact() {
             exact_own += usize::from(one[k - 1].localization.as_ref().unwrap().disk == disk);
         }
     }
-    assert!(detected >= 12, "{detected} of 22 contacts detected");
+    assert!(detected >= 12, "{detected} of 20 contacts detected");
     assert_eq!(exact, detected, "every detected contact exact");
     assert!(exact_own < detected, "{exact_own} of {detected}");
 }
@@ -405,4 +405,25 @@ fn a_localization_window_equal_to_the_detectors_is_the_detectors_own() {
         ..PipelineConfig::default()
     };
     assert_eq!(run(&robot, &samples, &same), run(&robot, &samples, &own));
+}
+
+/// Centred fits evaluate half their window back, so a detector and a localization fit of other
+/// windows estimate at different instants (here 0.3 s and 0.205 s back, off the 40 Hz grid).
+/// Algorithm 2 still scores the nearest localization estimate of every window record.
+#[test]
+fn centred_fits_of_other_windows_still_localize() {
+    let robot = robot("bajo2012");
+    let samples = contact_log(&robot, 2, 4, 3.0, 0.0, 0);
+    let config = PipelineConfig {
+        estimator: EstimatorConfig::SavitzkyGolay {
+            window_s: 0.6,
+            order: 2,
+            mode: FitMode::Centred,
+        },
+        localization_window_s: Some(0.41),
+        ..PipelineConfig::default()
+    };
+    let out = run(&robot, &samples, &config);
+    let loc = out[1].localization.as_ref().expect("localized");
+    assert!(loc.disk.abs_diff(4) <= 1, "disk {}", loc.disk);
 }

@@ -63,8 +63,9 @@ pub const DEFAULT_ORDER: usize = 2;
 
 impl Default for EstimatorConfig {
     /// A causal quadratic fit over 0.6 s, chosen on the simulated catalogue (docs/decisions.md,
-    /// "Twist estimators"): against DESIGN.md's 0.4 s it halves the worst detection latency and
-    /// localizes more contacts exactly, for about 0.05 s of median latency.
+    /// "Twist estimators"): against DESIGN.md's 0.4 s it cuts the worst detection latency from
+    /// 1.7 to 0.7 s and misses fewer contacts, for 0.02–0.06 s of median latency. Algorithm 2
+    /// scores its own shorter fit (`PipelineConfig::localization_window_s`).
     fn default() -> Self {
         Self::SavitzkyGolay {
             window_s: DEFAULT_WINDOW_S,

@@ -15,7 +15,7 @@ use toml::Spanned;
 
 use crate::text_pos::SpannedChecks;
 
-use crate::estimate::{EstimatorConfig, FitMode};
+use crate::estimate::{EstimatorConfig, FitMode, DEFAULT_ORDER, DEFAULT_WINDOW_S};
 use crate::localize::{Aggregate, ContactAnchor};
 use crate::math::Vec3;
 use crate::robot::Robot;
@@ -781,7 +781,7 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
                     order,
                     mode,
                 } => (window_s, order, mode),
-                EstimatorConfig::Difference => (0.4, 2, FitMode::Causal),
+                EstimatorConfig::Difference => (DEFAULT_WINDOW_S, DEFAULT_ORDER, FitMode::Causal),
             };
             let window_s = match &raw.window_s {
                 Some(v) => cx.positive(v, "pipeline.window_s")?,
