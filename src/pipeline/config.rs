@@ -1,0 +1,59 @@
+//! How the pipeline is run, beyond what the robot file fixes.
+
+use crate::estimate::EstimatorConfig;
+use crate::localize::{Aggregate, ContactAnchor};
+
+/// How the pipeline is run, beyond what the robot file fixes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PipelineConfig {
+    /// The twist estimator Algorithm 1 (detection) watches.
+    pub estimator: EstimatorConfig,
+    /// The window of the Savitzky–Golay fit whose twists Algorithm 2 scores, s; `None`, or a
+    /// backward-difference estimator, scores the detection estimator's own. A fit reaches back
+    /// its whole window, so near the contact a long one mixes in the motion before it; detection
+    /// wants the long window's steadier μ, localization the short one's (docs/decisions.md).
+    pub localization_window_s: Option<f64>,
+    pub aggregate: Aggregate,
+    /// Also require the sensed ‖ω̄‖ > ζ_k to enable detection.
+    pub gate_on_sensed: bool,
+    /// Overrides the robot file's detection window Q for every segment, s.
+    pub window_q_s: Option<f64>,
+    /// Overrides ε_k per segment (index k − 1), m.
+    pub epsilon_m: Option<Vec<f64>>,
+    /// Where Algorithm 2's candidates hold the contact frame: {B_k} (the paper) or {B_1}.
+    pub contact_anchor: ContactAnchor,
+}
+
+/// The default window of the twists Algorithm 2 scores, s (see
+/// [`PipelineConfig::localization_window_s`]).
+pub const DEFAULT_LOCALIZATION_WINDOW_S: f64 = 0.4;
+
+impl PipelineConfig {
+    /// The estimator whose twists Algorithm 2 scores.
+    pub fn localization_estimator(&self) -> EstimatorConfig {
+        match (self.estimator, self.localization_window_s) {
+            (EstimatorConfig::SavitzkyGolay { order, mode, .. }, Some(window_s)) => {
+                EstimatorConfig::SavitzkyGolay {
+                    window_s,
+                    order,
+                    mode,
+                }
+            }
+            (estimator, _) => estimator,
+        }
+    }
+}
+
+impl Default for PipelineConfig {
+    fn default() -> Self {
+        Self {
+            estimator: EstimatorConfig::default(),
+            localization_window_s: Some(DEFAULT_LOCALIZATION_WINDOW_S),
+            aggregate: Aggregate::Mean,
+            gate_on_sensed: false,
+            window_q_s: None,
+            epsilon_m: None,
+            contact_anchor: ContactAnchor::Base,
+        }
+    }
+}

@@ -1,0 +1,27 @@
+//! Why a pipeline cannot be built or run.
+
+use crate::estimate::EstimatorError;
+use crate::kinematics::KinematicsError;
+
+/// Why a pipeline cannot be built or run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    #[error(transparent)]
+    Estimator(#[from] EstimatorError),
+    #[error("segment {segment}: {source}")]
+    Kinematics {
+        segment: usize,
+        source: KinematicsError,
+    },
+    #[error("epsilon overrides give {given} values for a robot of {segments} segments")]
+    EpsilonCount { given: usize, segments: usize },
+    #[error("detection window Q must be finite and ≥ 0, got {q_s} s")]
+    BadWindow { q_s: f64 },
+    #[error("sample at t = {t_s} s has {got} segment commands, the robot has {expected} segments")]
+    SampleShape {
+        t_s: f64,
+        got: usize,
+        expected: usize,
+    },
+}

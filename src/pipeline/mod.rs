@@ -1,0 +1,18 @@
+//! Per-segment detection and localization over a stream of samples (simulated or replayed).
+//!
+//! For each segment k whose base (sensor k−1, or the world origin when no base sensor is
+//! mounted) and end disk (sensor k) are tracked, every sample with both poses gives a relative
+//! pose (eqs 23–24), the segment's twist estimator turns those into sensed twists, and the
+//! segment's detector (Algorithm 1) watches them. When it detects, Algorithm 2 runs over the
+//! detection window. Dropouts are skipped.
+
+mod channel;
+mod config;
+mod error;
+mod reading;
+mod streaming;
+
+pub use config::{PipelineConfig, DEFAULT_LOCALIZATION_WINDOW_S};
+pub use error::PipelineError;
+pub use reading::{read_detection_order, Affected, Reading};
+pub use streaming::{Pipeline, PipelineEvent, SegmentOutcome, SmdRecord};
