@@ -1,5 +1,5 @@
 //! Named scenarios end to end: determinism, ground truth, reactions, and the regression of
-//! detection on the scenarios that meet their expectations today.
+//! detection over the catalogue.
 
 use axode::run::{check_trial, run_scenario, run_scenario_observed, trial_seed, RunObserver};
 use axode::scenario::{Reaction, Scenario};
@@ -190,28 +190,30 @@ fn stop_segment_freezes_the_command_of_the_segment_that_detected() {
 }
 
 /// The CI regression: a change that slows detection past a bound, adds a false detection or
-/// loses a true one fails here. Scenarios and trials are the ones that meet their
-/// expectations today (see docs/scenarios.md for those that do not yet).
+/// loses a true one fails here. Every scene of the catalogue with an `[expect]` block runs its
+/// first trials (its own seeds 1, 2, …); `cargo run --release -- check` runs them all, with every
+/// trial the scenes name (about a minute).
 #[test]
-fn the_regression_scenarios_meet_their_expectations() {
-    // The catalogue's scenes whose expectations hold here (docs/scenarios.md lists the others and
-    // why); trials run the scenes' own seeds 1, 2, …
-    for (name, trials) in [
-        ("free-motion", 4),
-        ("single-seg1", 2),
-        ("single-seg2", 2),
-        ("single-seg3", 2),
-        ("soft-obstacle", 2),
-        ("multi-seg1-seg2", 2),
-        ("total-arm", 2),
-    ] {
+fn the_catalogue_meets_its_expectations() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes");
+    let names = axode::scenario::catalogue(dir.as_ref()).unwrap();
+    let mut checked = 0;
+    for (name, _) in &names {
         let s = scene(name);
+        if s.expect == axode::scenario::Expect::default() {
+            continue;
+        }
+        // Free motion has the most to lose (a false detection anywhere): more seeds.
+        let trials = if name == "free-motion" { 4 } else { 2 }.min(s.trials);
         for i in 0..trials {
             let r = run_scenario(&s, i, trial_seed(s.seed, i)).unwrap();
             let v = check_trial(&s, &r);
             assert!(v.passed, "{name} trial {i}: {:?}", v.failures);
         }
+        checked += 1;
     }
+    // Every scene but the two studies without expectations (noisy-axode, desectbot-contact).
+    assert_eq!(checked, names.len() - 2, "{names:?}");
 }
 
 /// The bounds are the worst latency over 30 seeds plus 0.25 s, so a detector only half a second
