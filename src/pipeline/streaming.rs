@@ -71,15 +71,15 @@ impl Pipeline {
                 return Err(PipelineError::BadWindow { q_s });
             }
         }
-        let loc_config = config.localization_estimator();
         let channels = (1..=n)
             .map(|k| Channel::new(robot, k, config))
             .collect::<Result<Vec<_>, _>>()?;
-        let reach_s = |e: EstimatorConfig| match e {
-            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s,
-            EstimatorConfig::Difference => 0.0,
+        // Only the detector's estimates read the commanded history (the localization fit's are
+        // matched to the detector's records, which carry their own ψ, ψ̇).
+        let history_s = match config.estimator {
+            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
+            EstimatorConfig::Difference => 1.0,
         };
-        let history_s = reach_s(config.estimator).max(reach_s(loc_config)) + 1.0;
         Ok(Self {
             channels,
             aggregate: config.aggregate,
