@@ -1,7 +1,7 @@
 //! One segment's share of the pipeline: relative poses, twist estimates, Algorithm 1 on every
 //! sample, Algorithm 2 over the detection window.
 
-use super::{PipelineConfig, PipelineError, PipelineEvent, SmdRecord};
+use super::{PipelineConfig, PipelineError, PipelineEvent, SegmentOutcome, SmdRecord};
 use crate::detect::{Detection, Detector, SegmentObservation, SmdDetector, WindowEvent};
 use crate::estimate::{disk_pose_from_sensor, relative_pose, TwistEstimator};
 use crate::localize::{
@@ -14,26 +14,26 @@ use crate::screw::isa;
 use std::collections::VecDeque;
 
 pub(super) struct Channel {
-    pub(super) segment: usize,
-    pub(super) length_m: f64,
-    pub(super) disks: usize,
-    pub(super) base_sensor: Option<(usize, Iso3)>,
-    pub(super) end_sensor: Option<(usize, Iso3)>,
-    pub(super) estimator: Box<dyn TwistEstimator>,
+    segment: usize,
+    length_m: f64,
+    disks: usize,
+    base_sensor: Option<(usize, Iso3)>,
+    end_sensor: Option<(usize, Iso3)>,
+    estimator: Box<dyn TwistEstimator>,
     /// When Algorithm 2 scores other twists than the detector's: their estimator, and the sensed
     /// ISA point it gives at each instant.
-    pub(super) loc_estimator: Option<Box<dyn TwistEstimator>>,
-    pub(super) loc_isa: Vec<(f64, Vec3)>,
+    loc_estimator: Option<Box<dyn TwistEstimator>>,
+    loc_isa: Vec<(f64, Vec3)>,
     /// For [`ContactAnchor::World`] on segments 2..n: the sensed motion of {B_k} in {B_1}, from
     /// the localization estimator run on the base's pose relative to the robot's base.
-    pub(super) base_estimator: Option<Box<dyn TwistEstimator>>,
-    pub(super) robot_base_sensor: Option<(usize, Iso3)>,
-    pub(super) base_track: Vec<(f64, BaseMotion)>,
-    pub(super) detector: SmdDetector,
+    base_estimator: Option<Box<dyn TwistEstimator>>,
+    robot_base_sensor: Option<(usize, Iso3)>,
+    base_track: Vec<(f64, BaseMotion)>,
+    detector: SmdDetector,
     /// Recent commanded (t, ψ, ψ̇), to read them at the instant an estimate describes.
-    pub(super) commanded: VecDeque<(f64, Psi, PsiDot)>,
-    pub(super) records: Vec<SmdRecord>,
-    pub(super) localization: Option<Localization>,
+    commanded: VecDeque<(f64, Psi, PsiDot)>,
+    records: Vec<SmdRecord>,
+    localization: Option<Localization>,
 }
 
 impl Channel {
@@ -85,8 +85,39 @@ impl Channel {
         })
     }
 
-    pub(super) fn monitored(&self) -> bool {
+    fn monitored(&self) -> bool {
         self.end_sensor.is_some() && (self.segment == 1 || self.base_sensor.is_some())
+    }
+
+    /// μ_k(t) so far.
+    pub(super) fn records(&self) -> &[SmdRecord] {
+        &self.records
+    }
+
+    pub(super) fn outcome(&self) -> SegmentOutcome {
+        SegmentOutcome {
+            segment: self.segment,
+            monitored: self.monitored(),
+            detection: self.detector.detection(),
+            localization: self.localization.clone(),
+        }
+    }
+
+    /// The detector's estimator's declared look-ahead at sample period `dt_s`.
+    pub(super) fn estimator_delay_s(&self, dt_s: f64) -> f64 {
+        self.estimator.delay_s(dt_s)
+    }
+
+    /// The detector's estimator, and Algorithm 2's when it scores another one.
+    pub(super) fn estimator_name(&self) -> String {
+        match &self.loc_estimator {
+            None => self.estimator.describe(),
+            Some(loc) => format!(
+                "{} for detection, {} for localization",
+                self.estimator.describe(),
+                loc.describe()
+            ),
+        }
     }
 
     /// The base disk's pose in the tracker frame, or `None` on a dropout. Segment 1 without a

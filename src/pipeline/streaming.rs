@@ -2,7 +2,7 @@
 
 use super::channel::Channel;
 use super::{PipelineConfig, PipelineError};
-use crate::detect::{Detection, Detector, DetectorStep};
+use crate::detect::{Detection, DetectorStep};
 use crate::estimate::EstimatorConfig;
 use crate::localize::{Aggregate, Localization};
 use crate::robot::Robot;
@@ -107,39 +107,24 @@ impl Pipeline {
     pub fn records(&self, segment: usize) -> &[SmdRecord] {
         self.channels
             .get(segment.wrapping_sub(1))
-            .map_or(&[], |c| &c.records)
+            .map_or(&[], Channel::records)
     }
 
     pub fn outcomes(&self) -> Vec<SegmentOutcome> {
-        self.channels
-            .iter()
-            .map(|c| SegmentOutcome {
-                segment: c.segment,
-                monitored: c.monitored(),
-                detection: c.detector.detection(),
-                localization: c.localization.clone(),
-            })
-            .collect()
+        self.channels.iter().map(Channel::outcome).collect()
     }
 
     /// The estimator's declared look-ahead at sample period `dt_s`.
     pub fn estimator_delay_s(&self, dt_s: f64) -> f64 {
         self.channels
             .first()
-            .map_or(0.0, |c| c.estimator.delay_s(dt_s))
+            .map_or(0.0, |c| c.estimator_delay_s(dt_s))
     }
 
     /// The detector's estimator, and Algorithm 2's when it scores another one.
     pub fn estimator_name(&self) -> String {
         self.channels
             .first()
-            .map_or_else(String::new, |c| match &c.loc_estimator {
-                None => c.estimator.describe(),
-                Some(loc) => format!(
-                    "{} for detection, {} for localization",
-                    c.estimator.describe(),
-                    loc.describe()
-                ),
-            })
+            .map_or_else(String::new, Channel::estimator_name)
     }
 }
