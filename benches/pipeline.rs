@@ -73,10 +73,7 @@ fn bench_pipeline(c: &mut Criterion) {
     let mut group = c.benchmark_group("pipeline_per_sample");
     group.throughput(Throughput::Elements(samples.len() as u64));
     for (name, estimator) in estimators {
-        let config = PipelineConfig {
-            estimator,
-            ..PipelineConfig::default()
-        };
+        let config = PipelineConfig::with_estimator(estimator);
         // Check once, untimed, that the pass does what it is meant to measure.
         let done = run_pass(Pipeline::new(&robot, &config).expect("pipeline"), &samples);
         let detected = done

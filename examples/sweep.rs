@@ -24,10 +24,7 @@ fn main() {
             mode: FitMode::Causal,
         }
     };
-    let pc = PipelineConfig {
-        estimator,
-        ..PipelineConfig::default()
-    };
+    let pc = PipelineConfig::with_estimator(estimator);
     let run = |contacts: Vec<ContactSpec>, seed: u64| {
         let mut cfg = SynthConfig::paper(&robot, rate);
         cfg.noise.position_m = jmm * 1e-3;

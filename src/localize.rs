@@ -7,7 +7,17 @@ use crate::screw::{isa, Isa, Twist};
 
 /// How the SMDs of the detection window are summarised per candidate. Algorithm 2's text says
 /// the arithmetic mean (the default), its comment the median.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Aggregate {
     #[default]
@@ -16,7 +26,17 @@ pub enum Aggregate {
 }
 
 /// Where a candidate's contact frame {C_k} stays fixed after the contact (assumption A4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactAnchor {
     /// In the segment's own base frame {B_k}: eqs 1–12 as the paper writes them (the default).

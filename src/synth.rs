@@ -14,7 +14,7 @@ use rand_distr::{Distribution, Normal};
 
 /// A quintic in configuration space from ψ_s to ψ_f over `duration_s` from `t_start_s`, with
 /// zero velocity and acceleration at both ends; constant outside.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct QuinticTrajectory {
     pub psi_start: Vec<Psi>,
     pub psi_end: Vec<Psi>,
@@ -66,26 +66,45 @@ impl QuinticTrajectory {
 
     /// ψ(t) and ψ̇(t).
     pub fn at(&self, t_s: f64) -> (Vec<Psi>, Vec<PsiDot>) {
-        let tau = ((t_s - self.t_start_s) / self.duration_s).clamp(0.0, 1.0);
-        let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-        let s_dot = 30.0 * tau * tau * (1.0 - tau).powi(2) / self.duration_s;
-        self.psi_start
-            .iter()
-            .zip(&self.psi_end)
-            .map(|(a, b)| {
-                (
-                    Psi {
-                        theta_l: a.theta_l + s * (b.theta_l - a.theta_l),
-                        delta: a.delta + s * (b.delta - a.delta),
-                    },
-                    PsiDot {
-                        theta_l_dot: s_dot * (b.theta_l - a.theta_l),
-                        delta_dot: s_dot * (b.delta - a.delta),
-                    },
-                )
-            })
-            .unzip()
+        quintic_blend(
+            &self.psi_start,
+            &self.psi_end,
+            self.t_start_s,
+            self.duration_s,
+            t_s,
+        )
     }
+}
+
+/// ψ(t) and ψ̇(t) of the quintic from `psi_start` at `t_start_s` to `psi_end` `duration_s` later,
+/// zero velocity and acceleration at both ends, constant outside (the blend every trajectory
+/// kind is made of).
+pub fn quintic_blend(
+    psi_start: &[Psi],
+    psi_end: &[Psi],
+    t_start_s: f64,
+    duration_s: f64,
+    t_s: f64,
+) -> (Vec<Psi>, Vec<PsiDot>) {
+    let tau = ((t_s - t_start_s) / duration_s).clamp(0.0, 1.0);
+    let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    let s_dot = 30.0 * tau * tau * (1.0 - tau).powi(2) / duration_s;
+    psi_start
+        .iter()
+        .zip(psi_end)
+        .map(|(a, b)| {
+            (
+                Psi {
+                    theta_l: a.theta_l + s * (b.theta_l - a.theta_l),
+                    delta: a.delta + s * (b.delta - a.delta),
+                },
+                PsiDot {
+                    theta_l_dot: s_dot * (b.theta_l - a.theta_l),
+                    delta_dot: s_dot * (b.delta - a.delta),
+                },
+            )
+        })
+        .unzip()
 }
 
 /// A contact that holds disk `disk` of segment `segment` from `at_s` on (assumption A4).

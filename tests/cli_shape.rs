@@ -74,12 +74,15 @@ fn an_obstacle_is_reported_as_a_contact() {
     let (ok, stdout, stderr) = shape(&[
         "--psi-deg=45,0,90,0,90,0",
         "--obstacle",
-        "rod:12,-30,34,12,30,34,3",
+        r#"kind = "rod", name = "rod, left", a_mm = [12, -30, 34], b_mm = [12, 30, 34], radius_mm = 3"#,
         "--json",
         json.to_str().unwrap(),
     ]);
     assert!(ok, "{stderr}");
-    assert!(stdout.contains("contact: segment 1 disk 5"), "{stdout}");
+    assert!(
+        stdout.contains("contact: segment 1 disk 5 touches rod, left"),
+        "{stdout}"
+    );
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(doc["contacts"][0]["disk"], 5);
@@ -89,8 +92,24 @@ fn an_obstacle_is_reported_as_a_contact() {
 fn bad_commands_are_refused_with_a_reason() {
     let (ok, _, stderr) = shape(&["--psi-deg=45,0"]);
     assert!(!ok && stderr.contains("6 numbers"), "{stderr}");
-    let (ok, _, stderr) = shape(&["--psi-deg=45,0,90,0,90,0", "--obstacle", "cone:1,2"]);
-    assert!(!ok && stderr.contains("unknown obstacle kind"), "{stderr}");
+    // The obstacle syntax is a scene's: its kinds, keys and checks, located in the table.
+    let (ok, _, stderr) = shape(&["--psi-deg=45,0,90,0,90,0", "--obstacle", r#"kind = "cone""#]);
+    assert!(
+        !ok && stderr.contains("--obstacle 1:1:8") && stderr.contains("half-space"),
+        "{stderr}"
+    );
+    let table = r#"kind = "sphere", center_mm = [0, 0, 40], radius_mm = -1"#;
+    let (ok, _, stderr) = shape(&["--psi-deg=45,0,90,0,90,0", "--obstacle", table]);
+    assert!(
+        !ok && stderr.contains("obstacle[1].radius_mm") && stderr.contains("--obstacle 1:1:"),
+        "{stderr}"
+    );
+    let table = r#"hit = { segment = 1, disk = 3, at_s = 1.0 }"#;
+    let (ok, _, stderr) = shape(&["--psi-deg=45,0,90,0,90,0", "--obstacle", table]);
+    assert!(!ok && stderr.contains("explicit kind"), "{stderr}");
+    // An output that cannot be written is refused before the simulation runs.
+    let (ok, _, stderr) = shape(&["--psi-deg=45,0,90,0,90,0", "--json", "/no/such/dir/s.json"]);
+    assert!(!ok && stderr.contains("/no/such/dir/s.json"), "{stderr}");
     let (ok, _, stderr) = shape(&["--psi-deg=45,0,90,0,90,0", "--dt-s", "0"]);
     assert!(!ok && stderr.contains("dt_s"), "{stderr}");
 }

@@ -1,13 +1,12 @@
 //! Algorithms 1–2 and the pipeline on logs from the project's own forward model.
 
 use axode::detect::Detection;
-use axode::estimate::{relative_pose, EstimatorConfig, FitMode, TwistEstimator};
-use axode::localize::{localize, Aggregate, WindowSample};
+use axode::estimate::{EstimatorConfig, FitMode};
+use axode::localize::Aggregate;
 use axode::math::{Iso3, Quat, Vec3};
 use axode::pipeline::{read_detection_order, Pipeline, PipelineConfig, SegmentOutcome};
 use axode::robot::Robot;
 use axode::sample::Sample;
-use axode::screw::isa;
 use axode::synth::{synthesize, ContactSpec, SynthConfig};
 
 fn robot(name: &str) -> Robot {
@@ -23,59 +22,39 @@ fn run(robot: &Robot, samples: &[Sample], config: &PipelineConfig) -> Vec<Segmen
     p.outcomes()
 }
 
-/// Algorithm 2 over [t_c, t_c + 0.5 s] of segment `k`'s sensed ISAs, with ψ(t_c) the commanded
-/// configuration at the true contact instant.
-fn localize_from_contact(
+/// The disk the pipeline localizes on segment `k`, with thresholds low enough that a contact at
+/// any disk is detected (the paper's ε miss the proximal disks, whose pull on the end disk's
+/// screw axis is small): Algorithm 2 runs on the detection window the pipeline itself chose.
+fn pipeline_localizes(
     robot: &Robot,
     samples: &[Sample],
     k: usize,
-    t_c: f64,
-    estimator: &EstimatorConfig,
+    estimator: EstimatorConfig,
 ) -> usize {
-    let seg = &robot.segments[k - 1];
-    let mut est: Box<dyn TwistEstimator> = estimator.build().unwrap();
-    let psi_c = samples.iter().find(|s| s.t_s >= t_c).unwrap().psi[k - 1];
-    let mut window = Vec::new();
-    for s in samples {
-        let (Some(b), Some(e)) = (s.sensors[k - 1], s.sensors[k]) else {
-            continue;
-        };
-        let Some(sensed) = est.push(&relative_pose(s.t_s, &b, &e)) else {
-            continue;
-        };
-        // Commanded values at the estimate's instant (exact at a sample, the midpoint for the
-        // difference quotient).
-        let near = samples
-            .iter()
-            .min_by(|a, c| {
-                (a.t_s - sensed.t_s)
-                    .abs()
-                    .total_cmp(&(c.t_s - sensed.t_s).abs())
-            })
-            .unwrap();
-        let (psi, psi_dot) = if (near.t_s - sensed.t_s).abs() < 1e-12 {
-            (near.psi[k - 1], near.psi_dot[k - 1])
-        } else {
-            let tr = axode::synth::QuinticTrajectory::paper(robot.n_segments(), 1.0);
-            let (p, d) = tr.at(sensed.t_s);
-            (p[k - 1], d[k - 1])
-        };
-        if sensed.t_s >= t_c && sensed.t_s <= t_c + 0.5 {
-            if let Some(axis) = isa(&sensed.p_g_in_b, &sensed.twist) {
-                window.push(WindowSample {
-                    psi,
-                    psi_dot,
-                    sensed_isa_point: axis.point,
-                    base: None,
-                });
-            }
-        }
+    let config = PipelineConfig {
+        epsilon_m: Some(vec![LOW_EPSILON_M; robot.n_segments()]),
+        ..PipelineConfig::with_estimator(estimator)
+    };
+    let out = run(robot, samples, &config);
+    for o in &out {
+        assert_eq!(
+            o.detection.is_some(),
+            o.segment == k,
+            "segment {}",
+            o.segment
+        );
     }
-    localize(seg.length_m, seg.disks, psi_c, &window, Aggregate::Mean)
-        .unwrap()
-        .unwrap()
+    out[k - 1]
+        .localization
+        .as_ref()
+        .expect("a detected segment is localized")
         .disk
 }
+
+/// ε for [`pipeline_localizes`], m: above the free-motion μ_k of these logs (noise-free: 0;
+/// 0.03 mm / 0.03° white jitter under the centred 0.4 s fit: below 1 mm) and below what a
+/// contact at disk 1 adds.
+const LOW_EPSILON_M: f64 = 2e-3;
 
 fn contact_log(
     robot: &Robot,
@@ -103,8 +82,7 @@ fn algorithm_2_finds_every_disk_of_every_segment_noise_free() {
     for k in 1..=3 {
         for disk in 1..=robot.segments[k - 1].disks {
             let samples = contact_log(&robot, k, disk, 3.0, 0.0, 0);
-            let found =
-                localize_from_contact(&robot, &samples, k, 3.0, &EstimatorConfig::Difference);
+            let found = pipeline_localizes(&robot, &samples, k, EstimatorConfig::Difference);
             assert_eq!(found, disk, "segment {k} disk {disk}");
         }
     }
@@ -122,7 +100,7 @@ fn algorithm_2_is_within_one_disk_with_white_noise() {
         for disk in 1..=robot.segments[k - 1].disks {
             for seed in 0..3 {
                 let samples = contact_log(&robot, k, disk, 3.0, 0.03, seed);
-                let found = localize_from_contact(&robot, &samples, k, 3.0, &sg);
+                let found = pipeline_localizes(&robot, &samples, k, sg);
                 assert!(
                     found.abs_diff(disk) <= 1,
                     "segment {k} disk {disk} seed {seed}: found {found}"

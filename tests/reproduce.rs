@@ -9,7 +9,9 @@ use std::path::{Path, PathBuf};
 fn options(out: PathBuf) -> Options {
     Options {
         out_dir: out,
-        scenes_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"),
+        scenes: axode::scenario::Catalogue::Dir(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"),
+        ),
         trials: Some(2),
         progress: false,
     }

@@ -100,9 +100,26 @@ fn mounts_a_scene_adds_are_tracked_and_let_every_segment_be_monitored() {
     s.duration_s = 1.0;
     let r = run_scenario(&s, 0, s.seed).unwrap();
     assert!(r.mu.iter().all(|m| !m.is_empty()), "with ids 0 and 1 added");
-    s.sensors.add_mounts.clear();
+    // The added mounts sample with the robot's own tip sensor: the Aurora preset's 40 Hz gives
+    // way to the 25 Hz the robot file's mount names (seed 001's tracker).
+    assert!((r.results.source.sample_period_s - 0.04).abs() < 1e-9);
+    assert_eq!(s.sensors.tracker.rate_hz, 25.0);
+    s.robot
+        .sensors
+        .retain(|m| !s.sensors.add_mounts.contains(&m.id));
     let r = run_scenario(&s, 0, s.seed).unwrap();
     assert!(r.mu.iter().all(Vec::is_empty), "tip sensor only");
+}
+
+#[test]
+fn a_scenes_own_rate_wins_over_the_robots_mounts() {
+    // noisy-axode keeps the Aurora's 40 Hz on a robot whose mounts name 80 Hz.
+    let mut s = scene("noisy-axode");
+    s.duration_s = 0.5;
+    let r = run_scenario(&s, 0, s.seed).unwrap();
+    assert!((r.results.source.sample_period_s - 0.025).abs() < 1e-9);
+    let s = scene("single-seg2");
+    assert_eq!(s.sensors.tracker.rate_hz, 80.0);
 }
 
 #[test]
@@ -301,4 +318,74 @@ fn the_cli_lists_runs_and_checks() {
         String::from_utf8_lossy(&out.stdout)
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("MISS"));
+}
+
+#[test]
+fn the_shipped_catalogue_runs_from_any_directory() {
+    // From a directory with no scenes/, the scenes built into the binary are used; the results
+    // match a run from the checkout's own scenes/ (the robot file is named alike).
+    let bin = env!("CARGO_BIN_EXE_axode");
+    let elsewhere = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], json: &std::path::Path| {
+        let out = Command::new(bin)
+            .current_dir(elsewhere.path())
+            .env_remove("AXODE_SCENES")
+            .args(["run", "single-seg1", "--trials", "1", "--json"])
+            .arg(json)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(json).unwrap()
+    };
+    let embedded = run(&[], &elsewhere.path().join("a.json"));
+    let checkout = Command::new(bin)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "run",
+            "single-seg1",
+            "--trials",
+            "1",
+            "--scenes",
+            "scenes",
+            "--json",
+        ])
+        .arg(elsewhere.path().join("b.json"))
+        .output()
+        .unwrap();
+    assert!(checkout.status.success());
+    let from_dir = std::fs::read_to_string(elsewhere.path().join("b.json")).unwrap();
+    assert_eq!(
+        embedded, from_dir,
+        "embedded and checkout scenes give the same bytes"
+    );
+
+    let out = Command::new(bin)
+        .current_dir(elsewhere.path())
+        .env_remove("AXODE_SCENES")
+        .arg("list")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("embedded in the binary"), "{text}");
+    assert!(
+        text.contains("[embedded:scenes/single-seg2.toml]"),
+        "{text}"
+    );
+    // An output that cannot be written is refused before the trial runs.
+    let out = Command::new(bin)
+        .current_dir(elsewhere.path())
+        .args(["run", "single-seg1", "--json", "no/such/dir/r.json"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("no/such/dir/r.json"),
+        "{err}"
+    );
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("first true contact"));
 }

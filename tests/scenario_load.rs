@@ -13,10 +13,12 @@ use axode::pipeline::PipelineConfig;
 use axode::robot::RobotError;
 use axode::sample::Psi;
 use axode::scenario::{
-    catalogue, resolve, Expect, ObstacleSpec, PhysicsSpec, PipelineSpec, Reaction, Scenario,
-    ScenarioError, SensorOverrides, Trajectory,
+    catalogue, resolve, Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, ScenarioError,
+    SensorOverrides, Trajectory,
 };
+use axode::sensors::TrackerPreset;
 use axode::sim::{Compliance, ObstacleShape, SimConfig};
+use axode::synth::QuinticTrajectory;
 
 const ROBOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/robots/bajo2012.toml");
 
@@ -237,12 +239,12 @@ fn the_full_example_loads_in_si() {
     assert_eq!(s.reaction, Reaction::StopSegment);
 
     match &s.trajectory {
-        Trajectory::Quintic {
+        Trajectory::Quintic(QuinticTrajectory {
             psi_start,
             psi_end,
             t_start_s,
             duration_s,
-        } => {
+        }) => {
             assert_eq!(psi_start, &psi_deg(&[72.0, 0.0, 72.0, 0.0, 72.0, 45.0]));
             assert_eq!(psi_end, &psi_deg(&[45.0, 45.0, 45.0, -45.0, 45.0, 45.0]));
             assert_close!(*t_start_s, 1.0);
@@ -355,12 +357,6 @@ fn the_full_example_loads_in_si() {
     for (e, want) in eps.iter().zip([0.012, 0.008, 0.0085]) {
         assert_close!(*e, want);
     }
-    let config = p.to_config();
-    assert_eq!(config.estimator, p.estimator);
-    assert_eq!(config.aggregate, Aggregate::Median);
-    assert!(config.gate_on_sensed);
-    assert_eq!(config.window_q_s, p.window_q_s);
-    assert_eq!(config.epsilon_m, p.epsilon_m);
 
     assert_eq!(
         s.physics,
@@ -391,11 +387,6 @@ fn the_full_example_loads_in_si() {
             no_false_detections: true,
         }
     );
-
-    // The model serializes (for reports and recordings).
-    let json = serde_json::to_value(&s).unwrap();
-    assert_eq!(json["trajectory"]["kind"], "quintic");
-    assert_eq!(json["reaction"], "stop-segment");
 }
 
 #[test]
@@ -407,8 +398,7 @@ fn a_minimal_scene_gets_the_defaults() {
     assert!(s.obstacles.is_empty());
     assert_eq!(s.sensors.preset, "trakstar");
     assert_eq!(s.sensors.overrides, SensorOverrides::default());
-    assert_eq!(s.pipeline, PipelineSpec::from(PipelineConfig::default()));
-    assert_eq!(s.pipeline.to_config(), PipelineConfig::default());
+    assert_eq!(s.pipeline, PipelineConfig::default());
     assert_eq!(s.physics, PhysicsSpec::default());
     assert_eq!(s.physics.apply(SimConfig::default()), SimConfig::default());
     assert_eq!(s.expect, Expect::default());
@@ -714,7 +704,14 @@ fn sensors_pipeline_physics_rules() {
     for p in ["trakstar", "aurora", "ideal"] {
         let s = load(&with(&format!("[sensors]\npreset = \"{p}\""))).unwrap();
         assert_eq!(s.sensors.preset, p);
+        assert_eq!(
+            Some(s.sensors.tracker.latency_s),
+            TrackerPreset::by_name(p).map(|t| t.latency_s)
+        );
     }
+    // One list of names, matched alike everywhere: the case of a name does not matter.
+    let s = load(&with("[sensors]\npreset = \"TrakSTAR\"")).unwrap();
+    assert_eq!(s.sensors.preset, "trakstar");
     let t = with("[sensors]\nrate_hz = 0");
     assert_invalid(&t, "sensors.rate_hz", "rate_hz = 0", "0");
     let t = with("[sensors]\ndropout_probability = 1.5");

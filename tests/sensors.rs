@@ -435,5 +435,5 @@ fn presets_serialize() {
     assert_eq!(json["rate_hz"], 80.0);
     let back: TrackerPreset = serde_json::from_value(json).unwrap();
     assert_eq!(back, TrackerPreset::trakstar());
-    assert_eq!(TrackerPreset::names(), &["trakstar", "aurora", "ideal"]);
+    assert_eq!(TrackerPreset::names(), ["trakstar", "aurora", "ideal"]);
 }

@@ -84,12 +84,50 @@ fn commanded_shapes_match_the_constant_curvature_model() {
     }
 }
 
+/// Segment k's end disk in its base frame by the closed form of docs/design.md
+/// ("Conventions"), written out here as an independent route: with Θ = θ0 − θ_L,
+/// R = Rz(−δ)·Ry(Θ)·Rz(δ) and p = Rz(−δ)·(L/Θ)·[1 − cos Θ, 0, sin Θ].
+fn closed_form_end_disk(length_m: f64, psi: Psi) -> axode::math::Iso3 {
+    use axode::math::{Iso3, Quat};
+    let theta = THETA_0 - psi.theta_l;
+    let rz = |a: f64| Quat::from_axis_angle(&Vec3::z_axis(), a);
+    let r = rz(-psi.delta) * Quat::from_axis_angle(&Vec3::y_axis(), theta) * rz(psi.delta);
+    let p = rz(-psi.delta) * (Vec3::new(1.0 - theta.cos(), 0.0, theta.sin()) * (length_m / theta));
+    Iso3::from_parts(p.into(), r)
+}
+
 #[test]
 fn model_end_disks_compose_the_segments() {
     let robot = robot("bajo2012");
     let straight = psi_deg(&[(90.0, 10.0), (90.0, 20.0), (90.0, 30.0)]);
     let poses = model_end_disks(&robot, &straight);
     assert!((poses[2].translation.vector - Vec3::new(0.0, 0.0, 0.145)).norm() < 1e-15);
+
+    // Bent and turned, every order of the product gives a different pose: only
+    // {W} = {B_1}, g_1 · g_2 · g_3 matches.
+    let psi = psi_deg(&[(60.0, 30.0), (50.0, -80.0), (70.0, 150.0)]);
+    let poses = model_end_disks(&robot, &psi);
+    let g: Vec<_> = robot
+        .segments
+        .iter()
+        .zip(&psi)
+        .map(|(s, p)| closed_form_end_disk(s.length_m, *p))
+        .collect();
+    let expected = [g[0], g[0] * g[1], g[0] * g[1] * g[2]];
+    for (k, (got, want)) in poses.iter().zip(&expected).enumerate() {
+        let dp = (got.translation.vector - want.translation.vector).norm();
+        let dr = (got.rotation.inverse() * want.rotation).angle();
+        assert!(
+            dp < 1e-12 && dr < 1e-12,
+            "segment {}: {dp} m, {dr} rad",
+            k + 1
+        );
+    }
+    let reversed = g[2] * g[1] * g[0];
+    assert!(
+        (reversed.translation.vector - poses[2].translation.vector).norm() > 1e-3,
+        "the test must tell the order of the product"
+    );
 }
 
 #[test]

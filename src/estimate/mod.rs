@@ -9,5 +9,6 @@ pub use difference::BackwardDifference;
 pub use relative::{disk_pose_from_sensor, relative_pose, RelativePose};
 pub use savitzky_golay::{FitMode, SavitzkyGolay};
 pub use twist::{
-    EstimatorConfig, EstimatorError, SensedTwist, TwistEstimator, DEFAULT_ORDER, DEFAULT_WINDOW_S,
+    EstimatorConfig, EstimatorError, EstimatorKind, SensedTwist, TwistEstimator, DEFAULT_ORDER,
+    DEFAULT_WINDOW_S,
 };

@@ -12,12 +12,13 @@ use nalgebra::DMatrix;
 use std::collections::VecDeque;
 
 /// Where in its window the fit is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FitMode {
     /// At the newest sample: no look-ahead, but the end of a polynomial fit is its noisiest point.
     Causal,
     /// At the window's centre: the least noisy point, at a look-ahead of half the window.
+    #[serde(alias = "centered")]
     Centred,
 }
 

@@ -56,6 +56,19 @@ pub enum EstimatorConfig {
     },
 }
 
+/// Which family of estimator, without its parameters: what a scene's `estimator = ".."` and the
+/// CLI's `--estimator` name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum EstimatorKind {
+    /// Local polynomial fit on SE(3) (the default).
+    #[value(alias = "sg")]
+    SavitzkyGolay,
+    /// The paper's plain backward difference of consecutive samples.
+    #[value(alias = "diff")]
+    Difference,
+}
+
 /// The default Savitzky–Golay window, s (see [`EstimatorConfig::default`]).
 pub const DEFAULT_WINDOW_S: f64 = 0.6;
 /// The default Savitzky–Golay polynomial order.
@@ -76,6 +89,14 @@ impl Default for EstimatorConfig {
 }
 
 impl EstimatorConfig {
+    /// Its family.
+    pub fn kind(&self) -> EstimatorKind {
+        match self {
+            Self::Difference => EstimatorKind::Difference,
+            Self::SavitzkyGolay { .. } => EstimatorKind::SavitzkyGolay,
+        }
+    }
+
     pub fn build(&self) -> Result<Box<dyn TwistEstimator>, EstimatorError> {
         Ok(match *self {
             Self::Difference => Box::new(BackwardDifference::default()),

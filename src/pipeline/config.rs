@@ -29,6 +29,21 @@ pub struct PipelineConfig {
 pub const DEFAULT_LOCALIZATION_WINDOW_S: f64 = 0.4;
 
 impl PipelineConfig {
+    /// The default configuration on `estimator`: with a Savitzky–Golay fit, Algorithm 2 scores
+    /// its own [`DEFAULT_LOCALIZATION_WINDOW_S`] fit; with backward differences (no window), the
+    /// detector's.
+    pub fn with_estimator(estimator: EstimatorConfig) -> Self {
+        let localization_window_s = match estimator {
+            EstimatorConfig::SavitzkyGolay { .. } => Some(DEFAULT_LOCALIZATION_WINDOW_S),
+            EstimatorConfig::Difference => None,
+        };
+        Self {
+            estimator,
+            localization_window_s,
+            ..Self::default()
+        }
+    }
+
     /// The estimator whose twists Algorithm 2 scores.
     pub fn localization_estimator(&self) -> EstimatorConfig {
         match (self.estimator, self.localization_window_s) {

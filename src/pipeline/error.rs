@@ -16,6 +16,11 @@ pub enum PipelineError {
     },
     #[error("epsilon overrides give {given} values for a robot of {segments} segments")]
     EpsilonCount { given: usize, segments: usize },
+    #[error(
+        "a localization window ({window_s} s) needs a Savitzky–Golay estimator: backward \
+         differences have no window (leave localization_window_s unset)"
+    )]
+    LocalizationWindowUnused { window_s: f64 },
     #[error("detection window Q must be finite and ≥ 0, got {q_s} s")]
     BadWindow { q_s: f64 },
     #[error("sample at t = {t_s} s has {got} segment commands, the robot has {expected} segments")]

@@ -71,6 +71,12 @@ impl Pipeline {
                 return Err(PipelineError::BadWindow { q_s });
             }
         }
+        // An option that would do nothing is refused rather than written into the results.
+        if let (EstimatorConfig::Difference, Some(window_s)) =
+            (config.estimator, config.localization_window_s)
+        {
+            return Err(PipelineError::LocalizationWindowUnused { window_s });
+        }
         let channels = (1..=n)
             .map(|k| Channel::new(robot, k, config))
             .collect::<Result<Vec<_>, _>>()?;

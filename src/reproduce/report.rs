@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 pub struct Options {
     /// Directory for report.md, the figures, summary.json and runs/ (created).
     pub out_dir: PathBuf,
-    /// Where the scenes are (scenes/).
-    pub scenes_dir: PathBuf,
+    /// Where the scenes are (the embedded catalogue, or a directory).
+    pub scenes: crate::scenario::Catalogue,
     /// Trials of the repeating scenes (Fig 11, Tables III–V); default: each scene's own.
     pub trials: Option<usize>,
     /// Show a progress bar on stderr.
@@ -104,7 +104,7 @@ const AXODE_SEGMENT: usize = 1;
 pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
     let out = &options.out_dir;
     std::fs::create_dir_all(out.join("runs")).map_err(io(out))?;
-    let runs = runs::run_all(&options.scenes_dir, options.trials, options.progress)?;
+    let runs = runs::run_all(&options.scenes, options.trials, options.progress)?;
     let mut images = Vec::new();
     let mut md = String::new();
     let mut later = String::new(); // the "differences" section, gathered as we go
@@ -438,12 +438,12 @@ fn trajectory_text(runs: &Runs) -> String {
         .scenes
         .values()
         .map(|s| match &s.trajectory {
-            crate::scenario::Trajectory::Quintic {
+            crate::scenario::Trajectory::Quintic(crate::synth::QuinticTrajectory {
                 psi_start,
                 psi_end,
                 t_start_s,
                 duration_s,
-            } => format!(
+            }) => format!(
                 "a quintic ψ = [{}] → [{}] in {duration_s:.1} s from t = {t_start_s:.1} s of the \
                  scenario clock{}",
                 deg(psi_start),

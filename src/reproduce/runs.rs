@@ -4,11 +4,13 @@
 //! uses s + i, as `axode run`).
 
 use super::ReproduceError;
-use crate::run::{run_scenario, run_scenario_observed, trial_seed, RunObserver, TrialResult};
-use crate::scenario::{resolve, Reaction, Scenario, SensorOverrides};
+use crate::run::{
+    par_map_progress, run_scenario, run_scenario_observed, trial_seed, Progress, RunObserver,
+    TrialResult,
+};
+use crate::scenario::{Catalogue, Reaction, Scenario, SensorOverrides, SensorSpec};
 use crate::sim::Snapshot;
 use std::collections::BTreeMap;
-use std::path::Path;
 
 /// The scenario behind each of Figs 7–10, in figure order.
 pub const SMD_FIGURE_SCENES: [&str; 4] = [
@@ -135,31 +137,30 @@ fn physics_key(s: &Scenario) -> String {
         .expect("plain data")
 }
 
-fn load(name: &str, scenes_dir: &Path) -> Result<Scenario, ReproduceError> {
-    let path = resolve(name, scenes_dir);
-    Scenario::load(&path).map_err(|source| ReproduceError::Scenario {
-        name: name.to_string(),
-        source: Box::new(source),
-    })
+fn load(name: &str, scenes: &Catalogue) -> Result<Scenario, ReproduceError> {
+    scenes
+        .load(name)
+        .map_err(|source| ReproduceError::Scenario {
+            name: name.to_string(),
+            source: Box::new(source),
+        })
 }
 
 /// Loads the scenes, plans the jobs and runs them (in parallel, collected in plan order).
 pub fn run_all(
-    scenes_dir: &Path,
+    catalogue: &Catalogue,
     trials_override: Option<usize>,
     progress: bool,
 ) -> Result<Runs, ReproduceError> {
-    use indicatif::{ProgressBar, ProgressStyle};
-    use rayon::prelude::*;
-
-    let catalogue =
-        crate::scenario::catalogue(scenes_dir).map_err(|source| ReproduceError::Scenario {
-            name: scenes_dir.display().to_string(),
+    let entries = catalogue
+        .entries()
+        .map_err(|source| ReproduceError::Scenario {
+            name: catalogue.describe(),
             source: Box::new(source),
         })?;
-    let localize_scenes: Vec<String> = catalogue
+    let localize_scenes: Vec<String> = entries
         .iter()
-        .map(|(n, _)| n.clone())
+        .map(|e| e.name.clone())
         .filter(|n| n.starts_with(LOCALIZE_PREFIX))
         .collect();
     let mut scenes = BTreeMap::new();
@@ -169,7 +170,7 @@ pub fn run_all(
         .map(|s| s.to_string())
         .chain(localize_scenes.iter().cloned())
     {
-        let s = load(&name, scenes_dir)?;
+        let s = load(&name, catalogue)?;
         scenes.insert(name, s);
     }
 
@@ -203,8 +204,13 @@ pub fn run_all(
     let axode = &scenes[AXODE_SCENE];
     push_scene(&mut jobs, AXODE_SCENE, axode, 1);
     let mut ideal = axode.clone();
-    ideal.sensors.preset = "ideal".into();
-    ideal.sensors.overrides = SensorOverrides::default();
+    ideal.sensors = SensorSpec::resolve(
+        "ideal",
+        SensorOverrides::default(),
+        axode.sensors.add_mounts.clone(),
+        &axode.robot,
+    )
+    .expect("a built-in preset");
     jobs.push(Job {
         scene: AXODE_SCENE.to_string(),
         scenario: ideal,
@@ -236,44 +242,30 @@ pub fn run_all(
         free_scene_of_key.push(((*name).clone(), key));
     }
 
-    let bar = if progress {
-        let b = ProgressBar::new(jobs.len() as u64);
-        b.set_style(
-            ProgressStyle::with_template(
-                "reproduce [{bar:30}] {pos}/{len} runs, {elapsed} (eta {eta}) {msg}",
-            )
-            .expect("valid template"),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-    let results: Vec<Result<Run, ReproduceError>> = jobs
-        .par_iter()
-        .map(|job| {
-            let outcome = if job.record {
-                let mut trace = PoseTrace::default();
-                run_scenario_observed(&job.scenario, job.trial, job.seed, &mut trace)
-                    .map(|t| (t, Some(trace)))
-            } else {
-                run_scenario(&job.scenario, job.trial, job.seed).map(|t| (t, None))
-            };
-            bar.inc(1);
-            bar.set_message(job.scene.clone());
-            let (trial, trace) = outcome.map_err(|source| ReproduceError::Run {
-                name: job.scene.clone(),
-                trial: job.trial,
-                source: Box::new(source),
-            })?;
-            Ok(Run {
-                scene: job.scene.clone(),
-                variant: job.variant,
-                trial,
-                trace,
-            })
+    let bar = progress.then(|| Progress {
+        prefix: "reproduce".into(),
+        unit: "runs",
+    });
+    let results: Vec<Result<Run, ReproduceError>> = par_map_progress(&jobs, bar, |job| {
+        let outcome = if job.record {
+            let mut trace = PoseTrace::default();
+            run_scenario_observed(&job.scenario, job.trial, job.seed, &mut trace)
+                .map(|t| (t, Some(trace)))
+        } else {
+            run_scenario(&job.scenario, job.trial, job.seed).map(|t| (t, None))
+        };
+        let (trial, trace) = outcome.map_err(|source| ReproduceError::Run {
+            name: job.scene.clone(),
+            trial: job.trial,
+            source: Box::new(source),
+        })?;
+        Ok(Run {
+            scene: job.scene.clone(),
+            variant: job.variant,
+            trial,
+            trace,
         })
-        .collect();
-    bar.finish_and_clear();
+    });
     let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     let free_of = free_scene_of_key
         .into_iter()

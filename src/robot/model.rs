@@ -53,7 +53,8 @@ pub struct Segment {
 }
 
 /// What pulls (and maybe pushes) a segment into shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum ActuatorKind {
     /// Superelastic secondary backbones, as in Bajo & Simaan's robot; can push and pull.
     Backbone,
@@ -62,7 +63,8 @@ pub enum ActuatorKind {
 }
 
 /// Where a segment's actuators run on their way from the actuation unit to the segment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Routing {
     /// The actuators run only through their own segment: proximal primary backbones are tubes
     /// that carry them through, so bending a proximal segment does not change their lengths
@@ -75,7 +77,8 @@ pub enum Routing {
 }
 
 /// Which way an actuator can apply force.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Drive {
     /// Pushes and pulls (backbones).
     PushPull,
@@ -157,6 +160,12 @@ impl Robot {
     /// Number of segments n (≥ 1).
     pub fn n_segments(&self) -> usize {
         self.segments.len()
+    }
+
+    /// The sample rate the robot's sensor mounts ask for, Hz (validation makes them agree), or
+    /// `None` where no mount names one and the tracker's own rate applies.
+    pub fn sensor_rate_hz(&self) -> Option<f64> {
+        self.sensors.iter().find_map(|s| s.rate_hz)
     }
 
     /// The sensor with this id (0 = base, k = end disk of segment k), if the robot has one.

@@ -46,12 +46,12 @@ pub(crate) struct RawSegment {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawActuation {
-    pub kind: Spanned<RawKind>,
+    pub kind: Spanned<ActuatorKind>,
     pub count: Spanned<i64>,
     pub pitch_radius_mm: Spanned<f64>,
     pub phase_deg: Spanned<f64>,
-    pub routing: Spanned<RawRouting>,
-    pub drive: Spanned<RawDrive>,
+    pub routing: Spanned<Routing>,
+    pub drive: Spanned<Drive>,
 }
 
 /// `[segment.detection]`.
@@ -74,57 +74,6 @@ pub(crate) struct RawSensor {
     pub rotation_deg: Option<Spanned<[f64; 3]>>,
     #[serde(default)]
     pub rate_hz: Option<Spanned<f64>>,
-}
-
-/// `kind = "backbone" | "tendon"`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawKind {
-    Backbone,
-    Tendon,
-}
-
-/// `routing = "central" | "offset"`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawRouting {
-    Central,
-    Offset,
-}
-
-/// `drive = "push-pull" | "pull-only"`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawDrive {
-    PushPull,
-    PullOnly,
-}
-
-impl From<RawKind> for ActuatorKind {
-    fn from(k: RawKind) -> Self {
-        match k {
-            RawKind::Backbone => ActuatorKind::Backbone,
-            RawKind::Tendon => ActuatorKind::Tendon,
-        }
-    }
-}
-
-impl From<RawRouting> for Routing {
-    fn from(r: RawRouting) -> Self {
-        match r {
-            RawRouting::Central => Routing::Central,
-            RawRouting::Offset => Routing::Offset,
-        }
-    }
-}
-
-impl From<RawDrive> for Drive {
-    fn from(d: RawDrive) -> Self {
-        match d {
-            RawDrive::PushPull => Drive::PushPull,
-            RawDrive::PullOnly => Drive::PullOnly,
-        }
-    }
 }
 
 /// Parses `text` into the raw description; TOML errors become [`RobotError::Parse`] with the

@@ -168,9 +168,9 @@ fn actuation(
     proximal: &[Segment],
 ) -> Result<Actuation, RobotError> {
     let f = |key: &str| format!("segment[{k}].actuation.{key}");
-    let kind: ActuatorKind = (*raw.kind.get_ref()).into();
-    let drive: Drive = (*raw.drive.get_ref()).into();
-    let routing: Routing = (*raw.routing.get_ref()).into();
+    let kind = *raw.kind.get_ref();
+    let drive = *raw.drive.get_ref();
+    let routing = *raw.routing.get_ref();
 
     let count_i = *raw.count.get_ref();
     if count_i < 3 {
@@ -315,6 +315,24 @@ fn sensor(
         Some(v) => Some(cx.positive(v, &f("rate_hz"))?),
         None => None,
     };
+    // One tracker samples all its sensors together, on one clock.
+    if let (Some(v), Some(rate)) = (&raw.rate_hz, rate_hz) {
+        if let Some((j, other)) = earlier
+            .iter()
+            .enumerate()
+            .find_map(|(j, s)| s.rate_hz.filter(|r| *r != rate).map(|r| (j, r)))
+        {
+            return Err(cx.err(
+                v.span(),
+                &f("rate_hz"),
+                format!(
+                    "{rate} Hz differs from sensor[{}]'s {other} Hz: one tracker samples all \
+                     its sensors at one rate",
+                    j + 1
+                ),
+            ));
+        }
+    }
 
     let offset = Iso3::from_parts(
         (t_mm * MM).into(),

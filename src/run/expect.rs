@@ -1,6 +1,6 @@
 //! Scoring a trial against its scenario's `[expect]` block.
 
-use super::scenario::TrialResult;
+use crate::results::TrialResult;
 use crate::scenario::Scenario;
 
 /// Whether a trial met its expectations, and every way it did not.

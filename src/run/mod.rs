@@ -3,14 +3,14 @@
 //! [`run_stream`]; named scenarios through [`run_scenario`].
 
 mod expect;
-mod observer;
+mod parallel;
 mod placement;
 mod scenario;
 mod stream;
 
+pub use crate::observe::{NoObserver, RunObserver};
+pub use crate::results::{GroundTruth, Latency, TrialResult};
 pub use expect::{check_trial, Verdict};
-pub use observer::{NoObserver, RunObserver};
-pub use scenario::{
-    run_scenario, run_scenario_observed, trial_seed, GroundTruth, Latency, RunError, TrialResult,
-};
+pub use parallel::{par_map_progress, run_trials, Progress};
+pub use scenario::{run_scenario, run_scenario_observed, trial_seed, RunError};
 pub use stream::{median_period_s, run_stream, run_stream_observed, StreamRun, StreamSource};

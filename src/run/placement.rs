@@ -11,9 +11,9 @@
 //! there. Up to the new rod's contact the real trial is that run, so its disk meets the rod at
 //! `at_s`. A trial with n hits costs up to n runs, the later ones shorter.
 
-use super::observer::RunObserver;
 use super::scenario::{run_trial, RunError};
 use crate::math::{Iso3, Vec3};
+use crate::observe::RunObserver;
 use crate::robot::Robot;
 use crate::scenario::{ObstacleSpec, Scenario};
 use crate::sim::{hit_rod, rod_across_motion, Obstacle, ObstacleShape, Snapshot};

@@ -2,17 +2,16 @@
 //! obstacles, virtual trackers sample it, the pipeline watches the samples, the reaction acts on
 //! detections, and ground truth is kept for scoring.
 
-use super::observer::{NoObserver, RunObserver};
 use super::stream::median_spacing_s;
-use crate::math::Iso3;
 use crate::math::THETA_0;
+use crate::observe::{NoObserver, RunObserver};
 use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
-use crate::robot::{Robot, RobotError, SensorMount};
+use crate::results::{GroundTruth, Latency, PipelineInfo, Results, SourceInfo, TrialResult};
+use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
 use crate::scenario::{Reaction, Scenario};
-use crate::sensors::{SensorError, TrackerPreset, TrackerSample, TrackerSystem};
-use crate::sim::{ContactTruth, Obstacle, ObstacleError, SimConfig, SimError, Simulator};
-use crate::sinks::report::{PipelineInfo, Results, SourceInfo};
+use crate::sensors::{SensorError, TrackerSample, TrackerSystem};
+use crate::sim::{Obstacle, ObstacleError, SimConfig, SimError, Simulator};
 use std::collections::VecDeque;
 
 /// Simulated time before t = 0 in which the robot goes from straight to ψ(0) and settles, s.
@@ -23,8 +22,6 @@ const PREROLL_HOLD_S: f64 = 0.5;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RunError {
-    #[error(transparent)]
-    Robot(#[from] RobotError),
     #[error("scenario {scenario}: {source}")]
     Sim { scenario: String, source: SimError },
     #[error("scenario {scenario}: {source}")]
@@ -37,51 +34,11 @@ pub enum RunError {
         scenario: String,
         source: SensorError,
     },
-    #[error("scenario {scenario}: unknown sensor preset {preset:?}")]
-    Preset { scenario: String, preset: String },
     #[error("scenario {scenario}: {source}")]
     Pipeline {
         scenario: String,
         source: PipelineError,
     },
-}
-
-/// The first true contact of a segment.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct GroundTruth {
-    pub segment: usize,
-    pub first_contact_s: f64,
-    pub disk: usize,
-    pub sigma_m: f64,
-}
-
-/// Detection latency of a segment that detected and was truly touched: the instant the
-/// detection was delivered (its newest sample plus the tracker's latency) minus the first true
-/// contact.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Latency {
-    pub segment: usize,
-    pub latency_s: f64,
-}
-
-/// One trial's results document (DESIGN.md "Results") and what the CSVs and viewer need.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct TrialResult {
-    pub scenario: String,
-    pub trial: usize,
-    pub seed: u64,
-    #[serde(flatten)]
-    pub results: Results,
-    pub ground_truth: Vec<GroundTruth>,
-    pub latency_s: Vec<Latency>,
-    /// Tracker latency added to detection instants for `latency_s`, s.
-    pub tracker_latency_s: f64,
-    /// μ_k(t) of every segment (index k − 1).
-    #[serde(skip)]
-    pub mu: Vec<Vec<SmdRecord>>,
-    /// The touching contacts at every tracker sample instant.
-    #[serde(skip)]
-    pub contacts: Vec<(f64, Vec<ContactTruth>)>,
 }
 
 /// The seed of trial `trial` of a scenario whose seed is `seed`: consecutive seeds, so trial 0
@@ -131,32 +88,17 @@ pub fn run_scenario_observed(
     seed: u64,
     observer: &mut dyn RunObserver,
 ) -> Result<TrialResult, RunError> {
-    let robot = robot_with_mounts(scenario)?;
-    let placed = super::placement::place_obstacles(scenario, &robot, trial, seed)?;
+    let robot = &scenario.robot;
+    let placed = super::placement::place_obstacles(scenario, robot, trial, seed)?;
     run_trial(
         scenario,
-        &robot,
+        robot,
         trial,
         seed,
         &placed,
         observer,
         scenario.duration_s,
     )
-}
-
-/// The scenario's robot with the sensors the scene adds (`[sensors] add_mounts`).
-pub(super) fn robot_with_mounts(scenario: &Scenario) -> Result<Robot, RunError> {
-    let mut robot = Robot::load(&scenario.robot_file)?;
-    // Added mounts sample with the robot's own sensors (one tracker, one clock).
-    let rate_hz = robot.sensors.first().and_then(|s| s.rate_hz);
-    for &id in &scenario.sensors.add_mounts {
-        robot.sensors.push(SensorMount {
-            id,
-            offset: Iso3::identity(),
-            rate_hz,
-        });
-    }
-    Ok(robot)
 }
 
 /// One trial among `obstacles` (already placed), up to scenario time `until_s` (the scenario's
@@ -204,10 +146,10 @@ pub(super) fn run_trial(
     }
     observer.start(robot, obstacles);
 
-    let preset = tracker_preset(scenario)?;
+    let preset = &scenario.sensors.tracker;
     let tracker_latency_s = preset.latency_s;
     let mut trackers =
-        TrackerSystem::new(robot, &preset, seed).map_err(|source| RunError::Sensors {
+        TrackerSystem::new(robot, preset, seed).map_err(|source| RunError::Sensors {
             scenario: name.clone(),
             source,
         })?;
@@ -215,7 +157,7 @@ pub(super) fn run_trial(
         scenario: name.clone(),
         source,
     };
-    let pipeline_config = scenario.pipeline.to_config();
+    let pipeline_config = scenario.pipeline.clone();
     let mut pipeline = Pipeline::new(robot, &pipeline_config).map_err(pipe_err)?;
 
     let mut command = Command {
@@ -346,31 +288,4 @@ pub(super) fn new_records(pipeline: &Pipeline, before: &[usize]) -> Vec<(usize, 
             pipeline.records(k)[n..].iter().map(move |r| (k, *r))
         })
         .collect()
-}
-
-fn tracker_preset(scenario: &Scenario) -> Result<TrackerPreset, RunError> {
-    let mut p =
-        TrackerPreset::by_name(&scenario.sensors.preset).ok_or_else(|| RunError::Preset {
-            scenario: scenario.name.clone(),
-            preset: scenario.sensors.preset.clone(),
-        })?;
-    let o = &scenario.sensors.overrides;
-    let set = |slot: &mut f64, v: Option<f64>| {
-        if let Some(v) = v {
-            *slot = v;
-        }
-    };
-    set(&mut p.rate_hz, o.rate_hz);
-    set(&mut p.jitter_position_m, o.jitter_position_m);
-    set(&mut p.jitter_rotation_rad, o.jitter_rotation_rad);
-    set(&mut p.accuracy_position_m, o.accuracy_position_m);
-    set(&mut p.accuracy_rotation_rad, o.accuracy_rotation_rad);
-    set(&mut p.latency_s, o.latency_s);
-    set(&mut p.dropout_probability, o.dropout_probability);
-    set(&mut p.quantization_position_m, o.quantization_position_m);
-    set(
-        &mut p.quantization_rotation_rad,
-        o.quantization_rotation_rad,
-    );
-    Ok(p)
 }

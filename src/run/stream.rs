@@ -1,11 +1,11 @@
 //! The pipeline over a finished stream of samples (a replayed log).
 
-use super::observer::{NoObserver, RunObserver};
 use super::scenario::new_records;
+use crate::observe::{NoObserver, RunObserver};
 use crate::pipeline::{Pipeline, PipelineConfig, PipelineError, PipelineEvent};
+use crate::results::{PipelineInfo, Results, SourceInfo};
 use crate::robot::Robot;
 use crate::sample::Sample;
-use crate::sinks::report::{PipelineInfo, Results, SourceInfo};
 
 /// Where the samples came from, for the results document.
 #[derive(Debug, Clone, PartialEq)]

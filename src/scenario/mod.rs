@@ -155,13 +155,15 @@
 //! assert!((psi[2].delta - 45f64.to_radians()).abs() < 1e-15);
 //! ```
 
+mod catalogue;
 mod error;
 mod model;
 mod schema;
 mod validate;
 
+pub use catalogue::{catalogue, resolve, Catalogue, Entry, EMBEDDED, EMBEDDED_ROOT, SCENES_ENV};
 pub use error::ScenarioError;
 pub use model::{
-    catalogue, resolve, Expect, ObstacleSpec, PhysicsSpec, PipelineSpec, Reaction, Scenario,
-    SensorOverrides, SensorSpec, Trajectory, SENSOR_PRESETS,
+    inline_obstacles, Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides,
+    SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET,
 };

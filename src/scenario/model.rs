@@ -2,12 +2,12 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::estimate::EstimatorConfig;
-use crate::localize::{Aggregate, ContactAnchor};
 use crate::pipeline::PipelineConfig;
+use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot};
+use crate::sensors::TrackerPreset;
 use crate::sim::{Compliance, Obstacle, SimConfig};
-use crate::synth::QuinticTrajectory;
+use crate::synth::{quintic_blend, QuinticTrajectory};
 
 use super::error::ScenarioError;
 
@@ -17,7 +17,7 @@ use super::error::ScenarioError;
 /// Built only by [`Scenario::load`] / [`Scenario::from_toml_str`], which validate it against
 /// the robot it names, so code that receives a `Scenario` may rely on every invariant
 /// documented on its fields.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     /// The scene file's stem (`scenes/rod-seg2.toml` → `rod-seg2`).
     pub name: String,
@@ -25,12 +25,15 @@ pub struct Scenario {
     pub description: String,
     /// The robot file, resolved against the scene file's directory; it exists and loads.
     pub robot_file: PathBuf,
+    /// The robot as the run builds it: the robot file with the scene's added sensor mounts
+    /// (`[sensors] add_mounts`).
+    pub robot: Robot,
     /// The commanded ψ(t); one ψ per robot segment.
     pub trajectory: Trajectory,
     /// Obstacles in file order; names unique.
     pub obstacles: Vec<ObstacleSpec>,
     pub sensors: SensorSpec,
-    pub pipeline: PipelineSpec,
+    pub pipeline: PipelineConfig,
     pub physics: PhysicsSpec,
     /// What the controller does once a segment detects a contact.
     pub reaction: Reaction,
@@ -47,16 +50,9 @@ pub struct Scenario {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Trajectory {
-    /// Section VIII's quintic from `psi_start` to `psi_end` over `duration_s` from `t_start_s`,
-    /// zero velocity and acceleration at both ends, constant outside.
-    Quintic {
-        psi_start: Vec<Psi>,
-        psi_end: Vec<Psi>,
-        /// ≥ 0, s.
-        t_start_s: f64,
-        /// > 0, s.
-        duration_s: f64,
-    },
+    /// Section VIII's quintic from `psi_start` to `psi_end` over `duration_s` (> 0 s) from
+    /// `t_start_s` (≥ 0 s), zero velocity and acceleration at both ends, constant outside.
+    Quintic(QuinticTrajectory),
     /// `(t_s, ψ)` pairs, times ≥ 0 and strictly increasing, at least one: a quintic blend
     /// (zero velocity and acceleration at each waypoint) between consecutive waypoints,
     /// constant before the first and after the last.
@@ -67,18 +63,7 @@ impl Trajectory {
     /// ψ(t) and ψ̇(t), one entry per segment.
     pub fn at(&self, t_s: f64) -> (Vec<Psi>, Vec<PsiDot>) {
         match self {
-            Self::Quintic {
-                psi_start,
-                psi_end,
-                t_start_s,
-                duration_s,
-            } => QuinticTrajectory {
-                psi_start: psi_start.clone(),
-                psi_end: psi_end.clone(),
-                t_start_s: *t_start_s,
-                duration_s: *duration_s,
-            }
-            .at(t_s),
+            Self::Quintic(q) => q.at(t_s),
             Self::Waypoints { points } => {
                 let hold = |psi: &Vec<Psi>| (psi.clone(), vec![PsiDot::default(); psi.len()]);
                 let Some((first, last)) = points.first().zip(points.last()) else {
@@ -94,13 +79,7 @@ impl Trajectory {
                 let i = points.partition_point(|(t, _)| *t <= t_s) - 1;
                 let (t0, p0) = &points[i];
                 let (t1, p1) = &points[i + 1];
-                QuinticTrajectory {
-                    psi_start: p0.clone(),
-                    psi_end: p1.clone(),
-                    t_start_s: *t0,
-                    duration_s: t1 - t0,
-                }
-                .at(t_s)
+                quintic_blend(p0, p1, *t0, t1 - t0, t_s)
             }
         }
     }
@@ -108,7 +87,7 @@ impl Trajectory {
     /// The number of segments it commands.
     pub fn n_segments(&self) -> usize {
         match self {
-            Self::Quintic { psi_start, .. } => psi_start.len(),
+            Self::Quintic(q) => q.psi_start.len(),
             Self::Waypoints { points } => points.first().map_or(0, |(_, p)| p.len()),
         }
     }
@@ -116,11 +95,7 @@ impl Trajectory {
     /// When the motion ends (it is constant afterwards), s.
     pub fn end_s(&self) -> f64 {
         match self {
-            Self::Quintic {
-                t_start_s,
-                duration_s,
-                ..
-            } => t_start_s + duration_s,
+            Self::Quintic(q) => q.t_start_s + q.duration_s,
             Self::Waypoints { points } => points.last().map_or(0.0, |(t, _)| *t),
         }
     }
@@ -165,29 +140,50 @@ impl ObstacleSpec {
 }
 
 /// Which virtual tracker, and what of its preset to change.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SensorSpec {
-    /// One of [`SENSOR_PRESETS`].
+    /// The preset's name as [`TrackerPreset::names`] spells it.
     pub preset: String,
     pub overrides: SensorOverrides,
     /// Sensor ids the scenario mounts beyond the robot file's (identity offset, the rate of the
-    /// robot's own sensors): a study may track a disk the robot as built does not (DESectBot has only a tip
-    /// sensor; per-segment detection needs one at every segment end).
+    /// robot's own sensors): a study may track a disk the robot as built does not (DESectBot has
+    /// only a tip sensor; per-segment detection needs one at every segment end). The scenario's
+    /// [`Scenario::robot`] already carries them.
     pub add_mounts: Vec<usize>,
+    /// The tracker the run uses: the preset, at the rate the robot's mounts name (a mount's rate
+    /// wins over the preset's), with the overrides on top (a scene's own `rate_hz` wins over
+    /// both).
+    pub tracker: TrackerPreset,
 }
 
-/// The tracker presets a scene may name.
-pub const SENSOR_PRESETS: [&str; 3] = ["trakstar", "aurora", "ideal"];
-
-impl Default for SensorSpec {
-    fn default() -> Self {
-        Self {
-            preset: "trakstar".into(),
-            overrides: SensorOverrides::default(),
-            add_mounts: Vec::new(),
+impl SensorSpec {
+    /// The sensors of a scene: preset `name` (ASCII case ignored) on `robot`, whose mounts may
+    /// fix the rate, with `overrides` applied; `None` for an unknown preset name.
+    pub fn resolve(
+        name: &str,
+        overrides: SensorOverrides,
+        add_mounts: Vec<usize>,
+        robot: &Robot,
+    ) -> Option<Self> {
+        let preset = TrackerPreset::names()
+            .into_iter()
+            .find(|n| n.eq_ignore_ascii_case(name.trim()))?;
+        let mut tracker = TrackerPreset::by_name(preset)?;
+        if let Some(rate_hz) = robot.sensor_rate_hz() {
+            tracker.rate_hz = rate_hz;
         }
+        overrides.apply_to(&mut tracker);
+        Some(Self {
+            preset: preset.to_owned(),
+            overrides,
+            add_mounts,
+            tracker,
+        })
     }
 }
+
+/// The preset a scene gets when it names none.
+pub const DEFAULT_SENSOR_PRESET: &str = "trakstar";
 
 /// Changes to a tracker preset, SI; `None` keeps the preset's value.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -212,61 +208,32 @@ pub struct SensorOverrides {
     pub quantization_rotation_rad: Option<f64>,
 }
 
-/// How the detection pipeline runs; mirrors [`PipelineConfig`].
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct PipelineSpec {
-    pub estimator: EstimatorConfig,
-    /// Window of the fit Algorithm 2 scores, s (Savitzky–Golay only).
-    pub localization_window_s: Option<f64>,
-    pub aggregate: Aggregate,
-    /// Also gate on the sensed ‖ω̄‖.
-    pub gate_on_sensed: bool,
-    /// Overrides the robot file's detection window Q, s (≥ 0).
-    pub window_q_s: Option<f64>,
-    /// Overrides ε_k, m (> 0), exactly one per segment.
-    pub epsilon_m: Option<Vec<f64>>,
-    /// Where Algorithm 2 holds the contact frame (not written when it is the paper's {B_k}).
-    #[serde(skip_serializing_if = "is_base_anchor")]
-    pub contact_anchor: ContactAnchor,
-}
-
-fn is_base_anchor(a: &ContactAnchor) -> bool {
-    *a == ContactAnchor::Base
-}
-
-impl PipelineSpec {
-    /// The pipeline's own configuration.
-    pub fn to_config(&self) -> PipelineConfig {
-        PipelineConfig {
-            estimator: self.estimator,
-            localization_window_s: self.localization_window_s,
-            aggregate: self.aggregate,
-            gate_on_sensed: self.gate_on_sensed,
-            window_q_s: self.window_q_s,
-            epsilon_m: self.epsilon_m.clone(),
-            contact_anchor: self.contact_anchor,
-        }
-    }
-}
-
-impl From<PipelineConfig> for PipelineSpec {
-    fn from(c: PipelineConfig) -> Self {
-        Self {
-            estimator: c.estimator,
-            localization_window_s: c.localization_window_s,
-            aggregate: c.aggregate,
-            gate_on_sensed: c.gate_on_sensed,
-            window_q_s: c.window_q_s,
-            epsilon_m: c.epsilon_m,
-            contact_anchor: c.contact_anchor,
-        }
-    }
-}
-
-impl Default for PipelineSpec {
-    /// [`PipelineConfig::default`].
-    fn default() -> Self {
-        PipelineConfig::default().into()
+impl SensorOverrides {
+    /// Writes every value that is set into `preset`.
+    pub fn apply_to(&self, preset: &mut TrackerPreset) {
+        let set = |slot: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *slot = v;
+            }
+        };
+        set(&mut preset.rate_hz, self.rate_hz);
+        set(&mut preset.jitter_position_m, self.jitter_position_m);
+        set(&mut preset.jitter_rotation_rad, self.jitter_rotation_rad);
+        set(&mut preset.accuracy_position_m, self.accuracy_position_m);
+        set(
+            &mut preset.accuracy_rotation_rad,
+            self.accuracy_rotation_rad,
+        );
+        set(&mut preset.latency_s, self.latency_s);
+        set(&mut preset.dropout_probability, self.dropout_probability);
+        set(
+            &mut preset.quantization_position_m,
+            self.quantization_position_m,
+        );
+        set(
+            &mut preset.quantization_rotation_rad,
+            self.quantization_rotation_rad,
+        );
     }
 }
 
@@ -295,7 +262,7 @@ impl PhysicsSpec {
 }
 
 /// What the controller does once a segment detects a contact.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Reaction {
     /// Keep following the trajectory (detection is only observed).
@@ -346,46 +313,37 @@ impl Scenario {
     /// As [`Scenario::load`], without `Io` for the scene file itself.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
         let raw = super::schema::parse(text, path)?;
-        super::validate::build(raw, text, path)
+        super::validate::build(raw, text, path, super::validate::Files::Disk)
+    }
+
+    /// [`Scenario::from_toml_str`] for a scene of the embedded catalogue: its robot is read from
+    /// the embedded files too.
+    pub(crate) fn from_embedded_str(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let raw = super::schema::parse(text, path)?;
+        super::validate::build(raw, text, path, super::validate::Files::Embedded)
     }
 }
 
-/// Name and description of every scene (`*.toml`) directly in `dir`, sorted by name.
-/// Subdirectories (`scenes/robots/`, `scenes/logs/`) are not entered. Every scene is fully
-/// loaded, so a broken scene fails the catalogue with its own error.
+/// The explicit obstacles `tables` describe, each an inline table of a scene's `[[obstacle]]`
+/// keys (`kind = "rod", a_mm = [0, 10, 40], b_mm = [0, -10, 40]`), with a scene's names
+/// (`"half-space"`, ...) and defaults (friction 0.5, a rod's radius 3 mm); what `axode shape
+/// --obstacle` takes. Mesh paths are relative to the current directory.
 ///
 /// # Errors
-/// [`ScenarioError::Io`] if `dir` cannot be listed, else the first scene's error in name order.
-pub fn catalogue(dir: &Path) -> Result<Vec<(String, String)>, ScenarioError> {
-    let io = |source| ScenarioError::Io {
-        path: dir.to_path_buf(),
-        source,
-    };
-    let mut files = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(io)? {
-        let entry = entry.map_err(io)?;
-        let path = entry.path();
-        let is_toml = path.extension().is_some_and(|e| e == "toml");
-        if is_toml && path.is_file() {
-            files.push(path);
-        }
+/// [`ScenarioError::Parse`] or [`ScenarioError::Invalid`] naming `--obstacle N` and the column
+/// inside the table; `hit = { .. }` (it needs a trajectory) is refused.
+pub fn inline_obstacles(tables: &[String], robot: &Robot) -> Result<Vec<Obstacle>, ScenarioError> {
+    let mut specs = Vec::with_capacity(tables.len());
+    for (i, table) in tables.iter().enumerate() {
+        let origin = PathBuf::from(format!("--obstacle {}", i + 1));
+        let o = super::validate::inline_obstacle(table, &origin, robot, &specs)?;
+        specs.push(ObstacleSpec::Explicit(o));
     }
-    files.sort_by(|a, b| a.file_stem().cmp(&b.file_stem()));
-    files
-        .iter()
-        .map(|p| Scenario::load(p).map(|s| (s.name, s.description)))
-        .collect()
-}
-
-/// The scene file a user means: `name_or_path` itself if it ends in `.toml` or contains a path
-/// separator, else `scenes_dir/<name>.toml`.
-pub fn resolve(name_or_path: &str, scenes_dir: &Path) -> PathBuf {
-    let is_path = name_or_path.ends_with(".toml")
-        || name_or_path.contains('/')
-        || name_or_path.contains(std::path::MAIN_SEPARATOR);
-    if is_path {
-        PathBuf::from(name_or_path)
-    } else {
-        scenes_dir.join(format!("{name_or_path}.toml"))
-    }
+    Ok(specs
+        .into_iter()
+        .filter_map(|s| match s {
+            ObstacleSpec::Explicit(o) => Some(o),
+            ObstacleSpec::Hit { .. } => None,
+        })
+        .collect())
 }

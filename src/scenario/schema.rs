@@ -16,6 +16,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::{line_column, ScenarioError};
+use super::model::Reaction;
+use crate::estimate::{EstimatorKind, FitMode};
+use crate::localize::{Aggregate, ContactAnchor};
 
 pub(crate) type S<T> = Spanned<T>;
 
@@ -34,7 +37,7 @@ pub(crate) struct RawScenario {
     #[serde(default)]
     pub trials: Option<S<i64>>,
     #[serde(default)]
-    pub reaction: Option<S<RawReaction>>,
+    pub reaction: Option<S<Reaction>>,
     #[serde(default)]
     pub trajectory: Option<S<RawTrajectory>>,
     #[serde(default)]
@@ -47,15 +50,6 @@ pub(crate) struct RawScenario {
     pub physics: Option<S<RawPhysics>>,
     #[serde(default)]
     pub expect: Option<S<RawExpect>>,
-}
-
-/// `reaction = "none" | "stop-segment" | "hold-all"`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawReaction {
-    None,
-    StopSegment,
-    HoldAll,
 }
 
 /// `[trajectory]`.
@@ -205,17 +199,17 @@ pub(crate) struct RawSensors {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawPipeline {
     #[serde(default)]
-    pub estimator: Option<S<RawEstimator>>,
+    pub estimator: Option<S<EstimatorKind>>,
     #[serde(default)]
     pub window_s: Option<S<f64>>,
     #[serde(default)]
     pub order: Option<S<i64>>,
     #[serde(default)]
-    pub mode: Option<S<RawFitMode>>,
+    pub mode: Option<S<FitMode>>,
     #[serde(default)]
     pub localization_window_s: Option<S<f64>>,
     #[serde(default)]
-    pub aggregate: Option<S<RawAggregate>>,
+    pub aggregate: Option<S<Aggregate>>,
     #[serde(default)]
     pub gate_on_sensed: Option<S<bool>>,
     #[serde(default)]
@@ -223,40 +217,7 @@ pub(crate) struct RawPipeline {
     #[serde(default)]
     pub epsilon_mm: Option<S<Vec<S<f64>>>>,
     #[serde(default)]
-    pub contact_anchor: Option<S<RawContactAnchor>>,
-}
-
-/// `contact_anchor = "base" | "world"`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawContactAnchor {
-    Base,
-    World,
-}
-
-/// `estimator = "savitzky-golay" | "difference"`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawEstimator {
-    SavitzkyGolay,
-    Difference,
-}
-
-/// `mode = "causal" | "centred"` (`"centered"` is accepted too).
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawFitMode {
-    Causal,
-    #[serde(alias = "centered")]
-    Centred,
-}
-
-/// `aggregate = "mean" | "median"`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum RawAggregate {
-    Mean,
-    Median,
+    pub contact_anchor: Option<S<ContactAnchor>>,
 }
 
 /// `[physics]`.

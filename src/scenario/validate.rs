@@ -15,22 +15,23 @@ use toml::Spanned;
 
 use crate::text_pos::SpannedChecks;
 
-use crate::estimate::{EstimatorConfig, FitMode, DEFAULT_ORDER, DEFAULT_WINDOW_S};
-use crate::localize::{Aggregate, ContactAnchor};
-use crate::math::Vec3;
-use crate::robot::Robot;
+use crate::estimate::{EstimatorConfig, EstimatorKind, FitMode, DEFAULT_ORDER, DEFAULT_WINDOW_S};
+use crate::math::{Iso3, Vec3};
+use crate::pipeline::PipelineConfig;
+use crate::robot::{Robot, SensorMount};
 use crate::sample::Psi;
+use crate::sensors::TrackerPreset;
 use crate::sim::{Compliance, Obstacle, ObstacleShape};
+use crate::synth::QuinticTrajectory;
 
 use super::error::{line_column, ScenarioError};
 use super::model::{
-    Expect, ObstacleSpec, PhysicsSpec, PipelineSpec, Reaction, Scenario, SensorOverrides,
-    SensorSpec, Trajectory, SENSOR_PRESETS,
+    Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec, Trajectory,
+    DEFAULT_SENSOR_PRESET,
 };
 use super::schema::{
-    RawAggregate, RawCompliance, RawContactAnchor, RawEstimator, RawExpect, RawFitMode,
-    RawObstacle, RawPhysics, RawPipeline, RawReaction, RawScenario, RawSensors, RawShapeKind,
-    RawTrajectory, RawTrajectoryKind,
+    RawCompliance, RawExpect, RawObstacle, RawPhysics, RawPipeline, RawScenario, RawSensors,
+    RawShapeKind, RawTrajectory, RawTrajectoryKind,
 };
 
 const MM: f64 = 1e-3;
@@ -162,7 +163,20 @@ fn not_applicable<T>(
 }
 
 /// Validates `raw` (parsed from `text`, the scene file `path`) and converts it to SI.
-pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+/// Where a scene's robot file is read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Files {
+    Disk,
+    /// The catalogue compiled into the binary ([`super::catalogue::EMBEDDED`]).
+    Embedded,
+}
+
+pub(crate) fn build(
+    raw: RawScenario,
+    text: &str,
+    path: &Path,
+    files: Files,
+) -> Result<Scenario, ScenarioError> {
     let cx = Ctx { text, path };
     let base_dir = path.parent().unwrap_or(Path::new(""));
     let name = path
@@ -202,7 +216,15 @@ pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenari
         ));
     };
     let robot_file = base_dir.join(robot_key.get_ref());
-    if !robot_file.is_file() {
+    let embedded = match files {
+        Files::Disk => None,
+        Files::Embedded => super::catalogue::embedded_file(&robot_file),
+    };
+    let found = match files {
+        Files::Disk => robot_file.is_file(),
+        Files::Embedded => embedded.is_some(),
+    };
+    if !found {
         return Err(cx.err(
             robot_key.span(),
             "robot",
@@ -212,7 +234,11 @@ pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenari
             ),
         ));
     }
-    let robot = Robot::load(&robot_file).map_err(|source| ScenarioError::Robot {
+    let robot = match embedded {
+        Some(text) => Robot::from_toml_str(text, &robot_file),
+        None => Robot::load(&robot_file),
+    }
+    .map_err(|source| ScenarioError::Robot {
         path: path.to_path_buf(),
         source,
     })?;
@@ -231,11 +257,10 @@ pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenari
         Some(t) => cx.int_at_least(t, "trials", 1)?,
         None => 1,
     };
-    let reaction = match raw.reaction.as_ref().map(|r| *r.get_ref()) {
-        None | Some(RawReaction::None) => Reaction::None,
-        Some(RawReaction::StopSegment) => Reaction::StopSegment,
-        Some(RawReaction::HoldAll) => Reaction::HoldAll,
-    };
+    let reaction = raw
+        .reaction
+        .as_ref()
+        .map_or(Reaction::None, |r| *r.get_ref());
 
     let trajectory = match &raw.trajectory {
         Some(t) => trajectory(&cx, t, n)?,
@@ -256,11 +281,18 @@ pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenari
 
     let sensors = match &raw.sensors {
         Some(s) => sensors(&cx, s.get_ref(), &robot)?,
-        None => SensorSpec::default(),
+        None => SensorSpec::resolve(
+            DEFAULT_SENSOR_PRESET,
+            SensorOverrides::default(),
+            Vec::new(),
+            &robot,
+        )
+        .expect("the default preset is built in"),
     };
+    let robot = with_mounts(robot, &sensors.add_mounts);
     let pipeline = match &raw.pipeline {
         Some(p) => pipeline(&cx, p.get_ref(), n)?,
-        None => PipelineSpec::default(),
+        None => PipelineConfig::default(),
     };
     let physics = match &raw.physics {
         Some(p) => physics(&cx, p.get_ref())?,
@@ -275,6 +307,7 @@ pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenari
         name,
         description,
         robot_file,
+        robot,
         trajectory,
         obstacles,
         sensors,
@@ -286,6 +319,68 @@ pub(crate) fn build(raw: RawScenario, text: &str, path: &Path) -> Result<Scenari
         trials,
         expect,
     })
+}
+
+/// The explicit obstacle written as the inline table `table` of a scene's `[[obstacle]]` keys
+/// (`kind = "rod", a_mm = [0, 10, 40], b_mm = [0, -10, 40]`), the `index`-th of `earlier.len() + 1`,
+/// checked and defaulted exactly as in a scene (mesh paths against the current directory).
+/// Errors name `origin` with the column inside `table`.
+pub(crate) fn inline_obstacle(
+    table: &str,
+    origin: &Path,
+    robot: &Robot,
+    earlier: &[ObstacleSpec],
+) -> Result<Obstacle, ScenarioError> {
+    const OPEN: &str = "obstacle = [{ ";
+    let text = format!("{OPEN}{table} }}]");
+    let in_table = |e: ScenarioError| match e {
+        ScenarioError::Parse {
+            path,
+            line,
+            column,
+            message,
+        } => ScenarioError::Parse {
+            path,
+            line,
+            column: column.saturating_sub(OPEN.len()).max(1),
+            message,
+        },
+        ScenarioError::Invalid {
+            path,
+            line,
+            column,
+            field,
+            message,
+        } => ScenarioError::Invalid {
+            path,
+            line,
+            column: column.saturating_sub(OPEN.len()).max(1),
+            field,
+            message,
+        },
+        other => other,
+    };
+    let raw = super::schema::parse(&text, origin).map_err(in_table)?;
+    let cx = Ctx {
+        text: &text,
+        path: origin,
+    };
+    let o = raw.obstacle.first().expect("the text holds one table");
+    if let Some(hit) = &o.get_ref().hit {
+        return Err(in_table(
+            cx.err(
+                hit.span(),
+                "obstacle[1].hit",
+                "a hit rod is placed on a scene's trajectory; give an explicit kind = \"rod\" here"
+                    .into(),
+            ),
+        ));
+    }
+    let i = earlier.len() + 1;
+    match obstacle(&cx, o, i, robot, f64::INFINITY, Path::new(""), earlier).map_err(in_table)? {
+        ObstacleSpec::Explicit(obstacle) => Ok(obstacle),
+        ObstacleSpec::Hit { .. } => unreachable!("hit tables are refused above"),
+    }
 }
 
 fn trajectory(
@@ -320,12 +415,12 @@ fn trajectory(
                     return Err(cx.missing(t.span(), "trajectory.duration_s", " for a quintic"))
                 }
             };
-            Ok(Trajectory::Quintic {
+            Ok(Trajectory::Quintic(QuinticTrajectory {
                 psi_start,
                 psi_end,
                 t_start_s,
                 duration_s,
-            })
+            }))
         }
         RawTrajectoryKind::Waypoints => {
             let ctx = "kind = \"waypoints\" (it belongs to kind = \"quintic\")";
@@ -667,20 +762,10 @@ fn obstacle(
 
 fn sensors(cx: &Ctx<'_>, raw: &RawSensors, robot: &Robot) -> Result<SensorSpec, ScenarioError> {
     let n = robot.n_segments();
-    let preset = match &raw.preset {
-        Some(p) => {
-            let s = p.get_ref().as_str();
-            if !SENSOR_PRESETS.contains(&s) {
-                return Err(cx.err(
-                    p.span(),
-                    "sensors.preset",
-                    format!("unknown preset {s:?}: expected one of {SENSOR_PRESETS:?}"),
-                ));
-            }
-            s.to_owned()
-        }
-        None => SensorSpec::default().preset,
-    };
+    let preset = raw
+        .preset
+        .as_ref()
+        .map_or(DEFAULT_SENSOR_PRESET, |p| p.get_ref().as_str());
     type Check<'c> = &'c dyn Fn(&Spanned<f64>, &str) -> Result<f64, ScenarioError>;
     let opt = |v: &Option<Spanned<f64>>, key: &str, check: Check<'_>, scale: f64| {
         v.as_ref()
@@ -751,17 +836,37 @@ fn sensors(cx: &Ctx<'_>, raw: &RawSensors, robot: &Robot) -> Result<SensorSpec, 
             add_mounts.push(v as usize);
         }
     }
-    Ok(SensorSpec {
-        preset,
-        overrides,
-        add_mounts,
+    SensorSpec::resolve(preset, overrides, add_mounts, robot).ok_or_else(|| {
+        let span = raw.preset.as_ref().map_or(0..0, |p| p.span());
+        cx.err(
+            span,
+            "sensors.preset",
+            format!(
+                "unknown preset {preset:?}: expected one of {:?}",
+                TrackerPreset::names()
+            ),
+        )
     })
 }
 
-fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, ScenarioError> {
-    let defaults = PipelineSpec::default();
+/// `robot` with the sensors a scene adds: identity offsets, sampled with the robot's own sensors
+/// (one tracker, one clock).
+fn with_mounts(mut robot: Robot, add_mounts: &[usize]) -> Robot {
+    let rate_hz = robot.sensor_rate_hz();
+    for &id in add_mounts {
+        robot.sensors.push(SensorMount {
+            id,
+            offset: Iso3::identity(),
+            rate_hz,
+        });
+    }
+    robot
+}
+
+fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineConfig, ScenarioError> {
+    let defaults = PipelineConfig::default();
     let estimator = match raw.estimator.as_ref().map(|e| *e.get_ref()) {
-        Some(RawEstimator::Difference) => {
+        Some(EstimatorKind::Difference) => {
             let ctx = "estimator = \"difference\" (it belongs to \"savitzky-golay\")";
             not_applicable(cx, &raw.window_s, "pipeline.window_s", ctx)?;
             not_applicable(cx, &raw.order, "pipeline.order", ctx)?;
@@ -774,7 +879,7 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
             )?;
             EstimatorConfig::Difference
         }
-        None | Some(RawEstimator::SavitzkyGolay) => {
+        None | Some(EstimatorKind::SavitzkyGolay) => {
             let (dw, dord, dmode) = match EstimatorConfig::default() {
                 EstimatorConfig::SavitzkyGolay {
                     window_s,
@@ -791,11 +896,7 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
                 Some(v) => cx.int_in(v, "pipeline.order", 1, 4, "a polynomial order 1 to 4")?,
                 None => dord,
             };
-            let mode = match raw.mode.as_ref().map(|m| *m.get_ref()) {
-                Some(RawFitMode::Causal) => FitMode::Causal,
-                Some(RawFitMode::Centred) => FitMode::Centred,
-                None => dmode,
-            };
+            let mode = raw.mode.as_ref().map_or(dmode, |m| *m.get_ref());
             EstimatorConfig::SavitzkyGolay {
                 window_s,
                 order,
@@ -808,11 +909,10 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
         (Some(v), _) => Some(cx.positive(v, "pipeline.localization_window_s")?),
         (None, _) => defaults.localization_window_s,
     };
-    let aggregate = match raw.aggregate.as_ref().map(|a| *a.get_ref()) {
-        Some(RawAggregate::Mean) => Aggregate::Mean,
-        Some(RawAggregate::Median) => Aggregate::Median,
-        None => defaults.aggregate,
-    };
+    let aggregate = raw
+        .aggregate
+        .as_ref()
+        .map_or(defaults.aggregate, |a| *a.get_ref());
     let gate_on_sensed = raw
         .gate_on_sensed
         .as_ref()
@@ -842,12 +942,11 @@ fn pipeline(cx: &Ctx<'_>, raw: &RawPipeline, n: usize) -> Result<PipelineSpec, S
         }
         None => defaults.epsilon_m,
     };
-    let contact_anchor = match raw.contact_anchor.as_ref().map(|a| *a.get_ref()) {
-        Some(RawContactAnchor::Base) => ContactAnchor::Base,
-        Some(RawContactAnchor::World) => ContactAnchor::World,
-        None => defaults.contact_anchor,
-    };
-    Ok(PipelineSpec {
+    let contact_anchor = raw
+        .contact_anchor
+        .as_ref()
+        .map_or(defaults.contact_anchor, |a| *a.get_ref());
+    Ok(PipelineConfig {
         estimator,
         localization_window_s,
         aggregate,

@@ -136,23 +136,25 @@ impl TrackerPreset {
         }
     }
 
+    /// The built-in presets by name: the one list every other place reads.
+    const BUILT_IN: [(&'static str, fn() -> Self); 3] = [
+        ("trakstar", Self::trakstar),
+        ("aurora", Self::aurora),
+        ("ideal", Self::ideal),
+    ];
+
     /// The names [`TrackerPreset::by_name`] knows.
-    pub fn names() -> &'static [&'static str] {
-        &["trakstar", "aurora", "ideal"]
+    pub fn names() -> [&'static str; 3] {
+        Self::BUILT_IN.map(|(name, _)| name)
     }
 
-    /// The built-in preset of that name (ASCII case ignored), or `None`.
+    /// The built-in preset of that name (ASCII case and surrounding blanks ignored), or `None`.
     pub fn by_name(name: &str) -> Option<Self> {
         let name = name.trim();
-        if name.eq_ignore_ascii_case("trakstar") {
-            Some(Self::trakstar())
-        } else if name.eq_ignore_ascii_case("aurora") {
-            Some(Self::aurora())
-        } else if name.eq_ignore_ascii_case("ideal") {
-            Some(Self::ideal())
-        } else {
-            None
-        }
+        Self::BUILT_IN
+            .iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(name))
+            .map(|(_, make)| make())
     }
 
     /// Checks every value against the range documented on its field.

@@ -40,9 +40,9 @@ pub fn sensor_seed(seed: u64, id: usize) -> u64 {
 /// A virtual 6-DOF electromagnetic tracker watching every sensor mount of a robot.
 ///
 /// The system has one rate for all its sensors (the preset's, or [`TrackerSystem::with_rate_hz`]),
-/// because a real tracker samples all its sensors together; the per-mount
-/// [`SensorMount::rate_hz`](crate::robot::SensorMount::rate_hz) is not used here — a caller
-/// that wants it passes it to `with_rate_hz`.
+/// because a real tracker samples all its sensors together. A scenario resolves the rate its
+/// robot's mounts name into the preset it passes here
+/// (`scenario::SensorSpec::tracker`).
 ///
 /// The reported pose of a sensor truly at (p, R) is, in this order: distortion
 /// p + d(p), exp(r(p))·R ([`DistortionField`]); white jitter p + n, exp(η)·R with

@@ -21,5 +21,5 @@ pub use error::SimError;
 pub use obstacle::{Compliance, Obstacle, ObstacleError, ObstacleShape};
 pub use placement::{hit_rod, model_disk_pose, rod_across_motion};
 pub use shape::{model_end_disks, settle_shape, PoseOut, ShapeReport, ShapeSegment};
-pub use simulator::{gap_angles_rad, Simulator};
+pub use simulator::{gap_angles_rad, ignored_by_simulator, Simulator};
 pub use snapshot::{ActuatorState, Snapshot};

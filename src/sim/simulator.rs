@@ -518,3 +518,24 @@ fn validate(c: &SimConfig) -> Result<(), SimError> {
     }
     Ok(())
 }
+
+/// What of `robot` the simulator does not model and so ignores, one sentence each, for the
+/// caller to warn about (an option that silently does nothing is a bug).
+pub fn ignored_by_simulator(robot: &Robot) -> Vec<String> {
+    robot
+        .segments
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| {
+            s.gap_limit_rad.map(|limit| {
+                format!(
+                    "robot {}: segment[{}].gap_limit_deg = {:.1}° is not simulated (the disks are \
+                     joined by ball joints without stops) and is ignored",
+                    robot.name,
+                    i + 1,
+                    limit.to_degrees()
+                )
+            })
+        })
+        .collect()
+}

@@ -21,9 +21,10 @@ mod world;
 pub use open::{open, Opened, RerunTarget, DEFAULT_CONNECT_URL, VIEWER_INSTALL_HINT};
 
 use crate::math::Iso3;
+use crate::observe::RunObserver;
 use crate::pipeline::{PipelineEvent, SmdRecord};
+use crate::results::GroundTruth;
 use crate::robot::Robot;
-use crate::run::{GroundTruth, RunObserver};
 use crate::sample::{Psi, Sample};
 use crate::sensors::TrackerSample;
 use crate::sim::{Obstacle, Snapshot};

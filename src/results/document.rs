@@ -1,10 +1,9 @@
-//! The results document of DESIGN.md (JSON) and the readable per-segment report.
+//! The results document (docs/design.md, "Results"): what a replay or one trial found, per segment.
 
-use crate::localize::{Aggregate, Localization};
+use crate::localize::Localization;
 use crate::pipeline::{read_detection_order, PipelineConfig, Reading, SegmentOutcome, SmdRecord};
 use crate::robot::Robot;
 use serde::Serialize;
-use std::fmt::Write as _;
 
 /// One segment's row of the results document.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -110,93 +109,4 @@ impl Results {
         s.push('\n');
         s
     }
-
-    /// The readable report: per segment, detection, window, localization and the candidate row
-    /// (mm) with its minimum marked, as in the paper's Tables III–V.
-    pub fn to_text(&self) -> String {
-        let mut out = String::new();
-        let src = &self.source;
-        let _ = writeln!(
-            out,
-            "robot {} ({}), {} samples every {:.1} ms, {} sensor dropouts{}",
-            src.robot,
-            src.robot_file,
-            src.samples,
-            src.sample_period_s * 1e3,
-            src.dropouts,
-            src.log_file
-                .as_ref()
-                .map_or(String::new(), |l| format!(", log {l}"))
-        );
-        let p = &self.pipeline;
-        let _ = writeln!(
-            out,
-            "twist estimator {} (look-ahead {:.3} s), localization by the {} SMD",
-            p.estimator_name,
-            p.estimator_delay_s,
-            match p.config.aggregate {
-                Aggregate::Mean => "mean",
-                Aggregate::Median => "median",
-            }
-        );
-        for s in &self.segments {
-            let eps_mm = s.epsilon_m * 1e3;
-            if !s.monitored {
-                let _ = writeln!(
-                    out,
-                    "segment {}: not monitored (its base or end disk has no sensor)",
-                    s.segment
-                );
-                continue;
-            }
-            let peak = s
-                .max_gated_smd_m
-                .map_or("no gated sample".to_string(), |m| {
-                    format!("max μ {:.1} mm", m * 1e3)
-                });
-            match (s.window_start_s, s.detected_at_s) {
-                (Some(w), Some(d)) => {
-                    let _ = writeln!(
-                        out,
-                        "segment {}: DETECTED at {d:.3} s (window from {w:.3} s; ε {eps_mm:.1} mm, {peak})",
-                        s.segment
-                    );
-                }
-                _ => {
-                    let _ = writeln!(
-                        out,
-                        "segment {}: no detection (ε {eps_mm:.1} mm, {peak})",
-                        s.segment
-                    );
-                }
-            }
-            if let Some(loc) = &s.localization {
-                let _ = writeln!(
-                    out,
-                    "  localized at disk {} (σ = {:.1} mm)",
-                    loc.disk,
-                    loc.sigma_m * 1e3
-                );
-                out.push_str(&candidate_table(loc));
-            }
-        }
-        let _ = writeln!(out, "reading: {}", self.reading.text);
-        out
-    }
-}
-
-/// The candidates d_0 … d_N as two aligned rows, the minimum in brackets.
-pub fn candidate_table(loc: &Localization) -> String {
-    let mut head = String::from("  disk     ");
-    let mut row = String::from("  SMD [mm] ");
-    for c in &loc.candidates {
-        let cell = match c.score(loc.aggregate) {
-            Some(v) if c.disk == loc.disk => format!("[{:.1}]", v * 1e3),
-            Some(v) => format!("{:.1}", v * 1e3),
-            None => "-".to_string(),
-        };
-        let _ = write!(head, "{:>8}", format!("d{}", c.disk));
-        let _ = write!(row, "{cell:>8}");
-    }
-    format!("{head}\n{row}\n")
 }

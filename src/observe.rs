@@ -2,8 +2,8 @@
 //! these in time order; every method defaults to doing nothing, so an observer implements only
 //! what it needs. The core knows nothing of who listens (Rerun, a report, a test).
 
-use super::scenario::GroundTruth;
 use crate::pipeline::{PipelineEvent, SmdRecord};
+use crate::results::GroundTruth;
 use crate::robot::Robot;
 use crate::sample::Sample;
 use crate::sensors::TrackerSample;

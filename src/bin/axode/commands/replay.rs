@@ -1,0 +1,61 @@
+//! `axode replay`: the pipeline on a recorded tracker log.
+
+use anyhow::Result;
+use axode::pipeline::PipelineEvent;
+use axode::replay::read_log;
+use axode::robot::Robot;
+use axode::run::{run_stream, run_stream_observed, StreamSource};
+
+use super::{check_outputs, write_output};
+use crate::args::ReplayArgs;
+use crate::recording;
+
+pub fn replay(args: ReplayArgs) -> Result<()> {
+    let config = args.pipeline.config()?;
+    check_outputs([&args.json])?;
+    recording::check_target(&args.rerun)?;
+    let robot = Robot::load(&args.robot)?;
+    let log = read_log(&args.log, robot.n_segments())?;
+    for col in &log.ignored_columns {
+        eprintln!(
+            "axode: warning: {}: ignoring unknown column {col:?}",
+            args.log.display()
+        );
+    }
+    for k in 1..=robot.n_segments() {
+        let missing: Vec<usize> = [k - 1, k]
+            .into_iter()
+            .filter(|&s| robot.sensor(s).is_some() && !log.sensors_present.contains(&s))
+            .collect();
+        if !missing.is_empty() {
+            eprintln!(
+                "axode: warning: {}: no columns for sensor(s) {missing:?}: segment {k} cannot be monitored",
+                args.log.display()
+            );
+        }
+    }
+    let source = StreamSource {
+        robot_file: args.robot.display().to_string(),
+        log_file: Some(args.log.display().to_string()),
+        dropouts: log.dropouts,
+    };
+    let on_event = |event: &PipelineEvent| {
+        if let PipelineEvent::Detected { segment, detection } = event {
+            eprintln!(
+                "axode: segment {segment}: contact detected at {:.3} s",
+                detection.detected_available_s
+            );
+        }
+    };
+    let mut recorder = recording::open(&args.rerun, &format!("replay {}", args.log.display()))?;
+    let run = match recorder.as_mut() {
+        Some(r) => run_stream_observed(&robot, &log.samples, &config, source, on_event, r)?,
+        None => run_stream(&robot, &log.samples, &config, source, on_event)?,
+    };
+    print!("{}", run.results.to_text());
+    recording::finish(recorder, &args.rerun)?;
+    if let Some(path) = &args.json {
+        write_output(path, &run.results.to_json(), "results")?;
+    }
+    Ok(())
+}

@@ -1,0 +1,133 @@
+//! `axode list`, `axode run` and `axode check`: the named scenarios.
+
+use anyhow::{bail, Result};
+use axode::results::{trial_csv_names, trials_json, write_trial_csvs, TrialResult};
+use axode::run::{check_trial, run_scenario_observed, run_trials, trial_seed};
+
+use super::{check_outputs, warn_unsimulated, write_output};
+use crate::args::{CheckArgs, ListArgs, RunArgs};
+use crate::recording;
+
+pub fn list(args: ListArgs) -> Result<()> {
+    let catalogue = args.scenes.catalogue();
+    let entries = catalogue.entries()?;
+    println!("scenes {}:", catalogue.describe());
+    let width = entries.iter().map(|e| e.name.len()).max().unwrap_or(0);
+    for e in entries {
+        println!("{:width$}  {}  [{}]", e.name, e.description, e.origin);
+    }
+    Ok(())
+}
+
+pub fn run(args: RunArgs) -> Result<()> {
+    check_outputs([&args.json])?;
+    if let Some(dir) = &args.out {
+        axode::results::check_dir_writable(dir)?;
+    }
+    recording::check_target(&args.rerun)?;
+    let scenario = args.scenes.catalogue().load(&args.scenario)?;
+    warn_unsimulated(&scenario.robot);
+    let seed = args.seed.unwrap_or(scenario.seed);
+    let trials = args.trials.map_or(scenario.trials, |t| t as usize);
+    println!(
+        "scenario {}: {} ({} trial(s), seeds {}..{}, ChaCha8 per sensor)",
+        scenario.name,
+        scenario.description,
+        trials,
+        seed,
+        seed + trials as u64 - 1
+    );
+    let name = format!("{} trial 0 (seed {seed})", scenario.name);
+    let mut recorder = recording::open(&args.rerun, &name)?;
+    let results = match recorder.as_mut() {
+        // The recorded trial runs alone (an observer sees one trial); the others in parallel.
+        Some(r) => {
+            let first = run_scenario_observed(&scenario, 0, trial_seed(seed, 0), r)?;
+            let mut all = vec![first];
+            all.extend(run_trials(&scenario, seed, 1..trials, true)?);
+            all
+        }
+        None => run_trials(&scenario, seed, 0..trials, true)?,
+    };
+    for r in &results {
+        print_trial(&scenario, r, trials > 1);
+    }
+    recording::finish(recorder, &args.rerun)?;
+    if let Some(dir) = &args.out {
+        for r in &results {
+            let (mu_name, truth_name) = trial_csv_names(r);
+            let (mut mu, mut truth) = (Vec::new(), Vec::new());
+            write_trial_csvs(r, &mut mu, &mut truth)?;
+            axode::results::write_atomic(&dir.join(mu_name), &mu)?;
+            axode::results::write_atomic(&dir.join(truth_name), &truth)?;
+        }
+        println!("CSVs written to {}", dir.display());
+    }
+    if let Some(path) = &args.json {
+        write_output(path, &trials_json(&results), "results")?;
+    }
+    Ok(())
+}
+
+fn print_trial(scenario: &axode::scenario::Scenario, r: &TrialResult, header: bool) {
+    if header {
+        println!("--- trial {} (seed {})", r.trial, r.seed);
+    }
+    for g in &r.ground_truth {
+        println!(
+            "segment {}: first true contact at {:.3} s, disk {} (σ = {:.1} mm)",
+            g.segment,
+            g.first_contact_s,
+            g.disk,
+            g.sigma_m * 1e3
+        );
+    }
+    print!("{}", r.results.to_text());
+    for l in &r.latency_s {
+        println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
+    }
+    let v = check_trial(scenario, r);
+    if !v.passed {
+        println!("expectations missed: {}", v.failures.join("; "));
+    }
+}
+
+pub fn check(args: CheckArgs) -> Result<()> {
+    let catalogue = args.scenes.catalogue();
+    let names: Vec<String> = if args.scenarios.is_empty() {
+        catalogue.entries()?.into_iter().map(|e| e.name).collect()
+    } else {
+        args.scenarios.clone()
+    };
+    let mut missed = 0;
+    println!("{:<22} {:>6} {:>6}  result", "scenario", "trial", "seed");
+    for name in &names {
+        let scenario = catalogue.load(name)?;
+        warn_unsimulated(&scenario.robot);
+        let trials = args
+            .max_trials
+            .map_or(scenario.trials, |m| (m as usize).min(scenario.trials));
+        for r in run_trials(&scenario, scenario.seed, 0..trials, true)? {
+            let v = check_trial(&scenario, &r);
+            if !v.passed {
+                missed += 1;
+            }
+            println!(
+                "{:<22} {:>6} {:>6}  {}",
+                scenario.name,
+                v.trial,
+                v.seed,
+                if v.passed {
+                    "pass".to_string()
+                } else {
+                    format!("MISS: {}", v.failures.join("; "))
+                }
+            );
+        }
+    }
+    if missed > 0 {
+        bail!("{missed} trial(s) missed their expectations");
+    }
+    println!("all expectations met");
+    Ok(())
+}

@@ -1,0 +1,15 @@
+//! The results of a run: the document every replay and trial produces (JSON), its readable
+//! report, and the ground truth a simulated trial is scored on. Both the loops (`run`) and the
+//! sinks read these types; neither owns them.
+
+mod document;
+mod output;
+mod records_csv;
+mod text;
+mod trial;
+
+pub use document::{PipelineInfo, Results, SegmentResult, SourceInfo};
+pub use output::{check_dir_writable, check_file_writable, write_atomic, OutputError};
+pub use records_csv::{trial_csv_names, write_trial_csvs};
+pub use text::candidate_table;
+pub use trial::{trials_json, GroundTruth, Latency, SegmentSummary, TrialResult, TrialsSummary};

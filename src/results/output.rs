@@ -1,0 +1,99 @@
+//! Output files: checked before a run starts, written whole or not at all.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// Why an output path cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    #[error("cannot write {}: {source}", path.display())]
+    Io { path: PathBuf, source: io::Error },
+    #[error("cannot write {}: it is a directory", path.display())]
+    IsDirectory { path: PathBuf },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Checks, before any work, that a file can be written at `path`: its directory exists and
+/// takes a new file, and `path` is not a directory. An existing file is left as it is.
+///
+/// # Errors
+/// [`OutputError`] naming the path.
+pub fn check_file_writable(path: &Path) -> Result<(), OutputError> {
+    if path.is_dir() {
+        return Err(OutputError::IsDirectory {
+            path: path.to_path_buf(),
+        });
+    }
+    let probe = temp_sibling(path);
+    std::fs::write(&probe, b"").map_err(io_err(path))?;
+    std::fs::remove_file(&probe).map_err(io_err(path))
+}
+
+/// Checks that `dir` exists as a directory (creating it and its parents if needed) and takes new
+/// files.
+///
+/// # Errors
+/// [`OutputError`] naming the directory.
+pub fn check_dir_writable(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    check_file_writable(&dir.join(".axode-write-check"))
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`, so that a
+/// crash or a full disk never leaves a file that looks complete.
+///
+/// # Errors
+/// [`OutputError`] naming `path`; the temporary file is removed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let tmp = temp_sibling(path);
+    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io_err(path))
+}
+
+/// `dir/.name.tmp-<pid>` beside `path` (same directory, so a rename never crosses devices).
+fn temp_sibling(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_directory_is_refused_before_anything_is_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("no/such/dir/out.json");
+        let msg = check_file_writable(&path).unwrap_err().to_string();
+        assert!(msg.contains("no/such/dir/out.json"), "{msg}");
+        assert!(check_file_writable(dir.path()).is_err(), "a directory");
+        assert!(check_file_writable(&dir.path().join("ok.json")).is_ok());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "no probe left"
+        );
+    }
+
+    #[test]
+    fn an_atomic_write_replaces_the_file_and_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.json");
+        std::fs::write(&path, "old").unwrap();
+        write_atomic(&path, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}

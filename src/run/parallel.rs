@@ -1,0 +1,72 @@
+//! Many independent runs on the machine's cores (rayon), collected in job order so that the
+//! results do not depend on the thread count, with a progress bar on standard error.
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use super::scenario::{run_scenario, trial_seed, RunError};
+use crate::results::TrialResult;
+use crate::scenario::Scenario;
+
+/// A progress bar's wording: `"{prefix} [====    ] 3/10 {unit}, 4s (eta 9s)"`.
+#[derive(Debug, Clone)]
+pub struct Progress {
+    pub prefix: String,
+    /// What is counted, plural ("trials", "runs").
+    pub unit: &'static str,
+}
+
+/// `f` over `jobs` in parallel, results in job order; `progress` shows a bar where given and there
+/// is more than one job.
+pub fn par_map_progress<T: Sync, R: Send>(
+    jobs: &[T],
+    progress: Option<Progress>,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    let bar = match progress {
+        Some(p) if jobs.len() > 1 => {
+            let template = format!(
+                "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {}, {{elapsed}} (eta {{eta}})",
+                p.unit
+            );
+            let b = ProgressBar::new(jobs.len() as u64);
+            b.set_style(ProgressStyle::with_template(&template).expect("a valid template"));
+            b.set_prefix(p.prefix);
+            b
+        }
+        _ => ProgressBar::hidden(),
+    };
+    let out = jobs
+        .par_iter()
+        .map(|job| {
+            let r = f(job);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    out
+}
+
+/// Trials `range` of `scenario`, trial i with [`trial_seed`]`(seed, i)`, in parallel and in trial
+/// order, with a progress bar named after the scenario when `progress` is set.
+///
+/// # Errors
+/// The first failing trial's [`RunError`], in trial order.
+pub fn run_trials(
+    scenario: &Scenario,
+    seed: u64,
+    range: std::ops::Range<usize>,
+    progress: bool,
+) -> Result<Vec<TrialResult>, RunError> {
+    let trials: Vec<usize> = range.collect();
+    let bar = progress.then(|| Progress {
+        prefix: scenario.name.clone(),
+        unit: "trials",
+    });
+    par_map_progress(&trials, bar, |&i| {
+        run_scenario(scenario, i, trial_seed(seed, i))
+    })
+    .into_iter()
+    .collect()
+}
