@@ -20,6 +20,9 @@ pub struct MetalSource {
     pub radius_m: f64,
 }
 
+/// A built-in preset's constructor.
+type MakePreset = fn() -> TrackerPreset;
+
 /// The figures of one tracker model, SI units. Every standard deviation and RMS is per
 /// sensor, in the tracker (world) frame.
 ///
@@ -137,7 +140,7 @@ impl TrackerPreset {
     }
 
     /// The built-in presets by name: the one list every other place reads.
-    const BUILT_IN: [(&'static str, fn() -> Self); 3] = [
+    const BUILT_IN: [(&'static str, MakePreset); 3] = [
         ("trakstar", Self::trakstar),
         ("aurora", Self::aurora),
         ("ideal", Self::ideal),
