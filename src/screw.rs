@@ -53,6 +53,22 @@ pub fn isa(p: &Vec3, twist: &Twist) -> Option<Isa> {
     })
 }
 
+/// The screw motion deviation μ of eq (25): the distance between the expected ISA's point
+/// r_k(σ) and the sensed ISA's point r̄_k, both the axes' points closest to the origin of one
+/// frame ({B_k}), m. Algorithm 1 compares it with ε_k; Algorithm 2 averages it per candidate σ.
+///
+/// # Examples
+/// ```
+/// use axode::{math::Vec3, screw::smd};
+/// let expected = Vec3::new(0.0, 0.0, 0.025);
+/// let sensed = Vec3::new(0.003, 0.0, 0.021);
+/// assert!((smd(&expected, &sensed) - 0.005).abs() < 1e-15);
+/// assert_eq!(smd(&sensed, &expected), smd(&expected, &sensed));
+/// ```
+pub fn smd(expected_point: &Vec3, sensed_point: &Vec3) -> f64 {
+    (expected_point - sensed_point).norm()
+}
+
 /// The point r of eq (20): r = A†b with A = [Ω; ωᵀ], b = [Ω p − Λ v; 0], Λ = I − ωωᵀ/‖ω‖².
 ///
 /// An independent route to `isa(..).point`, by the SVD pseudo-inverse; `None` where ‖ω‖ is zero.

@@ -7,7 +7,7 @@
 
 use crate::math::{cosc, d_cosc, d_sinc, rot_y, rot_z, sinc, Mat3, Vec3, THETA_0};
 use crate::sample::{Psi, PsiDot};
-use crate::screw::Twist;
+use crate::screw::{isa, Isa, Twist};
 use nalgebra::Matrix3x2;
 
 /// Why a constrained model cannot be built.
@@ -142,6 +142,30 @@ impl ConstrainedSegment {
             omega: self.jacobian_omega(psi) * rate,
         }
     }
+}
+
+/// The expected ISA of the segment at ψ, ψ̇: the axis about which the model's end disk screws
+/// (eqs 17–19 applied to the twist of eqs 6 and 11 at the end-disk position of eq 4), in {B}.
+/// Its point is the r_k(σ) of eq (25); `None` where the model does not turn (ψ̇ = 0, or θ̇_L = 0
+/// on a straight segment).
+///
+/// # Examples
+/// A straight segment of 50 mm that starts to bend in δ = 0 turns about ŷ through the middle of
+/// its length:
+/// ```
+/// use axode::kinematics::{expected_isa, ConstrainedSegment};
+/// use axode::math::THETA_0;
+/// use axode::sample::{Psi, PsiDot};
+/// let seg = ConstrainedSegment::free(0.05).unwrap();
+/// let straight = Psi { theta_l: THETA_0, delta: 0.0 };
+/// let bending = PsiDot { theta_l_dot: -1.0, delta_dot: 0.0 };
+/// let axis = expected_isa(&seg, straight, bending).unwrap();
+/// assert!((axis.point - nalgebra::Vector3::new(0.0, 0.0, 0.025)).norm() < 1e-12);
+/// assert!(axis.direction.y.abs() > 1.0 - 1e-12);
+/// assert!(expected_isa(&seg, straight, PsiDot::default()).is_none());
+/// ```
+pub fn expected_isa(model: &ConstrainedSegment, psi: Psi, psi_dot: PsiDot) -> Option<Isa> {
+    isa(&model.end_disk(psi).p_g_in_b, &model.twist(psi, psi_dot))
 }
 
 /// Eqs (1)–(3), with eq (1) read as DESIGN.md corrects it and written in the stable form
