@@ -5,7 +5,6 @@
 use super::observer::{NoObserver, RunObserver};
 use super::stream::median_spacing_s;
 use crate::math::Iso3;
-use crate::math::THETA_0;
 use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
 use crate::robot::{Robot, RobotError, SensorMount};
 use crate::sample::{Psi, PsiDot, Sample};
@@ -182,14 +181,7 @@ pub(super) fn run_trial(
     // Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts.
     let psi0 = scenario.trajectory.at(0.0).0;
     while sim.t_s() < PREROLL_RAMP_S + PREROLL_HOLD_S - 0.5 * dt_s {
-        let f = (sim.t_s() / PREROLL_RAMP_S).min(1.0);
-        let now: Vec<Psi> = psi0
-            .iter()
-            .map(|p| Psi {
-                theta_l: THETA_0 + f * (p.theta_l - THETA_0),
-                delta: f * p.delta,
-            })
-            .collect();
+        let now = crate::kinematics::preroll_psi(&psi0, sim.t_s(), PREROLL_RAMP_S);
         sim.set_command(&now).map_err(sim_err)?;
         sim.step().map_err(sim_err)?;
     }

@@ -1,41 +1,13 @@
 //! Obstacles placed by intent: a rod where a disk's free path will be at a given time.
 
 use super::obstacle::{Obstacle, ObstacleShape};
-use crate::kinematics::ConstrainedSegment;
-use crate::math::{iso3, rot_z, Iso3, Vec3};
+use crate::math::{rot_z, Iso3, Vec3};
 use crate::robot::Robot;
 use crate::sample::Psi;
 
-/// World pose of disk `disk` of segment `segment` on the constant-curvature model at ψ.
-pub fn model_disk_pose(robot: &Robot, psi: &[Psi], segment: usize, disk: usize) -> Iso3 {
-    let to_iso = |p: crate::kinematics::EndDiskPose| iso3(&p.p_g_in_b, &p.r_g_in_b);
-    let mut pose = Iso3::identity();
-    for (i, seg) in robot.segments.iter().enumerate().take(segment) {
-        let k = i + 1;
-        if k < segment {
-            pose *= to_iso(
-                ConstrainedSegment::free(seg.length_m)
-                    .expect("valid")
-                    .end_disk(psi[i]),
-            );
-        } else if disk > 0 {
-            // Disk j sits at σ_j on the same arc: the end of a segment of length σ_j bent by
-            // the same curvature, i.e. by (σ_j/L)·(θ0 − θ_L).
-            let sigma = seg.sigma_of_disk_m(disk);
-            let frac = sigma / seg.length_m;
-            let part = Psi {
-                theta_l: crate::math::THETA_0 - frac * (crate::math::THETA_0 - psi[i].theta_l),
-                delta: psi[i].delta,
-            };
-            pose *= to_iso(
-                ConstrainedSegment::free(sigma)
-                    .expect("valid")
-                    .end_disk(part),
-            );
-        }
-    }
-    pose
-}
+/// World pose of disk `disk` of segment `segment` on the constant-curvature model at ψ: the
+/// kinematics' [`disk_in_world`], under the name the simulator's callers know.
+pub use crate::kinematics::disk_in_world as model_disk_pose;
 
 /// A rod placed so that disk `disk` of `segment` reaches it at `at_s` while following
 /// `trajectory` on the free model: its axis in the disk's plane and across the disk's motion

@@ -6,8 +6,8 @@ use super::contacts::ContactTruth;
 use super::error::SimError;
 use super::obstacle::Obstacle;
 use super::simulator::{gap_angles_rad, Simulator};
-use crate::kinematics::ConstrainedSegment;
-use crate::math::{iso3, Iso3, THETA_0};
+use crate::kinematics::preroll_psi;
+use crate::math::Iso3;
 use crate::robot::Robot;
 use crate::sample::Psi;
 
@@ -52,30 +52,19 @@ pub struct ShapeReport {
     /// Obstacles in the scene and the contacts touching at the end.
     pub obstacles: Vec<Obstacle>,
     pub contacts: Vec<ContactTruth>,
-    /// Simulated time to reach the command (a linear ramp in θ_L from straight) and to hold it, s.
+    /// Simulated time to reach the command (a linear ramp in θ_L and δ from straight, as a
+    /// scene's pre-roll) and to hold it, s.
     pub ramp_s: f64,
     pub hold_s: f64,
     pub sim: SimConfig,
 }
 
-/// The world poses of the model's end disks for ψ (eqs 4–5 with σ = 0, composed).
-pub fn model_end_disks(robot: &Robot, psi: &[Psi]) -> Vec<Iso3> {
-    let mut pose = Iso3::identity();
-    robot
-        .segments
-        .iter()
-        .zip(psi)
-        .map(|(seg, &p)| {
-            let e = ConstrainedSegment::free(seg.length_m)
-                .expect("validated robot")
-                .end_disk(p);
-            pose *= iso3(&e.p_g_in_b, &e.r_g_in_b);
-            pose
-        })
-        .collect()
-}
+/// The world poses of the model's end disks for ψ (eqs 4–5 with σ = 0, composed): the
+/// kinematics' [`end_disks_in_world`], under the name the simulator's callers know.
+pub use crate::kinematics::end_disks_in_world as model_end_disks;
 
-/// Ramps the command from straight to ψ over `ramp_s`, holds it for `hold_s`, and reports;
+/// Ramps the command from straight to ψ over `ramp_s` (the pre-roll of a scene,
+/// [`preroll_psi`]), holds it for `hold_s`, and reports;
 /// `obstacles` are in place from the start.
 pub fn settle_shape(
     robot: &Robot,
@@ -99,19 +88,7 @@ pub fn settle_shape(
     }
     let total = ramp_s + hold_s;
     while sim.t_s() < total - 0.5 * config.dt_s {
-        let f = if ramp_s > 0.0 {
-            (sim.t_s() / ramp_s).min(1.0)
-        } else {
-            1.0
-        };
-        let now: Vec<Psi> = psi
-            .iter()
-            .map(|p| Psi {
-                theta_l: THETA_0 + f * (p.theta_l - THETA_0),
-                delta: p.delta,
-            })
-            .collect();
-        sim.set_command(&now)?;
+        sim.set_command(&preroll_psi(psi, sim.t_s(), ramp_s))?;
         sim.step()?;
     }
     let snap = sim.snapshot();

@@ -3,8 +3,8 @@
 //! measured ones, composed with the sensor mounts exactly as the pipeline composes them.
 
 use crate::estimate::disk_pose_from_sensor;
-use crate::kinematics::ConstrainedSegment;
-use crate::math::{iso3, Iso3, THETA_0};
+use crate::kinematics::disk_in_base;
+use crate::math::Iso3;
 use crate::robot::{Robot, Segment};
 use crate::sample::{Psi, Sample};
 use std::collections::VecDeque;
@@ -82,19 +82,10 @@ pub fn bases_from_measured(robot: &Robot, disks: &[Option<Iso3>]) -> Vec<Option<
         .collect()
 }
 
-/// Disk j's pose in {B_k} on the constant-curvature model at ψ (j = 0: {B_k} itself).
+/// Disk j's pose in {B_k} on the constant-curvature model at ψ (j = 0: {B_k} itself), by
+/// [`disk_in_base`]; `None` for a disk the segment does not have (j > N).
 pub fn model_disk_in_base(seg: &Segment, psi: Psi, j: usize) -> Option<Iso3> {
-    if j == 0 {
-        return Some(Iso3::identity());
-    }
-    let sigma = seg.sigma_of_disk_m(j);
-    // Disk j is the end of the arc of length σ_j with the same curvature.
-    let part = Psi {
-        theta_l: THETA_0 - sigma / seg.length_m * (THETA_0 - psi.theta_l),
-        delta: psi.delta,
-    };
-    let p = ConstrainedSegment::free(sigma).ok()?.end_disk(part);
-    Some(iso3(&p.p_g_in_b, &p.r_g_in_b))
+    (j <= seg.disks).then(|| disk_in_base(seg, psi, j))
 }
 
 /// The model's backbone in a replay: for each segment whose base was measured, its arc at the
