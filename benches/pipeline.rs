@@ -15,13 +15,12 @@
 //!   own constrained model at the true contact plus a sub-millimetre perturbation.
 
 use axode::estimate::EstimatorConfig;
-use axode::kinematics::ConstrainedSegment;
+use axode::kinematics::{expected_isa, ConstrainedSegment};
 use axode::localize::{localize, Aggregate, WindowSample};
 use axode::math::Vec3;
 use axode::pipeline::{Pipeline, PipelineConfig};
 use axode::robot::Robot;
 use axode::sample::Sample;
-use axode::screw::isa;
 use axode::synth::{synthesize, ContactSpec, NoiseSpec, SynthConfig};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use std::hint::black_box;
@@ -122,9 +121,7 @@ fn bench_localize(c: &mut Criterion) {
         .enumerate()
         .map(|(n, s)| {
             let (psi, psi_dot) = (s.psi[i], s.psi_dot[i]);
-            let twist = truth.twist(psi, psi_dot);
-            let point =
-                isa(&truth.end_disk(psi).p_g_in_b, &twist).map_or(Vec3::zeros(), |a| a.point);
+            let point = expected_isa(&truth, psi, psi_dot).map_or(Vec3::zeros(), |a| a.point);
             let t = n as f64;
             let nudge = 0.5e-3 * Vec3::new(t.sin(), (1.3 * t).cos(), (0.7 * t).sin());
             WindowSample {

@@ -1,9 +1,9 @@
 //! Algorithm 2: estimation of the contact location along a segment that detected a collision.
 
-use crate::kinematics::{ConstrainedSegment, KinematicsError};
+use crate::kinematics::{expected_isa, ConstrainedSegment, KinematicsError};
 use crate::math::{Iso3, Vec3};
 use crate::sample::{Psi, PsiDot};
-use crate::screw::{isa, Isa, Twist};
+use crate::screw::{isa, smd, Isa, Twist};
 
 /// How the SMDs of the detection window are summarised per candidate. Algorithm 2's text says
 /// the arithmetic mean (the default), its comment the median.
@@ -138,12 +138,9 @@ pub fn localize_anchored(
                         world_anchored_isa(&model, w, &at_c, &now)
                     }
                     (ContactAnchor::World, Some(_), None) => None,
-                    _ => isa(
-                        &model.end_disk(w.psi).p_g_in_b,
-                        &model.twist(w.psi, w.psi_dot),
-                    ),
+                    _ => expected_isa(&model, w.psi, w.psi_dot),
                 }?;
-                Some((expected.point - w.sensed_isa_point).norm())
+                Some(smd(&expected.point, &w.sensed_isa_point))
             })
             .collect();
         candidates.push(Candidate {

@@ -1,8 +1,8 @@
 //! Algorithm 1: detection by the screw motion deviation μ_k (eq 25).
 
 use super::{Detection, DetectionWindow, Detector, DetectorStep, SegmentObservation};
-use crate::kinematics::{ConstrainedSegment, KinematicsError};
-use crate::screw::isa;
+use crate::kinematics::{expected_isa, ConstrainedSegment, KinematicsError};
+use crate::screw::{isa, smd};
 
 /// Algorithm 1 for one segment: μ_k = ‖r_k(σ = 0) − r̄_k‖ against ε_k, gated by the model's
 /// ‖ω‖ > ζ_k (optionally the sensed ‖ω̄‖ too), over a window of Q seconds.
@@ -35,14 +35,12 @@ impl SmdDetector {
 
 impl Detector for SmdDetector {
     fn observe(&mut self, obs: &SegmentObservation) -> DetectorStep {
-        let expected_twist = self.model.twist(obs.psi, obs.psi_dot);
-        let omega_model = expected_twist.omega.norm();
-        let p_model = self.model.end_disk(obs.psi).p_g_in_b;
-        let isa_expected = isa(&p_model, &expected_twist);
+        let omega_model = self.model.twist(obs.psi, obs.psi_dot).omega.norm();
+        let isa_expected = expected_isa(&self.model, obs.psi, obs.psi_dot);
         let isa_sensed = isa(&obs.sensed.p_g_in_b, &obs.sensed.twist);
         let score = isa_expected
             .zip(isa_sensed)
-            .map(|(e, s)| (e.point - s.point).norm());
+            .map(|(e, s)| smd(&e.point, &s.point));
         let gate_open = omega_model > self.zeta_rad_s
             && (!self.gate_on_sensed || obs.sensed.twist.omega.norm() > self.zeta_rad_s);
         let over = score.filter(|_| gate_open).map(|mu| mu > self.epsilon_m);
