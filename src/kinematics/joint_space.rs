@@ -2,7 +2,7 @@
 //! backbones or tendons, their Jacobian, and the coupling matrix G for offset routing.
 
 use crate::math::THETA_0;
-use crate::robot::{Robot, Routing};
+use crate::robot::{Actuation, Robot, Routing};
 use crate::sample::Psi;
 use nalgebra::{DMatrix, DVector};
 
@@ -13,7 +13,7 @@ pub fn q_segment(psi: Psi, pitch_radius_m: f64, phase_rad: f64, count: usize) ->
         (0..count).map(|i| {
             pitch_radius_m
                 * (psi.theta_l - THETA_0)
-                * (psi.delta + actuator_angle(phase_rad, count, i)).cos()
+                * (psi.delta + Actuation::spaced_angle_rad(phase_rad, count, i)).cos()
         }),
     )
 }
@@ -26,16 +26,12 @@ pub fn jacobian_q_psi_segment(
     count: usize,
 ) -> DMatrix<f64> {
     DMatrix::from_fn(count, 2, |i, col| {
-        let angle = psi.delta + actuator_angle(phase_rad, count, i);
+        let angle = psi.delta + Actuation::spaced_angle_rad(phase_rad, count, i);
         match col {
             0 => pitch_radius_m * angle.cos(),
             _ => -pitch_radius_m * (psi.theta_l - THETA_0) * angle.sin(),
         }
     })
-}
-
-fn actuator_angle(phase_rad: f64, count: usize, i: usize) -> f64 {
-    phase_rad + i as f64 * std::f64::consts::TAU / count as f64
 }
 
 /// The coupling matrix G of eq (16), mapping the segments' own displacements (eq 13, stacked
@@ -64,11 +60,11 @@ pub fn coupling_matrix(robot: &Robot) -> DMatrix<f64> {
         }
         let a_act = &seg.actuation;
         for a in 0..a_act.count {
-            let phi_a = actuator_angle(a_act.phase_rad, a_act.count, a);
+            let phi_a = a_act.angle_rad(a);
             for (p, prox) in robot.segments[..k].iter().enumerate() {
                 let p_act = &prox.actuation;
                 for j in 0..p_act.count {
-                    let phi_pj = actuator_angle(p_act.phase_rad, p_act.count, j);
+                    let phi_pj = p_act.angle_rad(j);
                     g[(offsets[k] + a, offsets[p] + j)] = 2.0 / p_act.count as f64
                         * (a_act.pitch_radius_m / p_act.pitch_radius_m)
                         * (phi_pj - phi_a).cos();

@@ -196,9 +196,24 @@ impl Segment {
 }
 
 impl Actuation {
-    /// Angle of actuator i in the disk frame, `phase_rad + i·2π/count`, rad.
+    /// Angle φ_i of actuator i in the disk frame, `phase_rad + i·2π/count`, rad.
     pub fn angle_rad(&self, i: usize) -> f64 {
-        self.phase_rad + i as f64 * std::f64::consts::TAU / self.count as f64
+        Self::spaced_angle_rad(self.phase_rad, self.count, i)
+    }
+
+    /// φ_i = phase + i·2π/m of eq (13): the angle of actuator i of `count` = m evenly spaced
+    /// from `phase_rad`, rad. The one definition of where an actuator sits, for the robot's
+    /// holes (the simulator) and for eqs (13)–(16) (the kinematics); it lives with the
+    /// robot's data so that the data layer needs nothing above it.
+    ///
+    /// # Examples
+    /// ```
+    /// use axode::robot::Actuation;
+    /// let third = std::f64::consts::TAU / 3.0;
+    /// assert!((Actuation::spaced_angle_rad(0.25, 3, 2) - (0.25 + 2.0 * third)).abs() < 1e-15);
+    /// ```
+    pub fn spaced_angle_rad(phase_rad: f64, count: usize, i: usize) -> f64 {
+        phase_rad + i as f64 * std::f64::consts::TAU / count as f64
     }
 }
 
