@@ -12,6 +12,29 @@ pub struct Psi {
     pub delta: f64,
 }
 
+impl Psi {
+    /// ψ of every segment from degrees written as people write them, θ_L1, δ1, θ_L2, δ2, …
+    /// (a scene's `psi_start_deg`, `axode shape --psi-deg`, the paper's Section VIII); a
+    /// trailing odd value is ignored (callers check the count, with their own message).
+    ///
+    /// # Examples
+    /// ```
+    /// use axode::sample::Psi;
+    /// let psi = Psi::from_deg_pairs(&[90.0, 0.0, 45.0, -90.0]);
+    /// assert_eq!(psi.len(), 2);
+    /// assert_eq!(psi[0], Psi { theta_l: std::f64::consts::FRAC_PI_2, delta: 0.0 });
+    /// assert_eq!(psi[1].delta, -std::f64::consts::FRAC_PI_2);
+    /// ```
+    pub fn from_deg_pairs(deg: &[f64]) -> Vec<Psi> {
+        deg.chunks_exact(2)
+            .map(|c| Psi {
+                theta_l: c[0].to_radians(),
+                delta: c[1].to_radians(),
+            })
+            .collect()
+    }
+}
+
 /// Rate of one segment's configuration, ψ̇_k = (θ̇_L, δ̇) in rad/s.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct PsiDot {

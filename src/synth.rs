@@ -22,22 +22,25 @@ pub struct QuinticTrajectory {
     pub duration_s: f64,
 }
 
+/// Section VIII's trajectory: ψ_s → ψ_f (θ_L1, δ1, θ_L2, …, degrees) by a quintic in 5 s
+/// (DESIGN.md: the text lists five of ψ_f's six values; the sixth is taken as 45°).
+pub const PAPER_PSI_START_DEG: [f64; 6] = [72.0, 0.0, 72.0, 0.0, 72.0, 45.0];
+pub const PAPER_PSI_END_DEG: [f64; 6] = [45.0, 45.0, 45.0, -45.0, 45.0, 45.0];
+pub const PAPER_DURATION_S: f64 = 5.0;
+
 impl QuinticTrajectory {
-    /// Section VIII: ψ_s = [72°, 0°, 72°, 0°, 72°, 45°] to ψ_f = [45°, 45°, 45°, −45°, 45°, 45°]
-    /// (DESIGN.md supplies ψ_f's missing value) in 5 s, for the first `n` segments.
+    /// Section VIII: [`PAPER_PSI_START_DEG`] to [`PAPER_PSI_END_DEG`] in
+    /// [`PAPER_DURATION_S`], for the first `n` segments (segment 3's values beyond the third).
     pub fn paper(n_segments: usize, t_start_s: f64) -> Self {
-        let deg = |a: f64, b: f64| Psi {
-            theta_l: a.to_radians(),
-            delta: b.to_radians(),
+        let pick = |deg: &[f64]| {
+            let v = Psi::from_deg_pairs(deg);
+            (0..n_segments).map(|i| v[i.min(2)]).collect()
         };
-        let start = [deg(72.0, 0.0), deg(72.0, 0.0), deg(72.0, 45.0)];
-        let end = [deg(45.0, 45.0), deg(45.0, -45.0), deg(45.0, 45.0)];
-        let pick = |v: &[Psi; 3]| (0..n_segments).map(|i| v[i.min(2)]).collect();
         Self {
-            psi_start: pick(&start),
-            psi_end: pick(&end),
+            psi_start: pick(&PAPER_PSI_START_DEG),
+            psi_end: pick(&PAPER_PSI_END_DEG),
             t_start_s,
-            duration_s: 5.0,
+            duration_s: PAPER_DURATION_S,
         }
     }
 

@@ -246,11 +246,11 @@ pub const SMD_FIGURES: [PaperFigure; 4] = [FIG_7, FIG_8, FIG_9, FIG_10];
 /// nominal length".
 pub const HEADLINE_ERROR_FRACTION_OF_L: f64 = 0.20;
 
-/// Section VIII's trajectory: ψ_s → ψ_f (θ_L1, δ1, θ_L2, …, degrees) by a quintic in 5 s
-/// (DESIGN.md: the text lists five of ψ_f's six values; the sixth is taken as 45°).
-pub const PSI_START_DEG: [f64; 6] = [72.0, 0.0, 72.0, 0.0, 72.0, 45.0];
-pub const PSI_END_DEG: [f64; 6] = [45.0, 45.0, 45.0, -45.0, 45.0, 45.0];
-pub const TRAJECTORY_DURATION_S: f64 = 5.0;
+/// Section VIII's trajectory, defined once beside the quintic that follows it.
+pub use crate::synth::{
+    PAPER_DURATION_S as TRAJECTORY_DURATION_S, PAPER_PSI_END_DEG as PSI_END_DEG,
+    PAPER_PSI_START_DEG as PSI_START_DEG,
+};
 
 /// Table II's thresholds, mm (the robot file carries them; repeated here for the report).
 pub const EPSILON_MM: [f64; 3] = [10.0, 8.0, 8.0];

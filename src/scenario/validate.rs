@@ -138,13 +138,7 @@ impl Ctx<'_> {
         for (i, x) in values.iter().enumerate() {
             deg.push(self.finite(x, &format!("{field}[{}]", i + 1))?);
         }
-        Ok(deg
-            .chunks(2)
-            .map(|c| Psi {
-                theta_l: c[0].to_radians(),
-                delta: c[1].to_radians(),
-            })
-            .collect())
+        Ok(Psi::from_deg_pairs(&deg))
     }
 }
 
