@@ -133,7 +133,9 @@ mod tests {
             delta: -0.6,
         };
         for seg in &r.segments {
-            let end = ConstrainedSegment::free(seg.length_m).unwrap().end_disk(psi);
+            let end = ConstrainedSegment::free(seg.length_m)
+                .unwrap()
+                .end_disk(psi);
             let want = iso3(&end.p_g_in_b, &end.r_g_in_b);
             assert_eq!(end_disk_in_base(seg, psi), want);
             assert!(close(&disk_in_base(seg, psi, seg.disks), &want, 1e-15));
