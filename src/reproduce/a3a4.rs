@@ -25,8 +25,9 @@
 //! With a reaction (`stop-segment`, `hold-all`) the command departs from the free run's at the
 //! first detection; t_1 is then clamped to that instant.
 
-use super::runs::{PoseTrace, Run, Runs};
+use super::runs::{PoseTrace, Run, Runs, Variant};
 use crate::math::Iso3;
+use crate::run::run_scenario_observed;
 use crate::scenario::{Reaction, Scenario};
 use crate::sim::gap_angles_rad;
 
@@ -301,6 +302,24 @@ fn measure_one(
         proximal_segments_max_deg: max(&proximal),
         distal_segments_max_deg: max(&distal),
     })
+}
+
+/// Runs trial 0 of `scenario` (with its own seed) and its free counterfactual
+/// ([`super::free_counterfactual`]), recording the true disk poses, and measures A3 and A4 on
+/// them: [`measure`] for one scene outside the report (`examples/a3a4.rs`).
+pub fn measure_scenario(scenario: &Scenario) -> Result<Vec<A3A4Row>, crate::run::RunError> {
+    let recorded = |s: &Scenario, variant: Variant| {
+        let mut trace = PoseTrace::default();
+        run_scenario_observed(s, 0, s.seed, &mut trace).map(|trial| Run {
+            scene: s.name.clone(),
+            variant,
+            trial,
+            trace: Some(trace),
+        })
+    };
+    let run = recorded(scenario, Variant::AsScene)?;
+    let free = recorded(&super::free_counterfactual(scenario), Variant::Free)?;
+    Ok(measure(scenario, &run, &free))
 }
 
 /// Every contact scene of the report, in the order given.

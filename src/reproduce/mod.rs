@@ -18,8 +18,8 @@ mod runs;
 mod tables;
 
 pub use a3a4::{
-    A3A4Row, A4Verdict, Instant, A3_MOVED_DEG, A3_UNAFFECTED_DEG, A4_FAILS_FRACTION,
-    A4_HOLDS_FRACTION, MIN_FREE_MOTION_DEG,
+    measure_scenario, A3A4Row, A4Verdict, Instant, A3_MOVED_DEG, A3_UNAFFECTED_DEG,
+    A4_FAILS_FRACTION, A4_HOLDS_FRACTION, MIN_FREE_MOTION_DEG,
 };
 pub use figures::{AxodeStats, Repeatability, SegmentInstants};
 pub use plot::PlotError;
