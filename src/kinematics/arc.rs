@@ -191,9 +191,8 @@ mod tests {
                 .map(|i| Psi { theta_l: THETA_0 - b[i], delta: d[i] })
                 .collect();
             let (mut p_w, mut r_w) = (Vec3::zeros(), Mat3::identity());
-            for i in 0..k - 1 {
-                let seg = &r.segments[i];
-                let (p, rot) = on_circle(seg, psi[i], seg.disks);
+            for (seg, &psi_i) in r.segments.iter().zip(&psi).take(k - 1) {
+                let (p, rot) = on_circle(seg, psi_i, seg.disks);
                 p_w += r_w * p;
                 r_w *= rot;
             }
