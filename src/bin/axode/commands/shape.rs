@@ -23,14 +23,7 @@ pub fn shape(args: ShapeArgs) -> Result<()> {
     if let Some(bad) = args.psi_deg.iter().find(|v| !v.is_finite()) {
         bail!("--psi-deg: {bad} is not a finite angle");
     }
-    let psi: Vec<Psi> = args
-        .psi_deg
-        .chunks(2)
-        .map(|c| Psi {
-            theta_l: c[0].to_radians(),
-            delta: c[1].to_radians(),
-        })
-        .collect();
+    let psi = Psi::from_deg_pairs(&args.psi_deg);
     let obstacles = axode::scenario::inline_obstacles(&args.obstacle, &robot)?;
     let config = SimConfig {
         dt_s: args.dt_s,
