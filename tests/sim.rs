@@ -1,10 +1,11 @@
 //! The simulator against mechanics: a uniform moment bends a chain into constant curvature, a
 //! commanded shape matches the constant-curvature model, tendons only pull, runs repeat exactly.
 
+use axode::kinematics::end_disks_in_world;
 use axode::math::{Vec3, THETA_0};
 use axode::robot::{Drive, Robot};
 use axode::sample::Psi;
-use axode::sim::{gap_angles_rad, model_end_disks, settle_shape, SimConfig, SimError, Simulator};
+use axode::sim::{gap_angles_rad, settle_shape, SimConfig, SimError, Simulator};
 
 fn robot(name: &str) -> Robot {
     let path = format!("{}/scenes/robots/{name}.toml", env!("CARGO_MANIFEST_DIR"));
@@ -97,16 +98,16 @@ fn closed_form_end_disk(length_m: f64, psi: Psi) -> axode::math::Iso3 {
 }
 
 #[test]
-fn model_end_disks_compose_the_segments() {
+fn the_end_disks_compose_the_segments() {
     let robot = robot("bajo2012");
     let straight = psi_deg(&[(90.0, 10.0), (90.0, 20.0), (90.0, 30.0)]);
-    let poses = model_end_disks(&robot, &straight);
+    let poses = end_disks_in_world(&robot, &straight);
     assert!((poses[2].translation.vector - Vec3::new(0.0, 0.0, 0.145)).norm() < 1e-15);
 
     // Bent and turned, every order of the product gives a different pose: only
     // {W} = {B_1}, g_1 · g_2 · g_3 matches.
     let psi = psi_deg(&[(60.0, 30.0), (50.0, -80.0), (70.0, 150.0)]);
-    let poses = model_end_disks(&robot, &psi);
+    let poses = end_disks_in_world(&robot, &psi);
     let g: Vec<_> = robot
         .segments
         .iter()

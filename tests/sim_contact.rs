@@ -1,10 +1,10 @@
 //! Obstacles stop what they touch, and the ground truth names what touched.
 
+use axode::kinematics::disk_in_world;
 use axode::math::Vec3;
 use axode::robot::Robot;
 use axode::sim::{
-    gap_angles_rad, hit_rod, model_disk_pose, Compliance, Obstacle, ObstacleShape, SimConfig,
-    Simulator, Snapshot,
+    gap_angles_rad, hit_rod, Compliance, Obstacle, ObstacleShape, SimConfig, Simulator, Snapshot,
 };
 use axode::synth::QuinticTrajectory;
 
@@ -89,10 +89,10 @@ fn a_rod_in_the_path_of_a_disk_stops_it_and_the_truth_names_it() {
             .translation
             .vector;
         let into = -(r.end.disks[k - 1][j].translation.vector - d0).dot(&n);
-        let free_into = -(model_disk_pose(&robot, &traj.at(3.5).0, k, j)
+        let free_into = -(disk_in_world(&robot, &traj.at(3.5).0, k, j)
             .translation
             .vector
-            - model_disk_pose(&robot, &traj.at(t_c).0, k, j)
+            - disk_in_world(&robot, &traj.at(t_c).0, k, j)
                 .translation
                 .vector)
             .dot(&n);
@@ -118,9 +118,7 @@ fn every_obstacle_kind_is_touched_by_the_disk_it_blocks() {
     let robot = robot();
     let traj = bend(2);
     let psi_of = |t: f64| traj.at(t).0;
-    let target = model_disk_pose(&robot, &psi_of(2.2), 2, 5)
-        .translation
-        .vector;
+    let target = disk_in_world(&robot, &psi_of(2.2), 2, 5).translation.vector;
     let ahead = target + Vec3::new(robot.segments[1].disk_radius_m + 0.004, 0.0, 0.0);
     let dir = tempfile::tempdir().unwrap();
     let obj = dir.path().join("plate.obj");

@@ -7,7 +7,7 @@ use crate::sample::Psi;
 
 /// World pose of disk `disk` of segment `segment` on the constant-curvature model at ψ: the
 /// kinematics' [`disk_in_world`], under the name the simulator's callers know.
-pub use crate::kinematics::disk_in_world as model_disk_pose;
+use crate::kinematics::disk_in_world;
 
 /// A rod placed so that disk `disk` of `segment` reaches it at `at_s` while following
 /// `trajectory` on the free model: its axis in the disk's plane and across the disk's motion
@@ -24,10 +24,10 @@ pub fn hit_rod(
     name: &str,
 ) -> Obstacle {
     let dt = 1e-3;
-    let here = model_disk_pose(robot, &trajectory(at_s), segment, disk);
-    let ahead = model_disk_pose(robot, &trajectory(at_s + dt), segment, disk);
+    let here = disk_in_world(robot, &trajectory(at_s), segment, disk);
+    let ahead = disk_in_world(robot, &trajectory(at_s + dt), segment, disk);
     let motion = ahead.translation.vector - here.translation.vector;
-    let base = model_disk_pose(robot, &trajectory(at_s), segment, 0);
+    let base = disk_in_world(robot, &trajectory(at_s), segment, 0);
     let psi = trajectory(at_s)[segment - 1];
     let bending_normal = base.rotation * (rot_z(-psi.delta) * Vec3::y());
     let rim = robot.segments[segment - 1].disk_radius_m;

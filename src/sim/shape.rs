@@ -61,7 +61,7 @@ pub struct ShapeReport {
 
 /// The world poses of the model's end disks for ψ (eqs 4–5 with σ = 0, composed): the
 /// kinematics' [`end_disks_in_world`], under the name the simulator's callers know.
-pub use crate::kinematics::end_disks_in_world as model_end_disks;
+use crate::kinematics::end_disks_in_world;
 
 /// Ramps the command from straight to ψ over `ramp_s` (the pre-roll of a scene,
 /// [`preroll_psi`]), holds it for `hold_s`, and reports;
@@ -93,7 +93,7 @@ pub fn settle_shape(
     }
     let snap = sim.snapshot();
     let gaps = gap_angles_rad(&snap);
-    let models = model_end_disks(robot, psi);
+    let models = end_disks_in_world(robot, psi);
     let segments = (1..=robot.n_segments())
         .map(|k| {
             let got = snap.end_disk(k).copied().unwrap_or_else(Iso3::identity);
