@@ -1,0 +1,192 @@
+//! The top level of a scene: its description, robot, duration and counts, and the order in which
+//! its tables are checked.
+
+use std::path::{Path, PathBuf};
+
+use crate::pipeline::PipelineConfig;
+use crate::robot::Robot;
+
+use super::ctx::Ctx;
+use super::expect::expect;
+use super::obstacle::obstacle;
+use super::pipeline::{physics, pipeline};
+use super::sensors::{sensors, with_mounts};
+use super::trajectory::trajectory;
+use crate::scenario::error::ScenarioError;
+use crate::scenario::model::{
+    Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec,
+    DEFAULT_SENSOR_PRESET,
+};
+use crate::scenario::schema::RawScenario;
+use crate::text_pos::SpannedChecks;
+
+/// Where a scene's robot file is read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Files {
+    Disk,
+    /// The catalogue compiled into the binary ([`crate::scenario::catalogue::EMBEDDED`]).
+    Embedded,
+}
+
+/// Validates `raw` (parsed from `text`, the scene file `path`) and converts it to SI.
+pub(crate) fn build(
+    raw: RawScenario,
+    text: &str,
+    path: &Path,
+    files: Files,
+) -> Result<Scenario, ScenarioError> {
+    let cx = Ctx { text, path };
+    let base_dir = path.parent().unwrap_or(Path::new(""));
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+
+    let description = description(&cx, &raw)?;
+    let (robot_file, robot) = robot(&cx, &raw, base_dir, files)?;
+    let n = robot.n_segments();
+
+    // duration, seed, trials, reaction
+    let duration_s = match &raw.duration_s {
+        Some(d) => cx.positive(d, "duration_s")?,
+        None => return Err(cx.missing(0..0, "duration_s", " (simulated time of one trial, s)")),
+    };
+    let seed = match &raw.seed {
+        Some(s) => cx.int_in(s, "seed", 0, usize::MAX, "zero or positive")? as u64,
+        None => 0,
+    };
+    let trials = match &raw.trials {
+        Some(t) => cx.int_at_least(t, "trials", 1)?,
+        None => 1,
+    };
+    let reaction = raw
+        .reaction
+        .as_ref()
+        .map_or(Reaction::None, |r| *r.get_ref());
+
+    let trajectory = match &raw.trajectory {
+        Some(t) => trajectory(&cx, t, n)?,
+        None => {
+            return Err(cx.missing(
+                0..0,
+                "trajectory",
+                " (a [trajectory] table with kind = \"quintic\" or \"waypoints\")",
+            ))
+        }
+    };
+
+    let mut obstacles: Vec<ObstacleSpec> = Vec::with_capacity(raw.obstacle.len());
+    for (i, o) in raw.obstacle.iter().enumerate() {
+        let spec = obstacle(&cx, o, i + 1, &robot, duration_s, base_dir, &obstacles)?;
+        obstacles.push(spec);
+    }
+
+    let sensors = match &raw.sensors {
+        Some(s) => sensors(&cx, s.get_ref(), &robot)?,
+        None => SensorSpec::resolve(
+            DEFAULT_SENSOR_PRESET,
+            SensorOverrides::default(),
+            Vec::new(),
+            &robot,
+        )
+        .expect("the default preset is built in"),
+    };
+    let robot = with_mounts(robot, &sensors.add_mounts);
+    let pipeline = match &raw.pipeline {
+        Some(p) => pipeline(&cx, p.get_ref(), n)?,
+        None => PipelineConfig::default(),
+    };
+    let physics = match &raw.physics {
+        Some(p) => physics(&cx, p.get_ref())?,
+        None => PhysicsSpec::default(),
+    };
+    let expect = match &raw.expect {
+        Some(e) => expect(&cx, e.get_ref(), n)?,
+        None => Expect::default(),
+    };
+
+    Ok(Scenario {
+        name,
+        description,
+        robot_file,
+        robot,
+        trajectory,
+        obstacles,
+        sensors,
+        pipeline,
+        physics,
+        reaction,
+        duration_s,
+        seed,
+        trials,
+        expect,
+    })
+}
+
+/// The one-line `description`, trimmed.
+fn description(cx: &Ctx<'_>, raw: &RawScenario) -> Result<String, ScenarioError> {
+    let Some(d) = &raw.description else {
+        return Err(cx.missing(0..0, "description", " (one line for `axode list`)"));
+    };
+    let s = d.get_ref();
+    if s.trim().is_empty() {
+        return Err(cx.err(
+            d.span(),
+            "description",
+            "must not be empty (it is the scene's line in `axode list`)".into(),
+        ));
+    }
+    if s.contains(['\n', '\r']) {
+        return Err(cx.err(
+            d.span(),
+            "description",
+            "must be one line (it is the scene's line in `axode list`)".into(),
+        ));
+    }
+    Ok(s.trim().to_owned())
+}
+
+/// The robot file named by `robot` (relative to the scene's directory `base_dir`) and the robot
+/// loaded from it, from disk or from the embedded catalogue.
+fn robot(
+    cx: &Ctx<'_>,
+    raw: &RawScenario,
+    base_dir: &Path,
+    files: Files,
+) -> Result<(PathBuf, Robot), ScenarioError> {
+    let Some(robot_key) = &raw.robot else {
+        return Err(cx.missing(
+            0..0,
+            "robot",
+            " (the robot file, relative to the scene file)",
+        ));
+    };
+    let robot_file = base_dir.join(robot_key.get_ref());
+    let embedded = match files {
+        Files::Disk => None,
+        Files::Embedded => crate::scenario::catalogue::embedded_file(&robot_file),
+    };
+    let found = match files {
+        Files::Disk => robot_file.is_file(),
+        Files::Embedded => embedded.is_some(),
+    };
+    if !found {
+        return Err(cx.err(
+            robot_key.span(),
+            "robot",
+            format!(
+                "no robot file {} (the path is relative to the scene file's directory)",
+                robot_file.display()
+            ),
+        ));
+    }
+    let robot = match embedded {
+        Some(text) => Robot::from_toml_str(text, &robot_file),
+        None => Robot::load(&robot_file),
+    }
+    .map_err(|source| ScenarioError::Robot {
+        path: cx.path.to_path_buf(),
+        source,
+    })?;
+    Ok((robot_file, robot))
+}

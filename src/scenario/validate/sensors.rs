@@ -1,0 +1,120 @@
+//! `[sensors]`: the tracker preset, its overrides and the sensors a scene adds to its robot.
+
+use toml::Spanned;
+
+use crate::math::Iso3;
+use crate::robot::{Robot, SensorMount};
+use crate::sensors::TrackerPreset;
+
+use super::ctx::{Ctx, MM};
+use crate::scenario::error::ScenarioError;
+use crate::scenario::model::{SensorOverrides, SensorSpec, DEFAULT_SENSOR_PRESET};
+use crate::scenario::schema::RawSensors;
+use crate::text_pos::SpannedChecks;
+
+pub(super) fn sensors(
+    cx: &Ctx<'_>,
+    raw: &RawSensors,
+    robot: &Robot,
+) -> Result<SensorSpec, ScenarioError> {
+    let n = robot.n_segments();
+    let preset = raw
+        .preset
+        .as_ref()
+        .map_or(DEFAULT_SENSOR_PRESET, |p| p.get_ref().as_str());
+    type Check<'c> = &'c dyn Fn(&Spanned<f64>, &str) -> Result<f64, ScenarioError>;
+    let opt = |v: &Option<Spanned<f64>>, key: &str, check: Check<'_>, scale: f64| {
+        v.as_ref()
+            .map(|v| check(v, &format!("sensors.{key}")).map(|x| x * scale))
+            .transpose()
+    };
+    let pos = |v: &Spanned<f64>, f: &str| cx.positive(v, f);
+    let nonneg = |v: &Spanned<f64>, f: &str| cx.non_negative(v, f);
+    let prob = |v: &Spanned<f64>, f: &str| cx.probability(v, f);
+    let deg = 1f64.to_radians();
+    let overrides = SensorOverrides {
+        rate_hz: opt(&raw.rate_hz, "rate_hz", &pos, 1.0)?,
+        jitter_position_m: opt(&raw.jitter_position_mm, "jitter_position_mm", &nonneg, MM)?,
+        jitter_rotation_rad: opt(
+            &raw.jitter_rotation_deg,
+            "jitter_rotation_deg",
+            &nonneg,
+            deg,
+        )?,
+        accuracy_position_m: opt(
+            &raw.accuracy_position_mm,
+            "accuracy_position_mm",
+            &nonneg,
+            MM,
+        )?,
+        accuracy_rotation_rad: opt(
+            &raw.accuracy_rotation_deg,
+            "accuracy_rotation_deg",
+            &nonneg,
+            deg,
+        )?,
+        latency_s: opt(&raw.latency_s, "latency_s", &nonneg, 1.0)?,
+        dropout_probability: opt(&raw.dropout_probability, "dropout_probability", &prob, 1.0)?,
+        quantization_position_m: opt(
+            &raw.quantization_position_mm,
+            "quantization_position_mm",
+            &nonneg,
+            MM,
+        )?,
+        quantization_rotation_rad: opt(
+            &raw.quantization_rotation_deg,
+            "quantization_rotation_deg",
+            &nonneg,
+            deg,
+        )?,
+    };
+    let mut add_mounts = Vec::new();
+    if let Some(list) = &raw.add_mounts {
+        for (i, id) in list.get_ref().iter().enumerate() {
+            let v = *id.get_ref();
+            let field = format!("sensors.add_mounts[{}]", i + 1);
+            if v < 0 || v as usize > n {
+                return Err(cx.err(
+                    id.span(),
+                    &field,
+                    format!(
+                        "sensor id {v} out of range: 0 (base) to {n} (end disk of segment {n})"
+                    ),
+                ));
+            }
+            if robot.sensor(v as usize).is_some() || add_mounts.contains(&(v as usize)) {
+                return Err(cx.err(
+                    id.span(),
+                    &field,
+                    format!("sensor id {v} is already mounted (by the robot file or this list)"),
+                ));
+            }
+            add_mounts.push(v as usize);
+        }
+    }
+    SensorSpec::resolve(preset, overrides, add_mounts, robot).ok_or_else(|| {
+        let span = raw.preset.as_ref().map_or(0..0, |p| p.span());
+        cx.err(
+            span,
+            "sensors.preset",
+            format!(
+                "unknown preset {preset:?}: expected one of {:?}",
+                TrackerPreset::names()
+            ),
+        )
+    })
+}
+
+/// `robot` with the sensors a scene adds: identity offsets, sampled with the robot's own sensors
+/// (one tracker, one clock).
+pub(super) fn with_mounts(mut robot: Robot, add_mounts: &[usize]) -> Robot {
+    let rate_hz = robot.sensor_rate_hz();
+    for &id in add_mounts {
+        robot.sensors.push(SensorMount {
+            id,
+            offset: Iso3::identity(),
+            rate_hz,
+        });
+    }
+    robot
+}
