@@ -1,0 +1,121 @@
+//! The header of a replay log: the names of its columns and where each used one is.
+
+use std::collections::{HashMap, HashSet};
+
+use crate::replay::error::LogError;
+
+/// The suffixes of a sensor's 7 columns, in the order they are written.
+pub(crate) const SENSOR_FIELDS: [&str; 7] = ["x", "y", "z", "qw", "qx", "qy", "qz"];
+
+/// The 4 commanded columns of segment `k` (1-based): θ_L, δ, θ̇_L, δ̇.
+pub(crate) fn segment_columns(k: usize) -> [String; 4] {
+    [
+        format!("theta_l.{k}"),
+        format!("delta.{k}"),
+        format!("theta_l_dot.{k}"),
+        format!("delta_dot.{k}"),
+    ]
+}
+
+/// The 7 columns of sensor `s` (0 = base): x, y, z, qw, qx, qy, qz.
+pub(crate) fn sensor_columns(s: usize) -> [String; 7] {
+    SENSOR_FIELDS.map(|f| format!("sensor{s}.{f}"))
+}
+
+/// Where each used column is in the header.
+pub(super) struct Layout {
+    pub(super) t: usize,
+    /// Per segment: θ_L, δ, θ̇_L, δ̇.
+    pub(super) segments: Vec<[usize; 4]>,
+    /// Per present sensor: its number and its 7 columns (x, y, z, qw, qx, qy, qz).
+    pub(super) sensors: Vec<(usize, [usize; 7])>,
+}
+
+/// Finds the used columns in the header; returns them and the ignored names.
+pub(super) fn layout(
+    header: &csv::StringRecord,
+    header_line: u64,
+    source_name: &str,
+    n: usize,
+) -> Result<(Layout, Vec<String>), LogError> {
+    let mut index: HashMap<&str, usize> = HashMap::new();
+    let mut duplicated: HashSet<&str> = HashSet::new();
+    for (i, name) in header.iter().enumerate() {
+        if index.insert(name, i).is_some() {
+            duplicated.insert(name);
+        }
+    }
+    let mut used = vec![false; header.len()];
+    let find = |name: &str, used: &mut Vec<bool>| -> Result<Option<usize>, LogError> {
+        if duplicated.contains(name) {
+            return Err(LogError::DuplicateColumn {
+                source_name: source_name.to_owned(),
+                line: header_line,
+                column: name.to_owned(),
+            });
+        }
+        Ok(index.get(name).map(|&i| {
+            used[i] = true;
+            i
+        }))
+    };
+    let require = |name: &str, used: &mut Vec<bool>| -> Result<usize, LogError> {
+        find(name, used)?.ok_or_else(|| LogError::MissingColumn {
+            source_name: source_name.to_owned(),
+            column: name.to_owned(),
+        })
+    };
+
+    let t = require("t", &mut used)?;
+    // Segments first: all 4n columns are required, so past this loop n < header.len() and
+    // nothing below is sized by an unreasonable n.
+    let mut segments = Vec::new();
+    for k in 1..=n {
+        let names = segment_columns(k);
+        let mut cols = [0; 4];
+        for (c, name) in cols.iter_mut().zip(&names) {
+            *c = require(name, &mut used)?;
+        }
+        segments.push(cols);
+    }
+    let mut sensors = Vec::new();
+    for s in 0..=n {
+        let names = sensor_columns(s);
+        let mut found = [None; 7];
+        for (f, name) in found.iter_mut().zip(&names) {
+            *f = find(name, &mut used)?;
+        }
+        let n_found = found.iter().filter(|f| f.is_some()).count();
+        if n_found == 7 {
+            sensors.push((s, found.map(|f| f.unwrap_or(0))));
+        } else if n_found > 0 {
+            let missing = names
+                .iter()
+                .zip(&found)
+                .filter(|(_, f)| f.is_none())
+                .map(|(name, _)| name.clone())
+                .collect();
+            return Err(LogError::IncompleteSensor {
+                source_name: source_name.to_owned(),
+                sensor: s,
+                missing,
+            });
+        }
+    }
+
+    let mut ignored_columns: Vec<String> = Vec::new();
+    let mut seen = HashSet::new();
+    for (i, name) in header.iter().enumerate() {
+        if !used[i] && seen.insert(name) {
+            ignored_columns.push(name.to_owned());
+        }
+    }
+    Ok((
+        Layout {
+            t,
+            segments,
+            sensors,
+        },
+        ignored_columns,
+    ))
+}
