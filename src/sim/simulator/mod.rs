@@ -10,9 +10,11 @@ use super::error::SimError;
 use super::obstacle::{Obstacle, ObstacleError, SoftCarrier};
 use super::snapshot::{ActuatorState, Snapshot};
 use crate::math::{so3_log, Iso3, Vec3};
-use crate::robot::{Drive, Robot};
+use crate::robot::Robot;
 use crate::sample::Psi;
 use rapier3d_f64::prelude::*;
+
+mod servo;
 
 /// A simulated robot.
 pub struct Simulator {
@@ -266,112 +268,6 @@ impl Simulator {
                     .set_spring(3 + axis, k, coords[3 + axis] - phi[axis]);
             }
         }
-    }
-
-    /// Each actuator's length servo, and its tension acting on every disk along its path.
-    ///
-    /// The servo is proportional on the length error and, for push-pull backbones, integral on
-    /// its differential part (the error minus the mean error of the segment's actuators). The
-    /// common mode of a
-    /// segment's lengths is held only by the proportional gain: with the primary backbone
-    /// incompressible it is statically indeterminate, and an integrator on it winds up a
-    /// prestress that buckles the chain (measured: 13.6 N of compression on segment 1 at
-    /// 45°, against a buckling load near k_gap/pitch ≈ 12 N).
-    fn apply_actuators(&mut self, poses: &[Iso3]) {
-        let dt = self.config.dt_s;
-        let lengths: Vec<f64> = self
-            .paths
-            .iter()
-            .map(|p| p.length_m(&self.layout, poses))
-            .collect();
-        self.lengths_m.clone_from(&lengths);
-        if let (Some(shadow), Some(c)) = (&self.shadow, self.config.actuation_yield) {
-            // Compliant actuation: the tension free motion needs here (the shadow's, at the
-            // shadow's length) plus a spring on how far this robot's path is from the
-            // shadow's. In free motion the two robots are one, and the spring is slack.
-            for (a, (tension, path)) in self.tension_n.iter_mut().zip(&self.paths).enumerate() {
-                let t =
-                    shadow.tension_n[a] + c * self.k_len[a] * (lengths[a] - shadow.lengths_m[a]);
-                *tension = if path.drive == Drive::PullOnly {
-                    t.max(0.0)
-                } else {
-                    t
-                };
-            }
-            self.apply_tensions(poses);
-            return;
-        }
-        let errors: Vec<f64> = lengths
-            .iter()
-            .zip(&self.commanded_m)
-            .map(|(l, c)| l - c)
-            .collect();
-        for (a, path) in self.paths.iter().enumerate() {
-            let (sum, count) = self
-                .paths
-                .iter()
-                .zip(&errors)
-                .filter(|(p, _)| p.segment == path.segment)
-                .fold((0.0, 0usize), |(s, n), (_, e)| (s + e, n + 1));
-            let error = errors[a];
-            // Tendons cannot push, so their common mode cannot wind up into compression of the
-            // chain beyond what the pulling tendons hold: they integrate their own error.
-            let integrated = match path.drive {
-                Drive::PushPull => error - sum / count as f64,
-                Drive::PullOnly => error,
-            };
-            let rate = self.previous_m[a].map_or(0.0, |p| (lengths[a] - p) / dt);
-            self.previous_m[a] = Some(lengths[a]);
-            let c = &self.config;
-            let k_len = self.k_len[a];
-            let candidate = self.integral_m_s[a] + integrated * dt;
-            let mut tension = k_len
-                * (c.actuator_gain * error
-                    + c.actuator_integral_per_s * candidate
-                    + c.actuator_damping_s * rate);
-            if path.drive == Drive::PullOnly && tension < 0.0 {
-                // A slack tendon: no force, and no wind-up while it is slack.
-                tension = 0.0;
-            } else {
-                self.integral_m_s[a] = candidate;
-            }
-            self.tension_n[a] = tension;
-        }
-        self.apply_tensions(poses);
-    }
-
-    /// Each actuator's tension (`tension_n`) acting on every disk along its path.
-    fn apply_tensions(&mut self, poses: &[Iso3]) {
-        let mut loads: Vec<(usize, Vec3, Vec3)> = Vec::new();
-        for (path, &tension) in self.paths.iter().zip(&self.tension_n) {
-            if tension == 0.0 {
-                continue;
-            }
-            for (lower, a_pt, upper, b_pt) in path.pieces(&self.layout, poses) {
-                let u = (b_pt - a_pt).normalize();
-                loads.push((lower, tension * u, a_pt));
-                loads.push((upper, -tension * u, b_pt));
-            }
-            if let Some(g) = path.tube_exit {
-                // Out of the central tube: the tension also pulls the exit disk down the tube.
-                let down = poses[g].rotation * Vec3::z();
-                loads.push((g, -tension * down, poses[g].translation.vector));
-            }
-        }
-        for (g, force, point) in loads {
-            self.push(g, force, point);
-        }
-    }
-
-    fn push(&mut self, g: usize, force: Vec3, point: Vec3) {
-        if g == 0 {
-            return; // the fixed base takes it
-        }
-        self.world.bodies[self.bodies[g]].add_force_at_point(
-            to_glam_vec(&force),
-            to_glam_vec(&point),
-            true,
-        );
     }
 
     fn check_health(&self) -> Result<(), SimError> {
