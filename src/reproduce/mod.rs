@@ -5,8 +5,8 @@
 //!
 //! - `paper.rs`: the paper's numbers, transcribed.
 //! - `runs.rs`: which runs, and running them.
-//! - `figures.rs`, `tables.rs`, `a3a4.rs`: what is read off the runs.
-//! - `plot.rs`: the drawing (the only file that imports plotters).
+//! - `figures/`, `tables.rs`, `a3a4.rs`: what is read off the runs.
+//! - `plot/`: the drawing (the only module that imports plotters).
 //! - `report.rs`: the Markdown and the files.
 
 mod a3a4;

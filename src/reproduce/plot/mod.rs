@@ -1,0 +1,214 @@
+//! The figures of `axode reproduce`, drawn with plotters as SVG and PNG. The only module of
+//! axode that imports plotters. Text in PNGs is rasterised from the embedded DejaVu Sans
+//! (assets/fonts/, Bitstream Vera licence) through ab_glyph, so no system font library is
+//! needed; SVGs carry text as `<text font-family="sans-serif">`.
+//!
+//! The figures are plain data ([`TimeFigure`], [`AxodeFigure`]) built by `figures/`; this module
+//! only draws them: `time.rs` the μ_k(t) panels, `axode.rs` the projected axodes.
+
+mod axode;
+mod time;
+
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use axode::draw_axode;
+use time::draw_time;
+
+/// Why a figure could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+#[error("figure {path}: {message}")]
+pub struct PlotError {
+    pub path: String,
+    pub message: String,
+}
+
+pub(super) const FONT: &str = "sans-serif";
+static FONT_BYTES: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn ensure_font() {
+    REGISTER.call_once(|| {
+        if plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_err() {
+            panic!("the embedded DejaVu Sans is a valid TrueType font");
+        }
+    });
+}
+
+/// Categorical colours (Okabe–Ito, readable by colour-blind readers), then greys.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 60, 20),
+    RGBColor(100, 100, 100),
+    RGBColor(150, 150, 0),
+    RGBColor(0, 0, 0),
+];
+
+pub(super) fn palette(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+pub(super) const GATE_CLOSED: RGBColor = RGBColor(175, 175, 175);
+pub(super) const EPSILON: RGBColor = RGBColor(200, 0, 0);
+
+/// One curve of a time panel: (t s, value, gate open).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    pub label: String,
+    /// Index into the palette.
+    pub color: usize,
+    pub points: Vec<(f64, f64, bool)>,
+    /// Draw the gate-closed parts in grey (true for single-trial figures).
+    pub grey_when_closed: bool,
+}
+
+/// What a vertical line marks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkKind {
+    /// ‖ω‖ rose above ζ ("detection enabled").
+    GateOn,
+    /// ‖ω‖ fell to ζ ("detection disabled").
+    GateOff,
+    /// The segment's first true contact (simulator ground truth).
+    Contact,
+    /// First over-threshold estimate of the detection window (t_c).
+    WindowStart,
+    /// The detection (t_f).
+    Detected,
+    /// A short tick at the top of the panel (Fig 11's per-trial detections).
+    Tick,
+}
+
+/// A vertical line with a label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    pub t_s: f64,
+    pub kind: MarkKind,
+    pub label: String,
+    /// Palette index for ticks.
+    pub color: usize,
+}
+
+/// One panel: time on x, a quantity in mm on y.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimePanel {
+    pub title: String,
+    pub y_desc: String,
+    pub traces: Vec<Trace>,
+    /// The threshold line (ε_k, mm) and its label.
+    pub threshold: Option<(f64, String)>,
+    pub marks: Vec<Mark>,
+    pub t_range_s: (f64, f64),
+    /// Values above are drawn at the top edge.
+    pub y_max: f64,
+    /// Text printed inside the panel's top-left corner.
+    pub note: Option<String>,
+}
+
+/// Stacked time panels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeFigure {
+    pub title: String,
+    pub panels: Vec<TimePanel>,
+}
+
+/// A line segment in 3-D, mm, with its style.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Line3 {
+    pub a: [f64; 3],
+    pub b: [f64; 3],
+    /// Palette index.
+    pub color: usize,
+    /// Drawn thin and light (an ISA with ‖ω‖ ≤ ζ: the paper's dashed ones).
+    pub faint: bool,
+}
+
+/// One panel of Fig 4: lines and polylines in 3-D, projected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxodePanel {
+    pub title: String,
+    pub lines: Vec<Line3>,
+    /// Polylines drawn black (the segment's backbone at a few instants).
+    pub polylines: Vec<Vec<[f64; 3]>>,
+    pub note: Option<String>,
+}
+
+/// Side-by-side axode panels sharing one projection and one scale.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxodeFigure {
+    pub title: String,
+    pub panels: Vec<AxodePanel>,
+    /// View direction: azimuth about z and elevation above the xy plane, degrees.
+    pub azimuth_deg: f64,
+    pub elevation_deg: f64,
+    /// Half-width of the square view around its centre, mm.
+    pub half_width_mm: f64,
+    pub center_mm: [f64; 3],
+    /// Legend entries (palette index, text).
+    pub legend: Vec<(usize, String)>,
+}
+
+/// The files a figure was written to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Written {
+    pub svg: PathBuf,
+    pub png: PathBuf,
+}
+
+fn err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
+    move |e| PlotError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Writes `dir/stem.svg` and `dir/stem.png`.
+pub fn write_time_figure(fig: &TimeFigure, dir: &Path, stem: &str) -> Result<Written, PlotError> {
+    ensure_font();
+    let size = (1400u32, 90 + 330 * fig.panels.len() as u32);
+    let svg = dir.join(format!("{stem}.svg"));
+    let png = dir.join(format!("{stem}.png"));
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw_time(&root, fig).map_err(err(&svg))?;
+        root.present().map_err(err(&svg))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw_time(&root, fig).map_err(err(&png))?;
+        root.present().map_err(err(&png))?;
+    }
+    Ok(Written { svg, png })
+}
+
+/// Writes `dir/stem.svg` and `dir/stem.png`.
+pub fn write_axode_figure(fig: &AxodeFigure, dir: &Path, stem: &str) -> Result<Written, PlotError> {
+    ensure_font();
+    let size = (700 * fig.panels.len().max(1) as u32, 860u32);
+    let svg = dir.join(format!("{stem}.svg"));
+    let png = dir.join(format!("{stem}.png"));
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw_axode(&root, fig).map_err(err(&svg))?;
+        root.present().map_err(err(&svg))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw_axode(&root, fig).map_err(err(&png))?;
+        root.present().map_err(err(&png))?;
+    }
+    Ok(Written { svg, png })
+}
+
+pub(super) type DrawResult = Result<(), String>;
+
+/// A plotters error as the message of a [`DrawResult`].
+pub(super) fn s<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
