@@ -152,6 +152,28 @@ pub fn run_all(
     trials_override: Option<usize>,
     progress: bool,
 ) -> Result<Runs, ReproduceError> {
+    let (scenes, localize_scenes) = load_scenes(catalogue)?;
+    let plan = plan(&scenes, &localize_scenes, trials_override);
+    let bar = progress.then(|| Progress {
+        prefix: "reproduce".into(),
+        unit: "runs",
+    });
+    let results: Vec<Result<Run, ReproduceError>> = par_map_progress(&plan.jobs, bar, run_job);
+    let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    Ok(Runs {
+        scenes,
+        localize_scenes,
+        runs,
+        free_of: plan.free_of,
+        trials: plan.trials,
+    })
+}
+
+/// The scenes the report needs by name, and the names of the localization scenes in
+/// catalogue order.
+fn load_scenes(
+    catalogue: &Catalogue,
+) -> Result<(BTreeMap<String, Scenario>, Vec<String>), ReproduceError> {
     let entries = catalogue
         .entries()
         .map_err(|source| ReproduceError::Scenario {
@@ -173,7 +195,25 @@ pub fn run_all(
         let s = load(&name, catalogue)?;
         scenes.insert(name, s);
     }
+    Ok((scenes, localize_scenes))
+}
 
+/// The jobs in run order, with what [`Runs`] needs to find them again.
+struct Plan {
+    jobs: Vec<Job>,
+    /// Trials of the repeating scenes (after `--trials`).
+    trials: BTreeMap<String, usize>,
+    /// Scene name → index of its free counterfactual in `jobs` (and so in the runs).
+    free_of: BTreeMap<String, usize>,
+}
+
+/// Plans every run: the figure scenes once, the repeating scenes `trials_override` (or their
+/// own) times, Fig 4's scene with its own and the ideal tracker, then the free counterfactuals.
+fn plan(
+    scenes: &BTreeMap<String, Scenario>,
+    localize_scenes: &[String],
+    trials_override: Option<usize>,
+) -> Plan {
     let mut jobs = Vec::new();
     let mut trials = BTreeMap::new();
     let push_scene = |jobs: &mut Vec<Job>, name: &str, s: &Scenario, n: usize| {
@@ -195,7 +235,7 @@ pub fn run_all(
     let n_repeat = trials_override.unwrap_or(repeat.trials).max(1);
     trials.insert(REPEATABILITY_SCENE.to_string(), n_repeat);
     push_scene(&mut jobs, REPEATABILITY_SCENE, repeat, n_repeat);
-    for name in &localize_scenes {
+    for name in localize_scenes {
         let s = &scenes[name];
         let n = trials_override.unwrap_or(s.trials).max(1);
         trials.insert(name.clone(), n);
@@ -219,63 +259,58 @@ pub fn run_all(
         seed: axode.seed,
         record: true,
     });
-    // One free counterfactual per distinct physics among the scenes with obstacles.
+    let free_of = push_free_counterfactuals(&mut jobs, scenes);
+    Plan {
+        jobs,
+        trials,
+        free_of,
+    }
+}
+
+/// One free counterfactual per distinct physics among the scenes with obstacles, appended to
+/// `jobs`; returns each such scene's counterfactual as an index into `jobs`.
+fn push_free_counterfactuals(
+    jobs: &mut Vec<Job>,
+    scenes: &BTreeMap<String, Scenario>,
+) -> BTreeMap<String, usize> {
     let mut free_jobs: BTreeMap<String, usize> = BTreeMap::new();
-    let mut free_scene_of_key: Vec<(String, String)> = Vec::new();
-    let with_obstacles: Vec<(&String, &Scenario)> = scenes
-        .iter()
-        .filter(|(_, s)| !s.obstacles.is_empty())
-        .collect();
-    for (name, s) in &with_obstacles {
+    let mut free_of = BTreeMap::new();
+    for (name, s) in scenes.iter().filter(|(_, s)| !s.obstacles.is_empty()) {
         let key = physics_key(s);
-        if !free_jobs.contains_key(&key) {
-            free_jobs.insert(key.clone(), jobs.len());
+        let index = *free_jobs.entry(key).or_insert_with(|| {
             jobs.push(Job {
-                scene: (*name).clone(),
+                scene: name.clone(),
                 scenario: free_counterfactual(s),
                 variant: Variant::Free,
                 trial: 0,
                 seed: s.seed,
                 record: true,
             });
-        }
-        free_scene_of_key.push(((*name).clone(), key));
+            jobs.len() - 1
+        });
+        free_of.insert(name.clone(), index);
     }
+    free_of
+}
 
-    let bar = progress.then(|| Progress {
-        prefix: "reproduce".into(),
-        unit: "runs",
-    });
-    let results: Vec<Result<Run, ReproduceError>> = par_map_progress(&jobs, bar, |job| {
-        let outcome = if job.record {
-            let mut trace = PoseTrace::default();
-            run_scenario_observed(&job.scenario, job.trial, job.seed, &mut trace)
-                .map(|t| (t, Some(trace)))
-        } else {
-            run_scenario(&job.scenario, job.trial, job.seed).map(|t| (t, None))
-        };
-        let (trial, trace) = outcome.map_err(|source| ReproduceError::Run {
-            name: job.scene.clone(),
-            trial: job.trial,
-            source: Box::new(source),
-        })?;
-        Ok(Run {
-            scene: job.scene.clone(),
-            variant: job.variant,
-            trial,
-            trace,
-        })
-    });
-    let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let free_of = free_scene_of_key
-        .into_iter()
-        .map(|(name, key)| (name, free_jobs[&key]))
-        .collect();
-    Ok(Runs {
-        scenes,
-        localize_scenes,
-        runs,
-        free_of,
-        trials,
+/// Runs one job, recording its pose trace when the plan asks.
+fn run_job(job: &Job) -> Result<Run, ReproduceError> {
+    let outcome = if job.record {
+        let mut trace = PoseTrace::default();
+        run_scenario_observed(&job.scenario, job.trial, job.seed, &mut trace)
+            .map(|t| (t, Some(trace)))
+    } else {
+        run_scenario(&job.scenario, job.trial, job.seed).map(|t| (t, None))
+    };
+    let (trial, trace) = outcome.map_err(|source| ReproduceError::Run {
+        name: job.scene.clone(),
+        trial: job.trial,
+        source: Box::new(source),
+    })?;
+    Ok(Run {
+        scene: job.scene.clone(),
+        variant: job.variant,
+        trial,
+        trace,
     })
 }
