@@ -64,6 +64,9 @@ pub struct TrackerPreset {
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
+/// Builds one of the built-in presets.
+type MakePreset = fn() -> TrackerPreset;
+
 impl TrackerPreset {
     /// Ascension (NDI) 3D Guidance trakSTAR with a Model 130 sensor.
     ///
@@ -137,7 +140,7 @@ impl TrackerPreset {
     }
 
     /// The built-in presets by name: the one list every other place reads.
-    const BUILT_IN: [(&'static str, fn() -> Self); 3] = [
+    const BUILT_IN: [(&'static str, MakePreset); 3] = [
         ("trakstar", Self::trakstar),
         ("aurora", Self::aurora),
         ("ideal", Self::ideal),
