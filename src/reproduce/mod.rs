@@ -7,7 +7,8 @@
 //! - `runs.rs`: which runs, and running them.
 //! - `figures.rs`, `tables.rs`, `a3a4.rs`: what is read off the runs.
 //! - `plot.rs`: the drawing (the only file that imports plotters).
-//! - `report.rs`: the Markdown and the files.
+//! - `report.rs` (and `report/`): what the report says, as data, and the files; the Markdown
+//!   is rendered from `templates/`.
 
 mod a3a4;
 mod figures;

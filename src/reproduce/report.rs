@@ -4,11 +4,13 @@
 //! or the output directory: the same scenes give the same bytes.
 //!
 //! - `view.rs`: what the report says, as data ([`view::ReportView`]);
+//! - `figure_views.rs`: the same for Figs 4, 7–11 and the detection order;
 //! - `notes.rs`: the differences from the paper found in the numbers;
 //! - `assumptions.rs`: the A3/A4 section's numbers and readings;
 //! - `render.rs`: the templates (`src/reproduce/templates/`) and their filters.
 
 mod assumptions;
+mod figure_views;
 mod notes;
 mod render;
 mod view;

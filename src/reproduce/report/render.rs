@@ -123,7 +123,8 @@ pub fn render(view: &ReportView) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::view::{Fig11View, Span};
+    use super::super::figure_views::Fig11View;
+    use super::super::view::Span;
     use super::*;
     use crate::reproduce::figures::Repeatability;
 
@@ -198,5 +199,50 @@ mod tests {
         assert!(!reacting.contains("the same in every trial"), "{reacting}");
         assert!(!reacting.contains("noise's effect"));
         assert!(reacting.contains("through the scene's reaction"));
+    }
+}
+
+#[cfg(test)]
+mod note_tests {
+    use super::super::notes::{A3Move, SmdNote};
+    use super::*;
+
+    fn first_differs(proximal_max_deg: f64) -> String {
+        let note = SmdNote::FirstDiffers {
+            first: 1,
+            paper_first: 2,
+            first_at_s: Some(3.2),
+            lead_s: Some(0.25),
+            touched: false,
+            a3: Some(A3Move {
+                proximal_segments_max_deg: Some(proximal_max_deg),
+                t1_s: 3.4,
+                base_off_free_mm: Some(1.5),
+                base_off_free_deg: Some(2.0),
+                moved: proximal_max_deg > crate::reproduce::A3_MOVED_DEG,
+            }),
+        };
+        environment()
+            .render_str(
+                "{% from 'notes.md' import smd_note %}{{ smd_note(n) }}",
+                minijinja::context! { n => Value::from_serialize(&note) },
+            )
+            .unwrap()
+    }
+
+    #[test]
+    fn the_soft_arm_explains_an_early_proximal_detection_only_when_the_proximal_segment_moved() {
+        let moved = first_differs(3.0);
+        assert!(moved.starts_with(
+            "segment 1 detects first (at 3.200 s, 0.25 s before segment 2) without a contact of \
+             its own: the contact on segment 2 moves the proximal segments by up to 3.00° per gap"
+        ));
+        assert!(
+            moved.contains("the simulated arm is laterally soft"),
+            "{moved}"
+        );
+        let still = first_differs(0.1);
+        assert!(still.contains("by up to 0.10° per gap"));
+        assert!(still.ends_with("(A3 table)"), "{still}");
     }
 }
