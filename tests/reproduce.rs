@@ -9,9 +9,8 @@ use std::path::{Path, PathBuf};
 fn options(out: PathBuf) -> Options {
     Options {
         out_dir: out,
-        scenes: axode::scenario::Catalogue::Dir(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"),
-        ),
+        // The default: the catalogue built into the binary.
+        scenes: axode::scenario::Catalogue::Embedded,
         trials: Some(2),
         progress: false,
     }

@@ -105,7 +105,7 @@ pub fn our_tables(runs: &Runs) -> Vec<OurTable> {
             ObstacleSpec::Hit { segment, disk, .. } => Some((*segment, *disk)),
             ObstacleSpec::Explicit(_) => None,
         });
-        let robot = crate::robot::Robot::load(&scenario.robot_file).ok();
+        let robot = &scenario.robot;
         for run in runs.of(name, Variant::AsScene) {
             let t = &run.trial;
             // The constrained segment: the hit's, else the first touched one.
@@ -118,7 +118,7 @@ pub fn our_tables(runs: &Runs) -> Vec<OurTable> {
             let Some(seg) = t.results.segments.iter().find(|s| s.segment == k) else {
                 continue;
             };
-            let Some(rseg) = robot.as_ref().and_then(|r| r.segments.get(k - 1)) else {
+            let Some(rseg) = robot.segment(k) else {
                 continue;
             };
             let (robot_disks, length_mm) = (rseg.disks, rseg.length_m * 1e3);
