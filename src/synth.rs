@@ -23,7 +23,7 @@ pub struct QuinticTrajectory {
 }
 
 /// Section VIII's trajectory: ψ_s → ψ_f (θ_L1, δ1, θ_L2, …, degrees) by a quintic in 5 s
-/// (DESIGN.md: the text lists five of ψ_f's six values; the sixth is taken as 45°).
+/// (docs/design.md: the text lists five of ψ_f's six values; the sixth is taken as 45°).
 pub const PAPER_PSI_START_DEG: [f64; 6] = [72.0, 0.0, 72.0, 0.0, 72.0, 45.0];
 pub const PAPER_PSI_END_DEG: [f64; 6] = [45.0, 45.0, 45.0, -45.0, 45.0, 45.0];
 pub const PAPER_DURATION_S: f64 = 5.0;

@@ -1,5 +1,5 @@
 //! Eqs (1)–(12) against independent routes: finite differences of the forward kinematics, the
-//! closed-form circle of DESIGN.md, continuity at the contact, and the limits σ = 0 and σ = L.
+//! closed-form circle of docs/design.md, continuity at the contact, and the limits σ = 0 and σ = L.
 
 use axode::kinematics::ConstrainedSegment;
 use axode::math::{rot_y, rot_z, so3_log, Mat3, Vec3, THETA_0};

@@ -1,5 +1,5 @@
 //! The twist-estimator seam: how sensed end-disk poses become a sensed twist, and the delay that
-//! costs. DESIGN.md ("The sensed twist is the crux") explains why this is configurable.
+//! costs. docs/design.md ("The sensed twist is the crux") explains why this is configurable.
 
 use super::{BackwardDifference, FitMode, RelativePose, SavitzkyGolay};
 use crate::math::{Mat3, Vec3};
@@ -76,7 +76,7 @@ pub const DEFAULT_ORDER: usize = 2;
 
 impl Default for EstimatorConfig {
     /// A causal quadratic fit over 0.6 s, chosen on the simulated catalogue (docs/decisions.md,
-    /// "Twist estimators"): against DESIGN.md's 0.4 s it cuts the worst detection latency from
+    /// "Twist estimators"): against the first design card's 0.4 s it cuts the worst detection latency from
     /// 1.7 to 0.7 s and misses fewer contacts, for 0.02–0.06 s of median latency. Algorithm 2
     /// scores its own shorter fit (`PipelineConfig::localization_window_s`).
     fn default() -> Self {

@@ -2,7 +2,7 @@
 //! (Bajo & Simaan 2012, Section III, eqs 1–12). With σ = 0 this is the unconstrained
 //! constant-curvature model.
 //!
-//! Convention (DESIGN.md): ψ = (θ_L, δ), θ0 = π/2 is straight, the bending direction in the base
+//! Convention (docs/design.md): ψ = (θ_L, δ), θ0 = π/2 is straight, the bending direction in the base
 //! frame is Rz(−δ)·x̂, and R_g^b = Rz(−δ)·Ry(θ0−θ_L)·Rz(δ).
 
 use crate::math::{cosc, d_cosc, d_sinc, rot_y, rot_z, sinc, Mat3, Vec3, THETA_0};
@@ -168,7 +168,7 @@ pub fn expected_isa(model: &ConstrainedSegment, psi: Psi, psi_dot: PsiDot) -> Op
     isa(&model.end_disk(psi).p_g_in_b, &model.twist(psi, psi_dot))
 }
 
-/// Eqs (1)–(3), with eq (1) read as DESIGN.md corrects it and written in the stable form
+/// Eqs (1)–(3), with eq (1) read as docs/design.md corrects it and written in the stable form
 /// p_c = Rz(−δ_c)·σ·[(1−cos a)/a, 0, sin a/a], a = θ0 − θ_σ = σ(θ0 − θ_L(t_c))/L.
 fn contact_frame(length_m: f64, sigma_m: f64, psi_c: Psi) -> ContactFrame {
     let a = sigma_m / length_m * (THETA_0 - psi_c.theta_l);

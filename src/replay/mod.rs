@@ -1,6 +1,6 @@
 //! Recorded tracker logs (CSV, SI): reading, writing.
 //!
-//! Format (DESIGN.md, "Files and formats / Replay log"): a header naming the columns, in any
+//! Format (docs/design.md, "Files and formats / Replay log"): a header naming the columns, in any
 //! order: `t` (s, strictly increasing); per segment k = 1..=n `theta_l.k`, `delta.k`,
 //! `theta_l_dot.k`, `delta_dot.k` (required); per sensor s = 0..=n, optionally, all 7 of
 //! `sensor<s>.x`, `.y`, `.z` (m), `.qw`, `.qx`, `.qy`, `.qz` (unit quaternion). 7 empty cells

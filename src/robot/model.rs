@@ -1,6 +1,6 @@
 //! The immutable robot description, in SI units, as the rest of axode uses it.
 //!
-//! Frames and numbering follow DESIGN.md: segment k = 1..n is `segments[k - 1]`; disk j of a
+//! Frames and numbering follow docs/design.md: segment k = 1..n is `segments[k - 1]`; disk j of a
 //! segment (j = 1..N) sits at arc length σ = j·L/N along its backbone, j = N is the end disk and
 //! "disk 0" is the segment's base (the previous end disk); sensor 0 is on the base of the robot,
 //! sensor k on the end disk of segment k.

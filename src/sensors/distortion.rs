@@ -45,7 +45,7 @@ impl Workspace {
         }
     }
 
-    /// Where a robot can reach: the cube centred on its base (the world origin, DESIGN.md) with
+    /// Where a robot can reach: the cube centred on its base (the world origin, docs/design.md) with
     /// half-side the robot's total length (at least 1 cm).
     pub fn for_robot(robot: &crate::robot::Robot) -> Self {
         Workspace::cube(Vec3::zeros(), robot.total_length_m().max(0.01))

@@ -74,7 +74,7 @@ impl TrackerPreset {
     /// - Accuracy 1.4 mm / 0.5° RMS: Ascension's 3D Guidance specification for the Model 130
     ///   sensor (the figure Bajo & Simaan's setup and `scenes/robots/bajo2012.toml` quote).
     /// - Jitter 0.1 mm / 0.05° per axis: within the 0.08–0.3 mm of real EM jitter that
-    ///   DESIGN.md collects (Ascension microBIRD 0.08 mm), and the data point DESIGN.md reports
+    ///   docs/design.md collects (Ascension microBIRD 0.08 mm), and the data point docs/design.md reports
     ///   for the paper's robot at 80 Hz.
     /// - Chosen, not published: latency 10 ms, correlation length of the distortion 0.1 m, no
     ///   quantization (the API reports doubles), no dropouts.
@@ -100,7 +100,7 @@ impl TrackerPreset {
     /// - 40 Hz: the Aurora's update rate.
     /// - Accuracy 0.9 mm / 0.3° RMS: NDI's Aurora specification for 6-DOF sensors.
     /// - Jitter 0.2 mm / 0.1° per axis: within the 0.14–0.33 mm of Aurora jitter that
-    ///   DESIGN.md collects.
+    ///   docs/design.md collects.
     /// - Chosen, not published: latency 25 ms (one frame), correlation length of the
     ///   distortion 0.1 m, no quantization, no dropouts.
     pub fn aurora() -> Self {

@@ -111,7 +111,7 @@ pub fn equal_gap_poses(robot: &Robot, layout: &Layout, psi: &[Psi]) -> Vec<Iso3>
 }
 
 /// The calibrated actuation unit: the length of each actuator (in `actuator_paths` order) at
-/// which the simulated chain takes the constant-curvature shape of ψ. DESIGN.md explains why
+/// which the simulated chain takes the constant-curvature shape of ψ. docs/design.md explains why
 /// eq (13) alone, made for a continuous backbone, misses by a degree on a chain of disks.
 pub fn calibrated_lengths_m(robot: &Robot, psi: &[Psi]) -> Vec<f64> {
     let layout = Layout::new(robot);

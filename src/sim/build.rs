@@ -77,9 +77,9 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
     let ip = &mut world.integration_parameters;
     ip.dt = config.dt_s;
     ip.num_solver_iterations = config.solver_iterations;
-    // Millimetre-scale contacts in metres (DESIGN.md: parry's tolerances are absolute).
+    // Millimetre-scale contacts in metres (docs/design.md: parry's tolerances are absolute).
     ip.length_unit = 1e-3;
-    // Stiff contacts that correct penetration quickly: DESIGN.md measured ~1 µm with these.
+    // Stiff contacts that correct penetration quickly: ~1 µm measured with these (docs/design.md).
     ip.normalized_max_corrective_velocity = config.contact_max_corrective_velocity;
     ip.contact_softness.natural_frequency = config.contact_frequency_hz;
     ip.static_contact_softness.natural_frequency = config.contact_frequency_hz;

@@ -26,7 +26,7 @@ pub struct ContactTruth {
 }
 
 /// A contact counts as touching within this signed distance, m ("active" contacts include
-/// speculative ones millimetres away; DESIGN.md).
+/// speculative ones millimetres away; docs/design.md).
 pub const TOUCH_TOLERANCE_M: f64 = 1e-5;
 
 /// Every touching contact in the world now.

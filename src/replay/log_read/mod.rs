@@ -1,6 +1,6 @@
 //! Reading a replay log (CSV, SI) into [`Sample`]s.
 //!
-//! The format (DESIGN.md, "Replay log"): one row per sample under a header naming the columns;
+//! The format (docs/design.md, "Replay log"): one row per sample under a header naming the columns;
 //! column order is free, matching is by exact name after trimming whitespace:
 //!
 //! * `t` (s), strictly increasing;

@@ -243,7 +243,7 @@ impl Simulator {
     }
 
     /// The ball joint's coordinates integrate angular velocity, so a spring on them drifts once
-    /// the bending plane turns (DESIGN.md). Each step the rest value is moved so that the spring
+    /// the bending plane turns (docs/design.md). Each step the rest value is moved so that the spring
     /// acts on the true rotation of the joint: rest = coordinate − log(R_joint).
     fn reanchor_springs(&mut self) {
         for g in 1..self.joints.len() {
