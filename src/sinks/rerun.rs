@@ -8,6 +8,7 @@
 //! `docs/decisions.md` ("Rerun recordings").
 
 mod axode;
+mod blueprint;
 mod columns;
 mod frames;
 mod layout;
@@ -206,7 +207,7 @@ impl RunObserver for RerunSink {
             .map(|k| Series::new(layout::epsilon_path(k)))
             .collect();
         self.robot = Some(robot.clone());
-        let r = layout::send_blueprint(&self.rec, n)
+        let r = blueprint::send(&self.rec, robot)
             .and_then(|()| layout::log_static(&self.rec, robot))
             .and_then(|()| shapes::log_obstacles(&self.rec, obstacles));
         self.keep(r);

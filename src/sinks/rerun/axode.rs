@@ -1,11 +1,12 @@
-//! An axode that builds up: every sample's ISA stays drawn as a short line through its point.
+//! A segment's axode over time: every sample's ISA is one row of its entity, a short line
+//! through its point along ω̂, at the sample's instant.
 //!
-//! Rerun shows an entity's latest value, so a single entity would show one axis at a time, and
-//! re-logging the whole growing list every sample costs O(n²). Instead the lines are kept in
-//! blocks of [`BLOCK`] samples: `…/expected/b0007` holds samples 224–255, each of its rows
-//! holding the block's lines up to that sample; earlier blocks keep their last (full) state.
-//! The viewer then shows at any instant every axis up to it, and the data is O(n·BLOCK). Rows
-//! are sent as columns every [`SEND_EVERY`] samples (see `columns.rs` for why).
+//! Rerun shows an entity's latest row unless the view gives it a visible time range. The
+//! blueprint (`blueprint.rs`) gives these entities one of the segment's detection window, so the
+//! 3-D view shows the axes of the last window (the ruled surface being swept now) beside the
+//! robot's present pose; the recording holds every axis, and widening the range in the viewer
+//! shows the whole run's. Rows are sent as columns every [`SEND_EVERY`] samples (see
+//! `columns.rs` for why).
 
 use super::layout;
 use super::style::{self, Rgba, TIMELINE};
@@ -14,9 +15,6 @@ use crate::math::Iso3;
 use crate::robot::Robot;
 use crate::screw::Isa;
 use ::rerun::{RecordingStream, TimeColumn};
-
-/// Samples per block entity.
-const BLOCK: usize = 32;
 
 /// ISAs whose point lies farther than this many robot lengths from the base are not drawn: near
 /// rest (ω → 0) the axis runs off to infinity and would only stretch the view.
@@ -47,31 +45,31 @@ impl Sizes {
 /// Rows sent per chunk: a viewer sees new lines within this many samples.
 const SEND_EVERY: usize = 16;
 
+/// A gated axis is drawn this fraction of an open-gate axis's length.
+const GATED_LENGTH_FRACTION: f64 = 0.4;
+
 /// One segment's expected or sensed axode.
 #[derive(Debug)]
 pub struct AxodeTrail {
     path: String,
     colour: Rgba,
-    block: usize,
-    /// The current block's lines and colours.
+    /// Whether the entity's look (the line radius) is logged.
+    styled: bool,
+    /// Rows not sent yet: instant, line, colour.
+    times_s: Vec<f64>,
     strips: Vec<[[f32; 3]; 2]>,
     colours: Vec<Rgba>,
-    /// Instants of the block's rows not sent yet (the last `pending.len()` lines).
-    pending: Vec<f64>,
 }
-
-/// A gated axis is drawn this fraction of an open-gate axis's length.
-const GATED_LENGTH_FRACTION: f64 = 0.4;
 
 impl AxodeTrail {
     fn new(path: String, colour: Rgba) -> Self {
         Self {
             path,
             colour,
-            block: 0,
-            strips: Vec::with_capacity(BLOCK),
-            colours: Vec::with_capacity(BLOCK),
-            pending: Vec::with_capacity(SEND_EVERY),
+            styled: false,
+            times_s: Vec::with_capacity(SEND_EVERY),
+            strips: Vec::with_capacity(SEND_EVERY),
+            colours: Vec::with_capacity(SEND_EVERY),
         }
     }
 
@@ -83,10 +81,6 @@ impl AxodeTrail {
     /// `world/axode/seg{k}/sensed`: the ISA of the estimated twist.
     pub fn sensed(k: usize) -> Self {
         Self::new(layout::axode_path(k, "sensed"), style::SENSED)
-    }
-
-    fn block_path(&self) -> String {
-        format!("{}/b{:04}", self.path, self.block)
     }
 
     /// Adds one ISA at `t_s` (expressed in the segment base frame `base`, given in {W}) as a
@@ -118,50 +112,36 @@ impl AxodeTrail {
         if !(point.coords.norm() <= reach_m && dir.iter().all(|x| x.is_finite())) {
             return Ok(());
         }
-        if self.strips.len() == BLOCK {
-            self.flush(rec)?;
-            self.block += 1;
-            self.strips.clear();
-            self.colours.clear();
-        }
-        if self.strips.is_empty() {
+        if !self.styled {
+            self.styled = true;
             let look = ::rerun::LineStrips3D::update_fields().with_radii([style::AXODE_RADIUS_M]);
-            rec.log_static(self.block_path(), &look)
+            rec.log_static(self.path.as_str(), &look)
                 .map_err(RerunError::log)?;
         }
         let a = point.coords - dir * half_m;
         let b = point.coords + dir * half_m;
+        self.times_s.push(t_s);
         self.strips.push([style::v3(&a), style::v3(&b)]);
         self.colours
             .push(if gate_open { self.colour } else { style::GATED });
-        self.pending.push(t_s);
-        if self.pending.len() >= SEND_EVERY {
+        if self.times_s.len() >= SEND_EVERY {
             self.flush(rec)?;
         }
         Ok(())
     }
 
-    /// Sends the pending rows, each holding the block's lines up to its own.
+    /// Sends the pending rows, one line each.
     pub fn flush(&mut self, rec: &RecordingStream) -> Result<(), RerunError> {
-        if self.pending.is_empty() {
+        if self.times_s.is_empty() {
             return Ok(());
         }
-        let n = self.strips.len();
-        let first = n - self.pending.len();
-        let per_row: Vec<usize> = (first + 1..=n).collect();
-        let strips = per_row
-            .iter()
-            .flat_map(|&m| self.strips[..m].iter().copied());
-        let colours = per_row
-            .iter()
-            .flat_map(|&m| self.colours[..m].iter().copied());
         let columns = ::rerun::LineStrips3D::update_fields()
-            .with_strips(strips)
-            .with_colors(colours)
-            .columns(per_row.iter().copied())
+            .with_strips(self.strips.drain(..))
+            .with_colors(self.colours.drain(..))
+            .columns_of_unit_batches()
             .map_err(RerunError::log)?;
-        let times = TimeColumn::new_duration_secs(TIMELINE, self.pending.drain(..));
-        rec.send_columns(self.block_path(), [times], columns)
+        let times = TimeColumn::new_duration_secs(TIMELINE, self.times_s.drain(..));
+        rec.send_columns(self.path.as_str(), [times], columns)
             .map_err(RerunError::log)
     }
 }

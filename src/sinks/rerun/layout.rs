@@ -1,13 +1,9 @@
-//! Where things go in a recording: the entity paths, what is logged once (static), and the
-//! blueprint that lays the 3-D view beside one μ_k plot per segment and the event log.
+//! Where things go in a recording: the entity paths and what is logged once (static); the
+//! layout that shows them is in `blueprint.rs`.
 
 use super::style::{self, Rgba};
 use super::RerunError;
 use crate::robot::Robot;
-use ::rerun::blueprint::{
-    Blueprint, BlueprintActivation, ContainerLike, Spatial3DView, TextLogView, TimeSeriesView,
-    Vertical,
-};
 use ::rerun::RecordingStream;
 
 pub const WORLD: &str = "world";
@@ -130,28 +126,4 @@ pub fn log_static(rec: &RecordingStream, robot: &Robot) -> Result<(), RerunError
         rec.log_static(gated_path(k), &gated).map_err(err)?;
     }
     Ok(())
-}
-
-/// The 3-D world on the left; on the right one μ_k/ε_k plot per segment above the event log.
-pub fn send_blueprint(rec: &RecordingStream, n_segments: usize) -> Result<(), RerunError> {
-    let mut right: Vec<ContainerLike> = (1..=n_segments)
-        .map(|k| {
-            TimeSeriesView::new(format!("segment {k}: μ_{k} vs ε_{k} [m]"))
-                .with_origin(smd_path(k))
-                .with_contents(["+ $origin/**", "- $origin/gated"])
-                .into()
-        })
-        .collect();
-    right.push(
-        TextLogView::new("events")
-            .with_origin(EVENTS)
-            .with_contents(["+ $origin/**", "- $origin/windows"])
-            .into(),
-    );
-    let world: ContainerLike = Spatial3DView::new("world").with_origin(WORLD).into();
-    let root = ::rerun::blueprint::Horizontal::new([world, Vertical::new(right).into()])
-        .with_column_shares([0.6, 0.4]);
-    Blueprint::new(root)
-        .send(rec, BlueprintActivation::default())
-        .map_err(err)
 }
