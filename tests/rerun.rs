@@ -11,6 +11,8 @@ use axode::scenario::Scenario;
 use axode::sinks::rerun::RerunSink;
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::external::re_log_types::StoreKind;
+use rerun::external::re_sdk_types::blueprint::archetypes::{ViewBlueprint, VisibleTimeRanges};
+use rerun::external::re_sdk_types::datatypes::{TimeInt, TimeRangeBoundary};
 use rerun::log::{Chunk, LogMsg};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -23,11 +25,35 @@ const LOG: &str = concat!(
     "/scenes/logs/bajo2012-seg2-disk4.csv"
 );
 
-/// What a recording holds, per entity path of the recording store (not the blueprint's).
+/// What one entity of the recording store holds.
+#[derive(Default)]
+struct Entity {
+    rows: u64,
+    scalars: u64,
+    /// The rows' instants on `sim_time`, ns, in order (none for static rows).
+    times_ns: Vec<i64>,
+    /// Text log entries: instant (ns) and text.
+    texts: Vec<(i64, String)>,
+}
+
+/// What a recording holds: the recording store by entity path, and the blueprint.
 #[derive(Default)]
 struct Contents {
-    /// Entity path → (rows, scalar values, text log entries, whether any row is on sim_time).
-    entities: BTreeMap<String, (u64, u64, u64, bool)>,
+    entities: BTreeMap<String, Entity>,
+    /// The blueprint stores' chunks, and the stores.
+    blueprint: Vec<Chunk>,
+    blueprint_stores: Vec<rerun::external::re_log_types::StoreId>,
+    /// The blueprint activation commands sent (the blueprint's store and whether it is made
+    /// active).
+    activations: Vec<(rerun::external::re_log_types::StoreId, bool)>,
+}
+
+fn path_of(chunk: &Chunk) -> String {
+    chunk
+        .entity_path()
+        .to_string()
+        .trim_start_matches('/')
+        .to_string()
 }
 
 impl Contents {
@@ -36,27 +62,42 @@ impl Contents {
         let scalar = rerun::Scalars::descriptor_scalars().component;
         let text = rerun::TextLog::descriptor_text().component;
         for msg in msgs {
-            let LogMsg::ArrowMsg(store, arrow) = msg else {
-                continue;
+            let (store, arrow) = match msg {
+                LogMsg::ArrowMsg(store, arrow) => (store, arrow),
+                LogMsg::BlueprintActivationCommand(cmd) => {
+                    c.activations.push((cmd.blueprint_id, cmd.make_active));
+                    continue;
+                }
+                LogMsg::SetStoreInfo(_) => continue,
             };
-            if store.kind() != StoreKind::Recording {
+            let chunk = Chunk::from_arrow_msg(&arrow).expect("a valid chunk");
+            if store.kind() == StoreKind::Blueprint {
+                if !c.blueprint_stores.contains(&store) {
+                    c.blueprint_stores.push(store);
+                }
+                c.blueprint.push(chunk);
                 continue;
             }
-            let chunk = Chunk::from_arrow_msg(&arrow).expect("a valid chunk");
-            let e = c
-                .entities
-                .entry(
-                    chunk
-                        .entity_path()
-                        .to_string()
-                        .trim_start_matches('/')
-                        .to_string(),
-                )
-                .or_default();
-            e.0 += chunk.num_rows() as u64;
-            e.1 += chunk.num_events_for_component(scalar).unwrap_or(0);
-            e.2 += chunk.num_events_for_component(text).unwrap_or(0);
-            e.3 |= chunk.timelines().keys().any(|t| t.as_str() == "sim_time");
+            let e = c.entities.entry(path_of(&chunk)).or_default();
+            e.rows += chunk.num_rows() as u64;
+            e.scalars += chunk.num_events_for_component(scalar).unwrap_or(0);
+            let times: Vec<i64> = chunk
+                .timelines()
+                .iter()
+                .find(|(name, _)| name.as_str() == "sim_time")
+                .map(|(_, col)| col.times_raw().to_vec())
+                .unwrap_or_default();
+            let entries = chunk.iter_component::<rerun::components::Text>(text);
+            for (t, batch) in times.iter().zip(entries) {
+                for entry in batch.as_slice() {
+                    e.texts.push((*t, entry.as_str().to_string()));
+                }
+            }
+            e.times_ns.extend(times);
+        }
+        for e in c.entities.values_mut() {
+            e.times_ns.sort_unstable();
+            e.texts.sort();
         }
         c
     }
@@ -71,16 +112,35 @@ impl Contents {
     }
 
     fn scalars(&self, path: &str) -> u64 {
-        self.entities.get(path).map_or(0, |e| e.1)
+        self.entities.get(path).map_or(0, |e| e.scalars)
     }
 
-    fn texts(&self, path: &str) -> u64 {
-        self.entities.get(path).map_or(0, |e| e.2)
+    fn texts(&self, path: &str) -> &[(i64, String)] {
+        self.entities.get(path).map_or(&[], |e| &e.texts)
+    }
+
+    /// The instants of an entity's rows on `sim_time`, ns.
+    fn times_ns(&self, path: &str) -> &[i64] {
+        self.entities.get(path).map_or(&[], |e| &e.times_ns)
     }
 
     fn missing<'a>(&self, paths: &[&'a str]) -> Vec<&'a str> {
         paths.iter().copied().filter(|p| !self.has(p)).collect()
     }
+
+    /// The blueprint's entity paths holding `component`.
+    fn blueprint_paths_with(&self, component: rerun::ComponentIdentifier) -> Vec<String> {
+        self.blueprint
+            .iter()
+            .filter(|c| c.num_events_for_component(component).unwrap_or(0) > 0)
+            .map(path_of)
+            .collect()
+    }
+}
+
+/// `t_s` as a `sim_time` instant (ns), as the sink logs it.
+fn ns(t_s: f64) -> i64 {
+    (t_s * 1e9).round() as i64
 }
 
 /// A sink writing into memory, and the storage to read it back from.
@@ -121,6 +181,8 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
         paths.extend((1..=seg.disks).map(|j| format!("world/robot/seg{k}/disk{j}")));
         paths.push(format!("plots/smd/seg{k}"));
         paths.push(format!("plots/smd/seg{k}/epsilon"));
+        paths.push(format!("world/axode/seg{k}/expected"));
+        paths.push(format!("world/axode/seg{k}/sensed"));
     }
     for s in &robot.sensors {
         paths.push(format!("world/sensors/{}", s.id));
@@ -128,21 +190,92 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
     }
     let paths: Vec<&str> = paths.iter().map(String::as_str).collect();
     assert_eq!(c.missing(&paths), Vec::<&str>::new());
+
+    // One true pose per tracker sample the pipeline received, at its acquisition instant; the
+    // measured ones lack exactly the run's dropouts.
+    let samples = result.results.source.samples;
+    assert!(samples > 100, "{samples} samples");
+    let tracker_ns: Vec<i64> = result.contacts[..samples]
+        .iter()
+        .map(|(t, _)| ns(*t))
+        .collect();
+    let mut lost = 0;
+    for s in &robot.sensors {
+        let truth = c.times_ns(&format!("world/sensors_truth/{}", s.id));
+        assert_eq!(truth, tracker_ns.as_slice(), "sensor {}", s.id);
+        let measured = c.times_ns(&format!("world/sensors/{}", s.id));
+        assert!(
+            measured.iter().all(|t| tracker_ns.binary_search(t).is_ok()),
+            "sensor {}: measured poses at tracker instants",
+            s.id
+        );
+        lost += truth.len() - measured.len();
+    }
+    assert_eq!(lost, result.results.source.dropouts, "dropouts");
+
+    // μ_k and ε_k at every record's instant; each axode at most one line per record, at
+    // records' instants.
     for k in 1..=robot.n_segments() {
+        let records: Vec<i64> = result.mu[k - 1].iter().map(|r| ns(r.step.t_s)).collect();
+        assert!(
+            records.len() > 100,
+            "segment {k}: {} records",
+            records.len()
+        );
+        let n = records.len() as u64;
+        assert_eq!(c.scalars(&format!("plots/smd/seg{k}")), n, "μ_{k}");
+        assert_eq!(c.times_ns(&format!("plots/smd/seg{k}")), records.as_slice());
+        assert_eq!(c.scalars(&format!("plots/smd/seg{k}/epsilon")), n, "ε_{k}");
         for which in ["expected", "sensed"] {
+            let lines = c.times_ns(&format!("world/axode/seg{k}/{which}"));
             assert!(
-                c.has_under(&format!("world/axode/seg{k}/{which}")),
+                !lines.is_empty() && lines.len() <= records.len(),
                 "seg{k} {which}"
             );
+            assert!(
+                lines.iter().all(|t| records.binary_search(t).is_ok()),
+                "seg{k} {which}: lines at records' instants"
+            );
         }
-        let records = result.mu[k - 1].len() as u64;
-        assert!(records > 100, "segment {k}: {records} records");
-        assert_eq!(c.scalars(&format!("plots/smd/seg{k}")), records, "μ_{k}");
-        assert_eq!(
-            c.scalars(&format!("plots/smd/seg{k}/epsilon")),
-            records,
-            "ε_{k}"
-        );
+    }
+
+    // The robot at most every 10 ms of the 5 s.
+    let disk = c.times_ns("world/robot/seg2/disk4");
+    assert!(disk.windows(2).all(|w| w[1] - w[0] >= ns(0.01) - 2));
+    assert!(disk.len() >= 450, "{} robot poses", disk.len());
+
+    // The events at the instants of the results document and the ground truth.
+    let events = c.texts("events");
+    let at = |t_s: f64, what: &str| {
+        events
+            .iter()
+            .any(|(t, text)| *t == ns(t_s) && text.contains(what))
+    };
+    assert!(!result.ground_truth.is_empty());
+    for truth in &result.ground_truth {
+        let what = format!("segment {}: first true contact", truth.segment);
+        assert!(at(truth.first_contact_s, &what), "{what}: {events:?}");
+    }
+    let detected: Vec<_> = result
+        .results
+        .segments
+        .iter()
+        .filter(|s| s.detected)
+        .collect();
+    assert!(!detected.is_empty(), "single-seg2 detects a contact");
+    let detections = events.iter().filter(|(_, t)| t.contains("DETECTED"));
+    assert_eq!(detections.count(), detected.len(), "{events:?}");
+    for seg in &detected {
+        let k = seg.segment;
+        let (start, det) = (seg.window_start_s.unwrap(), seg.detected_at_s.unwrap());
+        let what = format!("segment {k}: contact DETECTED");
+        assert!(at(det, &what), "{what} at {det} s: {events:?}");
+        let what = format!("segment {k}: detection window started");
+        assert!(at(start, &what), "{what} at {start} s: {events:?}");
+        if let Some(l) = &seg.localization {
+            let what = format!("segment {k}: localized at disk {}", l.disk);
+            assert!(at(det, &what), "{what}: {events:?}");
+        }
     }
     let localized = result
         .results
@@ -151,12 +284,15 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
         .any(|s| s.localization.is_some());
     assert!(localized, "single-seg2 localizes a contact");
     assert!(c.has("world/contacts/estimate"));
-    // First true contact, a window start, a detection, a localization at least.
-    assert!(c.texts("events") >= 4, "{} events", c.texts("events"));
-    assert!(
-        c.entities["world/robot/seg2/disk4"].3,
-        "poses are on sim_time"
-    );
+
+    // Every entity the blueprint gives a time range is one the recording holds.
+    for path in c.blueprint_paths_with(VisibleTimeRanges::descriptor_ranges().component) {
+        let entity = path
+            .split_once("/ViewContents/overrides/")
+            .and_then(|(_, e)| e.strip_suffix("/visualizers"))
+            .unwrap_or_else(|| panic!("{path}"));
+        assert!(c.has(entity), "{entity}");
+    }
 }
 
 #[test]
@@ -196,8 +332,8 @@ fn a_replay_records_the_measured_disks_model_backbone_axodes_and_smd() {
     assert!(!c.has("world/contacts/truth"));
     assert!(!c.has("world/robot/seg2/disk3"));
     for k in 1..=robot.n_segments() {
-        assert!(c.has_under(&format!("world/axode/seg{k}/expected")));
-        assert!(c.has_under(&format!("world/axode/seg{k}/sensed")));
+        assert!(c.has(&format!("world/axode/seg{k}/expected")));
+        assert!(c.has(&format!("world/axode/seg{k}/sensed")));
         let records = run.pipeline.records(k).len() as u64;
         assert!(records > 100);
         assert_eq!(c.scalars(&format!("plots/smd/seg{k}")), records, "μ_{k}");
@@ -208,7 +344,75 @@ fn a_replay_records_the_measured_disks_model_backbone_axodes_and_smd() {
         );
     }
     // Window start, detection, localization of segment 2.
-    assert!(c.texts("events") >= 3);
+    assert!(c.texts("events").len() >= 3, "{:?}", c.texts("events"));
+}
+
+/// The blueprint is sent and made active; its 3-D view shows the present (no view-wide time
+/// range) except each segment's two axodes, which show the last detection window Q_k up to the
+/// time cursor on `sim_time`.
+#[test]
+fn the_blueprint_shows_each_axode_over_its_detection_window_and_the_rest_at_the_cursor() {
+    let robot = Robot::load(Path::new(ROBOT)).unwrap();
+    let (mut sink, storage) = memory_sink();
+    sink.start(&robot, &[]);
+    let c = finish(sink, &storage);
+
+    // One blueprint, sent whole and then made active.
+    assert_eq!(c.blueprint_stores.len(), 1, "{:?}", c.blueprint_stores);
+    assert_eq!(c.activations, vec![(c.blueprint_stores[0].clone(), true)]);
+
+    let class = ViewBlueprint::descriptor_class_identifier().component;
+    let views_3d: Vec<String> = c
+        .blueprint
+        .iter()
+        .filter(|ch| {
+            ch.iter_component::<rerun::blueprint::components::ViewClass>(class)
+                .any(|b| b.as_slice().iter().any(|v| v.0.as_str() == "3D"))
+        })
+        .map(path_of)
+        .collect();
+    assert_eq!(views_3d.len(), 1, "{views_3d:?}");
+    let view = &views_3d[0];
+
+    let ranges = VisibleTimeRanges::descriptor_ranges().component;
+    let mut with_ranges = c.blueprint_paths_with(ranges);
+    with_ranges.sort();
+    let mut expected: Vec<String> = (1..=robot.n_segments())
+        .flat_map(|k| {
+            ["expected", "sensed"].map(|which| {
+                format!("{view}/ViewContents/overrides/world/axode/seg{k}/{which}/visualizers")
+            })
+        })
+        .collect();
+    expected.sort();
+    // Nothing else has a range: not the 3-D view as a whole (`{view}/VisibleTimeRanges`), so
+    // the robot, obstacles and contacts show their latest state.
+    assert_eq!(with_ranges, expected);
+
+    for chunk in &c.blueprint {
+        let path = path_of(chunk);
+        let Some(k) = path
+            .split("/seg")
+            .nth(1)
+            .and_then(|r| r.split('/').next())
+            .and_then(|k| k.parse::<usize>().ok())
+        else {
+            continue;
+        };
+        let q_ns = ns(robot.segments[k - 1].detection.window_s);
+        let found: Vec<_> = chunk
+            .iter_component::<rerun::blueprint::components::VisibleTimeRange>(ranges)
+            .flat_map(|b| b.as_slice().to_vec())
+            .collect();
+        assert_eq!(found.len(), 1, "{path}");
+        let r = &found[0].0;
+        assert_eq!(r.timeline.as_str(), "sim_time", "{path}");
+        assert_eq!(
+            r.range.start,
+            TimeRangeBoundary::CursorRelative(TimeInt(-q_ns))
+        );
+        assert_eq!(r.range.end, TimeRangeBoundary::AT_CURSOR, "{path}");
+    }
 }
 
 /// The observer changes nothing: the results are the same with and without a recording.
@@ -263,7 +467,7 @@ fn replay_save_writes_an_rrd_file_the_decoder_reads_back() {
         c.missing(&["world/robot/backbone", "plots/smd/seg2", "events"]),
         Vec::<&str>::new()
     );
-    assert!(c.has_under("world/axode/seg2/sensed"));
+    assert!(c.has("world/axode/seg2/sensed"));
 }
 
 #[test]
