@@ -43,7 +43,7 @@ pub fn recent(window_s: f64) -> VisibleTimeRange {
 }
 
 /// Which entities of the 3-D view show a time range rather than the present: both axodes of
-/// every segment k, over its detection window Q_k (the robot file's; a `--window-q-s` override
+/// every segment k, over its detection window Q_k (the robot file's; a `--q-s` override
 /// is not seen by an observer, and the range only has to be about a window).
 pub fn recent_entities(robot: &Robot) -> Vec<(String, f64)> {
     robot
