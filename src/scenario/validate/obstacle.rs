@@ -37,32 +37,12 @@ pub(crate) fn inline_obstacle(
 ) -> Result<Obstacle, ScenarioError> {
     const OPEN: &str = "obstacle = [{ ";
     let text = format!("{OPEN}{table} }}]");
-    let in_table = |e: ScenarioError| match e {
-        ScenarioError::Parse {
-            path,
-            line,
-            column,
-            message,
-        } => ScenarioError::Parse {
-            path,
-            line,
-            column: column.saturating_sub(OPEN.len()).max(1),
-            message,
-        },
-        ScenarioError::Invalid {
-            path,
-            line,
-            column,
-            field,
-            message,
-        } => ScenarioError::Invalid {
-            path,
-            line,
-            column: column.saturating_sub(OPEN.len()).max(1),
-            field,
-            message,
-        },
-        other => other,
+    let in_table = |mut e: ScenarioError| {
+        if let ScenarioError::Parse { column, .. } | ScenarioError::Invalid { column, .. } = &mut e
+        {
+            *column = column.saturating_sub(OPEN.len()).max(1);
+        }
+        e
     };
     let raw = crate::scenario::schema::parse(&text, origin).map_err(in_table)?;
     let cx = Ctx {
