@@ -10,7 +10,7 @@ use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
 use crate::scenario::{Reaction, Scenario};
 use crate::sensors::{SensorError, TrackerSample, TrackerSystem};
-use crate::sim::{Obstacle, ObstacleError, SimConfig, SimError, Simulator};
+use crate::sim::{ContactTruth, Obstacle, ObstacleError, SimConfig, SimError, Simulator, Snapshot};
 use std::collections::VecDeque;
 
 /// Simulated time before t = 0 in which the robot goes from straight to ψ(0) and settles, s.
@@ -119,15 +119,7 @@ pub(super) fn run_trial(
     let config = scenario.physics.apply(SimConfig::default());
     let dt_s = config.dt_s;
     let mut sim = Simulator::new(robot, config).map_err(sim_err)?;
-
-    // Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts.
-    let psi0 = scenario.trajectory.at(0.0).0;
-    while sim.t_s() < PREROLL_RAMP_S + PREROLL_HOLD_S - 0.5 * dt_s {
-        let now = crate::kinematics::preroll_psi(&psi0, sim.t_s(), PREROLL_RAMP_S);
-        sim.set_command(&now).map_err(sim_err)?;
-        sim.step().map_err(sim_err)?;
-    }
-    let t0 = sim.t_s();
+    let t0 = preroll(&mut sim, scenario, dt_s).map_err(sim_err)?;
 
     for obstacle in obstacles {
         sim.add_obstacle(obstacle)
@@ -139,7 +131,6 @@ pub(super) fn run_trial(
     observer.start(robot, obstacles);
 
     let preset = &scenario.sensors.tracker;
-    let tracker_latency_s = preset.latency_s;
     let mut trackers =
         TrackerSystem::new(robot, preset, seed).map_err(|source| RunError::Sensors {
             scenario: name.clone(),
@@ -149,8 +140,7 @@ pub(super) fn run_trial(
         scenario: name.clone(),
         source,
     };
-    let pipeline_config = scenario.pipeline.clone();
-    let mut pipeline = Pipeline::new(robot, &pipeline_config).map_err(pipe_err)?;
+    let mut pipeline = Pipeline::new(robot, &scenario.pipeline).map_err(pipe_err)?;
 
     let mut command = Command {
         scenario,
@@ -158,8 +148,7 @@ pub(super) fn run_trial(
     };
     let mut queue: VecDeque<TrackerSample> = VecDeque::new();
     let mut truth: Vec<Option<GroundTruth>> = vec![None; robot.n_segments()];
-    let mut contacts_timeline = Vec::new();
-    let (mut samples, mut dropouts, mut sample_times) = (0usize, 0usize, Vec::new());
+    let mut tally = Tally::default();
     let mut t = 0.0;
     while t < until_s.min(scenario.duration_s) - 0.5 * dt_s {
         sim.set_command(&command.at(t).0).map_err(sim_err)?;
@@ -167,35 +156,16 @@ pub(super) fn run_trial(
         t = sim.t_s() - t0;
         let mut snap = sim.snapshot();
         snap.t_s = t;
-        for (k, first) in sim.first_contact_s().iter().enumerate() {
-            if let (Some(t_c), None) = (first, &truth[k]) {
-                if let Some(c) = snap.contacts.iter().find(|c| c.segment == k + 1) {
-                    truth[k] = Some(GroundTruth {
-                        segment: k + 1,
-                        first_contact_s: t_c - t0,
-                        disk: c.disk,
-                        sigma_m: c.sigma_m,
-                    });
-                    observer.first_contact(truth[k].as_ref().expect("just set"));
-                }
-            }
-        }
+        record_first_contacts(&sim, &snap, t0, &mut truth, observer);
         observer.physics_step(&snap);
         for s in trackers.observe(&snap) {
-            contacts_timeline.push((s.t_s, snap.contacts.clone()));
+            tally.contacts.push((s.t_s, snap.contacts.clone()));
             queue.push_back(s);
         }
         while queue.front().is_some_and(|s| s.delivered_s <= t + 1e-12) {
             let s = queue.pop_front().expect("checked");
             let (psi, psi_dot) = command.at(s.t_s);
-            dropouts += s
-                .poses
-                .iter()
-                .zip(&s.truth)
-                .filter(|(p, t)| p.is_none() && t.is_some())
-                .count();
-            samples += 1;
-            sample_times.push(s.t_s);
+            tally.count(&s);
             observer.tracker_sample(&s);
             let sample = Sample {
                 t_s: s.t_s,
@@ -210,26 +180,105 @@ pub(super) fn run_trial(
             observer.pipeline_step(&sample, &new_records(&pipeline, &before));
             for e in &events {
                 observer.event(e);
-            }
-            for e in events {
                 if let PipelineEvent::Detected { segment, .. } = e {
-                    match scenario.reaction {
-                        Reaction::None => {}
-                        Reaction::StopSegment => command.freeze(segment, t),
-                        Reaction::HoldAll => {
-                            for k in 1..=robot.n_segments() {
-                                command.freeze(k, t);
-                            }
-                        }
-                    }
+                    react(&mut command, *segment, t, robot.n_segments());
                 }
             }
         }
     }
+    Ok(trial_result(
+        scenario, robot, trial, seed, &pipeline, truth, tally,
+    ))
+}
 
-    let period = median_spacing_s(&sample_times);
+/// Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts; returns the
+/// simulator time at which scenario time 0 begins.
+fn preroll(sim: &mut Simulator, scenario: &Scenario, dt_s: f64) -> Result<f64, SimError> {
+    let psi0 = scenario.trajectory.at(0.0).0;
+    while sim.t_s() < PREROLL_RAMP_S + PREROLL_HOLD_S - 0.5 * dt_s {
+        let now = crate::kinematics::preroll_psi(&psi0, sim.t_s(), PREROLL_RAMP_S);
+        sim.set_command(&now)?;
+        sim.step()?;
+    }
+    Ok(sim.t_s())
+}
+
+/// Records the first true contact of every segment that has just had one (scenario time, from
+/// the simulator time `t0` at which the scenario started).
+fn record_first_contacts(
+    sim: &Simulator,
+    snap: &Snapshot,
+    t0: f64,
+    truth: &mut [Option<GroundTruth>],
+    observer: &mut dyn RunObserver,
+) {
+    for (k, first) in sim.first_contact_s().iter().enumerate() {
+        if let (Some(t_c), None) = (first, &truth[k]) {
+            if let Some(c) = snap.contacts.iter().find(|c| c.segment == k + 1) {
+                let g = GroundTruth {
+                    segment: k + 1,
+                    first_contact_s: t_c - t0,
+                    disk: c.disk,
+                    sigma_m: c.sigma_m,
+                };
+                observer.first_contact(&g);
+                truth[k] = Some(g);
+            }
+        }
+    }
+}
+
+/// The scenario's reaction to a detection on `segment` at `t_s`.
+fn react(command: &mut Command<'_>, segment: usize, t_s: f64, n_segments: usize) {
+    match command.scenario.reaction {
+        Reaction::None => {}
+        Reaction::StopSegment => command.freeze(segment, t_s),
+        Reaction::HoldAll => {
+            for k in 1..=n_segments {
+                command.freeze(k, t_s);
+            }
+        }
+    }
+}
+
+/// What the loop counts of the delivered samples, for the results document.
+#[derive(Default)]
+struct Tally {
+    samples: usize,
+    /// Sensor samples missing where the sensor truly existed.
+    dropouts: usize,
+    sample_times: Vec<f64>,
+    /// The touching contacts at every tracker sample instant.
+    contacts: Vec<(f64, Vec<ContactTruth>)>,
+}
+
+impl Tally {
+    fn count(&mut self, s: &TrackerSample) {
+        self.dropouts += s
+            .poses
+            .iter()
+            .zip(&s.truth)
+            .filter(|(p, t)| p.is_none() && t.is_some())
+            .count();
+        self.samples += 1;
+        self.sample_times.push(s.t_s);
+    }
+}
+
+/// The trial's results document, ground truth and latencies.
+fn trial_result(
+    scenario: &Scenario,
+    robot: &Robot,
+    trial: usize,
+    seed: u64,
+    pipeline: &Pipeline,
+    truth: Vec<Option<GroundTruth>>,
+    tally: Tally,
+) -> TrialResult {
+    let tracker_latency_s = scenario.sensors.tracker.latency_s;
+    let period = median_spacing_s(&tally.sample_times);
     let info = PipelineInfo {
-        config: pipeline_config,
+        config: scenario.pipeline.clone(),
         estimator_name: pipeline.estimator_name(),
         estimator_delay_s: pipeline.estimator_delay_s(period),
     };
@@ -237,8 +286,8 @@ pub(super) fn run_trial(
         robot: robot.name.clone(),
         robot_file: scenario.robot_file.display().to_string(),
         log_file: None,
-        samples,
-        dropouts,
+        samples: tally.samples,
+        dropouts: tally.dropouts,
         sample_period_s: period,
     };
     let outcomes = pipeline.outcomes();
@@ -255,7 +304,7 @@ pub(super) fn run_trial(
             })
         })
         .collect();
-    Ok(TrialResult {
+    TrialResult {
         scenario: scenario.name.clone(),
         trial,
         seed,
@@ -266,8 +315,8 @@ pub(super) fn run_trial(
         mu: (1..=robot.n_segments())
             .map(|k| pipeline.records(k).to_vec())
             .collect(),
-        contacts: contacts_timeline,
-    })
+        contacts: tally.contacts,
+    }
 }
 
 /// The records each segment appended since it held `before[k − 1]`.
