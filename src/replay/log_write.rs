@@ -27,14 +27,17 @@ pub fn write_log<W: Write>(w: W, samples: &[Sample], n_segments: usize) -> Resul
     write_checked(w, Path::new("<writer>"), samples, n_segments)
 }
 
-/// [`write_log`] to a file created (or truncated) at `path`.
+/// [`write_log`] to a file at `path`, written whole: the log goes to a temporary file beside
+/// it that is then renamed into place, so a crash or a full disk never leaves a log that looks
+/// complete.
 pub fn write_log_file(path: &Path, samples: &[Sample], n_segments: usize) -> Result<(), LogError> {
     check(samples, n_segments)?;
-    let file = std::fs::File::create(path).map_err(|source| LogError::Io {
+    let mut bytes = Vec::new();
+    write_checked(&mut bytes, path, samples, n_segments)?;
+    crate::results::write_atomic(path, &bytes).map_err(|e| LogError::Io {
         path: path.to_path_buf(),
-        source,
-    })?;
-    write_checked(file, path, samples, n_segments)
+        source: e.into_io(),
+    })
 }
 
 /// Writes samples that passed [`check`].

@@ -114,7 +114,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
         images: &images,
     });
     let report = out.join("report.md");
-    std::fs::write(&report, render::render(&report_view)).map_err(io(&report))?;
+    write_file(&report, &render::render(&report_view))?;
     write_runs(&runs, out)?;
     let summary = Summary {
         figures: figs,
@@ -139,7 +139,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
     };
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary).expect("plain data") + "\n";
-    std::fs::write(&path, text).map_err(io(&path))?;
+    write_file(&path, &text)?;
     Ok(summary)
 }
 
@@ -260,9 +260,18 @@ fn write_runs(runs: &Runs, out: &Path) -> Result<(), ReproduceError> {
             .join("runs")
             .join(format!("{}{variant}-trial{}.json", r.scene, r.trial.trial));
         let text = serde_json::to_string_pretty(&r.trial).expect("plain data") + "\n";
-        std::fs::write(&path, text).map_err(io(&path))?;
+        write_file(&path, &text)?;
     }
     Ok(())
+}
+
+/// Writes a report file whole: a temporary file renamed into place, so that a crash or a full
+/// disk never leaves a file that looks complete.
+fn write_file(path: &Path, text: &str) -> Result<(), ReproduceError> {
+    crate::results::write_atomic(path, text.as_bytes()).map_err(|e| ReproduceError::Io {
+        path: path.display().to_string(),
+        source: e.into_io(),
+    })
 }
 
 fn hit_segments(s: &Scenario) -> Vec<usize> {

@@ -7,10 +7,22 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum OutputError {
-    #[error("cannot write {}: {source}", path.display())]
+    /// The operating system's reason is the error's source (shown after it by `{:#}`).
+    #[error("cannot write {}", path.display())]
     Io { path: PathBuf, source: io::Error },
     #[error("cannot write {}: it is a directory", path.display())]
     IsDirectory { path: PathBuf },
+}
+
+impl OutputError {
+    /// The operating system's error behind it (a directory where a file should be becomes
+    /// [`io::ErrorKind::IsADirectory`]), for callers whose errors carry an `io::Error`.
+    pub fn into_io(self) -> io::Error {
+        match self {
+            Self::Io { source, .. } => source,
+            Self::IsDirectory { .. } => io::Error::from(io::ErrorKind::IsADirectory),
+        }
+    }
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
