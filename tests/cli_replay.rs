@@ -631,6 +631,30 @@ fn epsilon_override_count_is_checked() {
     assert_eq!(detected(&doc), Vec::<u64>::new(), "{text}");
 }
 
+#[test]
+fn savitzky_golay_flags_with_the_difference_estimator_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "d.csv", &[]);
+    let json = dir.path().join("d.json");
+    for flag in [
+        &["--window-s", "0.5"][..],
+        &["--localization-window-s", "0.3"],
+        &["--order", "3"],
+        &["--centred"],
+    ] {
+        let mut args = vec!["--estimator", "difference"];
+        args.extend_from_slice(flag);
+        let out = replay_raw(&log, &json, &args);
+        let err = stderr(&out);
+        assert!(!out.status.success(), "{flag:?} accepted");
+        assert!(err.contains(flag[0]) && err.contains("Savitzky"), "{err}");
+        assert!(!json.exists());
+    }
+    // Without them the document says no localization window is used.
+    let (doc, _) = replay(&log, &["--estimator", "difference"]);
+    assert_eq!(doc["pipeline"]["localization_window_s"], Value::Null);
+}
+
 // 8 ---------------------------------------------------------------------------------------------
 
 #[test]

@@ -51,9 +51,9 @@ fn pipeline_localizes(
         .disk
 }
 
-/// ε for [`pipeline_localizes`], m: above the free-motion μ_k of these logs (noise-free: 0;
-/// 0.03 mm / 0.03° white jitter under the centred 0.4 s fit: below 1 mm) and below what a
-/// contact at disk 1 adds.
+/// ε for [`pipeline_localizes`], m: below what a contact at disk 1 adds to μ_k, and above the
+/// untouched segments' μ_k in these logs (its assertion that only segment k detects checks
+/// that).
 const LOW_EPSILON_M: f64 = 2e-3;
 
 fn contact_log(
@@ -404,4 +404,22 @@ fn centred_fits_of_other_windows_still_localize() {
     let out = run(&robot, &samples, &config);
     let loc = out[1].localization.as_ref().expect("localized");
     assert!(loc.disk.abs_diff(4) <= 1, "disk {}", loc.disk);
+}
+
+#[test]
+fn a_localization_window_with_backward_differences_is_refused_not_ignored() {
+    let robot = robot("bajo2012");
+    let config = PipelineConfig {
+        estimator: EstimatorConfig::Difference,
+        localization_window_s: Some(0.4),
+        ..PipelineConfig::default()
+    };
+    let msg = Pipeline::new(&robot, &config)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(msg.contains("0.4 s") && msg.contains("Savitzky"), "{msg}");
+    let ok = PipelineConfig::with_estimator(EstimatorConfig::Difference);
+    assert_eq!(ok.localization_window_s, None);
+    assert!(Pipeline::new(&robot, &ok).is_ok());
 }

@@ -597,6 +597,20 @@ fn sensor_mounts_and_rates() {
         "sensor[1].rotation_deg",
         "at most 360",
     );
+    // One tracker samples all its sensors at one rate: sensor[1] names 80 Hz, and the last
+    // table of BASE is sensor[2], which names none.
+    let line = BASE.lines().count() + 1;
+    let text = format!("{BASE}rate_hz = 25.0\n");
+    assert_invalid(
+        &text,
+        line,
+        11,
+        "sensor[2].rate_hz",
+        "differs from sensor[1]'s 80 Hz",
+    );
+    let r = parse(&format!("{BASE}rate_hz = 80.0\n")).unwrap();
+    assert_eq!(r.sensor_rate_hz(), Some(80.0));
+    assert_eq!(parse(BASE).unwrap().sensor_rate_hz(), Some(80.0));
 }
 
 // --------------------------------------------------------------------------------------------

@@ -165,10 +165,7 @@ impl SensorSpec {
         add_mounts: Vec<usize>,
         robot: &Robot,
     ) -> Option<Self> {
-        let preset = TrackerPreset::names()
-            .into_iter()
-            .find(|n| n.eq_ignore_ascii_case(name.trim()))?;
-        let mut tracker = TrackerPreset::by_name(preset)?;
+        let (preset, mut tracker) = TrackerPreset::named(name)?;
         if let Some(rate_hz) = robot.sensor_rate_hz() {
             tracker.rate_hz = rate_hz;
         }

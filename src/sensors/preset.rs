@@ -153,11 +153,16 @@ impl TrackerPreset {
 
     /// The built-in preset of that name (ASCII case and surrounding blanks ignored), or `None`.
     pub fn by_name(name: &str) -> Option<Self> {
+        Self::named(name).map(|(_, preset)| preset)
+    }
+
+    /// [`TrackerPreset::by_name`] with the name as [`TrackerPreset::names`] spells it.
+    pub fn named(name: &str) -> Option<(&'static str, Self)> {
         let name = name.trim();
         Self::BUILT_IN
             .iter()
             .find(|(n, _)| n.eq_ignore_ascii_case(name))
-            .map(|(_, make)| make())
+            .map(|(n, make)| (*n, make()))
     }
 
     /// Checks every value against the range documented on its field.

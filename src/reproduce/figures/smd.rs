@@ -110,30 +110,25 @@ pub fn smd_figure(title: &str, trial: &TrialResult, duration_s: f64) -> TimeFigu
             let k = ins.segment;
             let recs: &[SmdRecord] = trial.mu.get(k - 1).map_or(&[], |v| v.as_slice());
             let mut marks = gate_marks(&ins);
-            if let (Some(t), Some(d)) = (ins.first_contact_s, ins.contact_disk) {
-                marks.push(Mark {
-                    t_s: t,
-                    kind: MarkKind::Contact,
-                    label: format!("contact {t:.2} s, d{d}"),
-                    color: 0,
-                });
-            }
-            if let Some(t) = ins.window_start_s {
-                marks.push(Mark {
-                    t_s: t,
-                    kind: MarkKind::WindowStart,
-                    label: format!("window {t:.2} s"),
-                    color: 0,
-                });
-            }
-            if let Some(t) = ins.detected_s {
-                marks.push(Mark {
-                    t_s: t,
-                    kind: MarkKind::Detected,
-                    label: format!("detected {t:.2} s"),
-                    color: 0,
-                });
-            }
+            let contact = ins.first_contact_s.zip(ins.contact_disk);
+            let instants = [
+                contact.map(|(t, d)| (t, MarkKind::Contact, format!("contact {t:.2} s, d{d}"))),
+                ins.window_start_s
+                    .map(|t| (t, MarkKind::WindowStart, format!("window {t:.2} s"))),
+                ins.detected_s
+                    .map(|t| (t, MarkKind::Detected, format!("detected {t:.2} s"))),
+            ];
+            marks.extend(
+                instants
+                    .into_iter()
+                    .flatten()
+                    .map(|(t_s, kind, label)| Mark {
+                        t_s,
+                        kind,
+                        label,
+                        color: 0,
+                    }),
+            );
             marks.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
             let note = match (ins.detected_s, ins.localized_disk) {
                 (Some(_), loc) => Some(format!(

@@ -435,3 +435,28 @@ pub fn ignored_by_simulator(robot: &Robot) -> Vec<String> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod ignored_tests {
+    use super::ignored_by_simulator;
+    use crate::robot::Robot;
+
+    #[test]
+    fn a_gap_limit_is_named_as_not_simulated() {
+        let load = |name: &str| {
+            Robot::load(format!("scenes/robots/{name}.toml").as_ref()).expect("shipped robot")
+        };
+        assert!(ignored_by_simulator(&load("bajo2012")).is_empty());
+        let desectbot = load("desectbot");
+        let warnings = ignored_by_simulator(&desectbot);
+        let limited = desectbot
+            .segments
+            .iter()
+            .filter(|s| s.gap_limit_rad.is_some());
+        assert_eq!(warnings.len(), limited.count());
+        assert!(
+            warnings[0].contains("gap_limit_deg = 16.0°"),
+            "{warnings:?}"
+        );
+    }
+}
