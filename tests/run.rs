@@ -213,9 +213,12 @@ fn stop_segment_freezes_the_command_of_the_segment_that_detected() {
 #[test]
 fn the_catalogue_meets_its_expectations() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes");
-    let names = axode::scenario::catalogue(dir.as_ref()).unwrap();
+    let entries = axode::scenario::Catalogue::Dir(dir.into())
+        .entries()
+        .unwrap();
     let mut checked = 0;
-    for (name, _) in &names {
+    for entry in &entries {
+        let name = &entry.name;
         let s = scene(name);
         if s.expect == axode::scenario::Expect::default() {
             continue;
@@ -230,7 +233,7 @@ fn the_catalogue_meets_its_expectations() {
         checked += 1;
     }
     // Every scene but the two studies without expectations (noisy-axode, desectbot-contact).
-    assert_eq!(checked, names.len() - 2, "{names:?}");
+    assert_eq!(checked, entries.len() - 2, "{entries:?}");
 }
 
 /// The bounds are the worst latency over 30 seeds plus 0.25 s, so a detector only half a second

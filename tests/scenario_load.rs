@@ -13,7 +13,7 @@ use axode::pipeline::PipelineConfig;
 use axode::robot::RobotError;
 use axode::sample::Psi;
 use axode::scenario::{
-    catalogue, resolve, Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, ScenarioError,
+    Catalogue, Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, ScenarioError,
     SensorOverrides, Trajectory,
 };
 use axode::sensors::TrackerPreset;
@@ -932,6 +932,15 @@ fn the_quintic_matches_synth() {
 // --------------------------------------------------------------------------------------------
 // Catalogue and names
 
+/// Name and description of every scene of the catalogue in `dir`.
+fn catalogue(dir: &Path) -> Result<Vec<(String, String)>, ScenarioError> {
+    let entries = Catalogue::Dir(dir.to_path_buf()).entries()?;
+    Ok(entries
+        .into_iter()
+        .map(|e| (e.name, e.description))
+        .collect())
+}
+
 #[test]
 fn the_catalogue_is_sorted_and_skips_subdirectories() {
     let dir = tempfile::tempdir().unwrap();
@@ -973,15 +982,20 @@ fn the_catalogue_is_sorted_and_skips_subdirectories() {
 }
 
 #[test]
-fn resolve_takes_names_or_paths() {
-    let scenes = Path::new("/x/scenes");
+fn a_catalogue_takes_names_or_paths() {
+    // A name is looked up in the directory; a path (`.toml` or a separator) is read as given.
+    let scenes = Catalogue::Dir(PathBuf::from("/x/scenes"));
+    let looked_up = |name: &str| match scenes.load(name) {
+        Err(ScenarioError::Io { path, .. }) => path,
+        other => panic!("{name}: {other:?}"),
+    };
     assert_eq!(
-        resolve("rod-seg2", scenes),
+        looked_up("rod-seg2"),
         PathBuf::from("/x/scenes/rod-seg2.toml")
     );
-    assert_eq!(resolve("my.toml", scenes), PathBuf::from("my.toml"));
-    assert_eq!(resolve("other/rod", scenes), PathBuf::from("other/rod"));
-    assert_eq!(resolve("./a.toml", scenes), PathBuf::from("./a.toml"));
+    assert_eq!(looked_up("my.toml"), PathBuf::from("my.toml"));
+    assert_eq!(looked_up("other/rod"), PathBuf::from("other/rod"));
+    assert_eq!(looked_up("./a.toml"), PathBuf::from("./a.toml"));
 }
 
 #[test]

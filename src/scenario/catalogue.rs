@@ -240,30 +240,6 @@ fn scene_files(dir: &Path) -> Result<Vec<PathBuf>, ScenarioError> {
     Ok(files)
 }
 
-/// Name and description of every scene (`*.toml`) directly in `dir`, sorted by name.
-/// Subdirectories (`scenes/robots/`, `scenes/logs/`) are not entered. Every scene is fully
-/// loaded, so a broken scene fails the catalogue with its own error.
-///
-/// # Errors
-/// [`ScenarioError::Io`] if `dir` cannot be listed, else the first scene's error in name order.
-pub fn catalogue(dir: &Path) -> Result<Vec<(String, String)>, ScenarioError> {
-    Ok(Catalogue::Dir(dir.to_path_buf())
-        .entries()?
-        .into_iter()
-        .map(|e| (e.name, e.description))
-        .collect())
-}
-
-/// The scene file a user means: `name_or_path` itself if it ends in `.toml` or contains a path
-/// separator, else `scenes_dir/<name>.toml`.
-pub fn resolve(name_or_path: &str, scenes_dir: &Path) -> PathBuf {
-    if is_path(name_or_path) {
-        PathBuf::from(name_or_path)
-    } else {
-        scenes_dir.join(format!("{name_or_path}.toml"))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

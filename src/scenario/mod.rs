@@ -161,7 +161,7 @@ mod model;
 mod schema;
 mod validate;
 
-pub use catalogue::{catalogue, resolve, Catalogue, Entry, EMBEDDED, EMBEDDED_ROOT, SCENES_ENV};
+pub use catalogue::{Catalogue, Entry, EMBEDDED, EMBEDDED_ROOT, SCENES_ENV};
 pub use error::ScenarioError;
 pub use model::{
     inline_obstacles, Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides,
