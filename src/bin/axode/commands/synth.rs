@@ -5,11 +5,10 @@ use axode::replay::write_log_file;
 use axode::robot::Robot;
 use axode::synth::{synthesize, SynthConfig};
 
-use super::check_outputs;
 use crate::args::SynthArgs;
 
 pub fn synth(args: SynthArgs) -> Result<()> {
-    check_outputs([&Some(args.out.clone())])?;
+    axode::results::check_file_writable(&args.out)?;
     let robot = Robot::load(&args.robot)?;
     let mut config = SynthConfig::paper(&robot, args.rate_hz);
     config.trajectory.t_start_s = args.start_s;
