@@ -23,5 +23,6 @@ pub mod screw;
 pub mod sensors;
 pub mod sim;
 pub mod sinks;
+pub mod sweep;
 pub mod synth;
 pub(crate) mod text_pos;

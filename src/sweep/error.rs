@@ -1,0 +1,48 @@
+//! Why a sweep cannot be read, planned, run or merged.
+
+use std::path::PathBuf;
+
+/// Why a sweep cannot be read, planned, run or merged. Every variant names the file it is about.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// TOML syntax, a wrong type or an unknown key of a spec.
+    #[error("{path}:{line}:{column}: {message}")]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// A value out of range; `field` is the dotted key (`grid.hit_disk[2]`).
+    #[error("{path}:{line}:{column}: {field}: {message}")]
+    Invalid {
+        path: PathBuf,
+        field: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// A grid value that a scene cannot take (a hit on a disk its robot does not have).
+    #[error("scene {scene}: grid {key} = {value}: {message}")]
+    Grid {
+        scene: String,
+        key: String,
+        value: String,
+        message: String,
+    },
+    /// A rows file (trials.csv or journal.csv) that cannot be read back.
+    #[error("{path}: row {row}: {message}")]
+    Rows {
+        path: PathBuf,
+        row: usize,
+        message: String,
+    },
+    #[error("{message}")]
+    Other { message: String },
+}

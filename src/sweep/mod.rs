@@ -1,0 +1,18 @@
+//! Monte Carlo studies (`axode sweep`): a spec names scenes, seeds, method configurations and a
+//! grid of scene variations; every trial is simulated once and every method configuration
+//! evaluated on its samples; one tidy row per trial × method × segment, a summary per method
+//! configuration, and plots. docs/sweeps.md is the user's guide.
+
+mod error;
+mod grid;
+mod plot;
+mod rows;
+mod spec;
+mod summary;
+
+pub use error::SweepError;
+pub use grid::{points_for, GridAxis, GridKey, GridPoint, GridValue};
+pub use plot::{write_plots, PlotFiles};
+pub use rows::{append_rows, header, read_rows, record, write_rows, TrialRow};
+pub use spec::SweepSpec;
+pub use summary::{ConfigSummary, LatencyStats, LocalizationStats, FalseAlarmStats, Summary};
