@@ -10,6 +10,7 @@ pub mod estimate;
 pub mod kinematics;
 pub mod localize;
 pub mod math;
+pub mod method;
 pub mod observe;
 pub mod pipeline;
 pub mod replay;

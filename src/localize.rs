@@ -92,15 +92,38 @@ impl Candidate {
     }
 }
 
-/// Algorithm 2's answer.
+/// A localizer's answer: where on the segment the contact is. Algorithm 2 fills the disk with
+/// the smallest score, its arc length, how it aggregated and every candidate; other localizers
+/// may add how sure they are and a force.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Localization {
-    /// The disk with the smallest score and its arc length.
     pub disk: usize,
     pub sigma_m: f64,
-    pub aggregate: Aggregate,
-    /// Every candidate d_0 … d_N.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aggregate: Option<Aggregate>,
+    /// Algorithm 2's every candidate d_0 … d_N.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub candidates: Vec<Candidate>,
+    /// The probability of `disk` (a localizer that keeps a posterior).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probability: Option<f64>,
+    /// The contact force, N, in the segment's base frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub force_n: Option<[f64; 3]>,
+}
+
+impl Localization {
+    /// An answer of only a disk and its arc length.
+    pub fn at_disk(disk: usize, sigma_m: f64) -> Self {
+        Self {
+            disk,
+            sigma_m,
+            aggregate: None,
+            candidates: Vec::new(),
+            probability: None,
+            force_n: None,
+        }
+    }
 }
 
 /// Algorithm 2 for a segment of `length_m` with `disks` = N: for every σ = j·L/N, j = 0..N, the
@@ -176,10 +199,9 @@ pub fn localize_anchored(
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(c, _)| *c);
     Ok(best.map(|b| Localization {
-        disk: b.disk,
-        sigma_m: b.sigma_m,
-        aggregate,
+        aggregate: Some(aggregate),
         candidates,
+        ..Localization::at_disk(b.disk, b.sigma_m)
     }))
 }
 

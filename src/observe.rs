@@ -23,10 +23,16 @@ pub trait RunObserver {
     /// A tracker sample at the moment it is delivered to the pipeline (measured poses beside
     /// the true ones). Never called in a replay.
     fn tracker_sample(&mut self, sample: &TrackerSample) {}
-    /// After the pipeline consumed `sample`: the records it appended, as (segment, record).
+    /// After the first method consumed `sample`: the records it appended, as (segment, record).
     fn pipeline_step(&mut self, sample: &Sample, records: &[(usize, SmdRecord)]) {}
-    /// Something the pipeline found, right after the `pipeline_step` that produced it.
+    /// Something the first method found, right after the `pipeline_step` that produced it.
     fn event(&mut self, event: &PipelineEvent) {}
+    /// After method `index` (labelled `label`, as `--method` names it) consumed a sample: the
+    /// records it appended. Called for every method, the first included, before
+    /// `pipeline_step`.
+    fn method_step(&mut self, index: usize, label: &str, records: &[(usize, SmdRecord)]) {}
+    /// Something method `index` found.
+    fn method_event(&mut self, index: usize, label: &str, event: &PipelineEvent) {}
 }
 
 /// Listens to nothing.

@@ -224,7 +224,7 @@ fn median_aggregate_also_localizes() {
     };
     let out = run(&robot, &samples, &config);
     let loc = out[1].localization.as_ref().unwrap();
-    assert_eq!(loc.aggregate, Aggregate::Median);
+    assert_eq!(loc.aggregate, Some(Aggregate::Median));
     assert_eq!(loc.disk, 5);
 }
 
@@ -239,6 +239,7 @@ fn outcome(segment: usize, detected_at: Option<f64>) -> SegmentOutcome {
             detected_available_s: t,
         }),
         localization: None,
+        threshold: None,
     }
 }
 

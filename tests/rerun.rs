@@ -306,8 +306,16 @@ fn a_replay_records_the_measured_disks_model_backbone_axodes_and_smd() {
         dropouts: log.dropouts,
     };
     let config = axode::pipeline::PipelineConfig::default();
-    let run =
-        run_stream_observed(&robot, &log.samples, &config, source, |_| {}, &mut sink).unwrap();
+    let run = run_stream_observed(
+        &robot,
+        &log.samples,
+        &config,
+        &[],
+        source,
+        |_| {},
+        &mut sink,
+    )
+    .unwrap();
     let c = finish(sink, &storage);
 
     let mut paths = vec![
@@ -429,8 +437,16 @@ fn recording_a_replay_does_not_change_its_results() {
     let plain = axode::run::run_stream(&robot, &log.samples, &config, source(), |_| {}).unwrap();
     let (mut sink, _storage) = memory_sink();
     let recorded: &mut dyn RunObserver = &mut sink;
-    let seen =
-        run_stream_observed(&robot, &log.samples, &config, source(), |_| {}, recorded).unwrap();
+    let seen = run_stream_observed(
+        &robot,
+        &log.samples,
+        &config,
+        &[],
+        source(),
+        |_| {},
+        recorded,
+    )
+    .unwrap();
     assert_eq!(plain.results.to_json(), seen.results.to_json());
 }
 

@@ -1,5 +1,6 @@
-//! Contact detectors. [`Detector`] is the seam; [`SmdDetector`] is Algorithm 1 of Bajo & Simaan
-//! (2012); later detectors (e.g. model residuals) sit beside it.
+//! Per-segment contact detectors on sensed twists. [`SmdDetector`] is Algorithm 1 of Bajo &
+//! Simaan (2012) for one segment; the stream-level seam every method plugs into is
+//! [`crate::method::Detector`].
 
 mod smd;
 mod window;
@@ -41,8 +42,8 @@ pub struct DetectorStep {
     pub event: Option<WindowEvent>,
 }
 
-/// A streaming contact detector for one segment.
-pub trait Detector: Send {
+/// A streaming contact detector for one segment, fed twist estimates.
+pub trait SegmentDetector: Send {
     /// Takes the next observation (in time order) and says what it made of it.
     fn observe(&mut self, obs: &SegmentObservation) -> DetectorStep;
     /// The first detection so far, if any (detections latch).

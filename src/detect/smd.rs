@@ -1,6 +1,6 @@
 //! Algorithm 1: detection by the screw motion deviation μ_k (eq 25).
 
-use super::{Detection, DetectionWindow, Detector, DetectorStep, SegmentObservation};
+use super::{Detection, DetectionWindow, DetectorStep, SegmentDetector, SegmentObservation};
 use crate::kinematics::{expected_isa, ConstrainedSegment, KinematicsError};
 use crate::screw::{isa, smd};
 
@@ -31,9 +31,14 @@ impl SmdDetector {
             window: DetectionWindow::new(q_s),
         })
     }
+
+    /// ε_k, m.
+    pub fn epsilon_m(&self) -> f64 {
+        self.epsilon_m
+    }
 }
 
-impl Detector for SmdDetector {
+impl SegmentDetector for SmdDetector {
     fn observe(&mut self, obs: &SegmentObservation) -> DetectorStep {
         let omega_model = self.model.twist(obs.psi, obs.psi_dot).omega.norm();
         let isa_expected = expected_isa(&self.model, obs.psi, obs.psi_dot);

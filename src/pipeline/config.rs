@@ -20,6 +20,9 @@ pub struct PipelineConfig {
     pub window_q_s: Option<f64>,
     /// Overrides ε_k per segment (index k − 1), m.
     pub epsilon_m: Option<Vec<f64>>,
+    /// Overrides ζ_k per segment (index k − 1), rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zeta_rad_s: Option<Vec<f64>>,
     /// Where Algorithm 2's candidates hold the contact frame: {B_k} (the paper) or {B_1}.
     pub contact_anchor: ContactAnchor,
 }
@@ -68,6 +71,7 @@ impl Default for PipelineConfig {
             gate_on_sensed: false,
             window_q_s: None,
             epsilon_m: None,
+            zeta_rad_s: None,
             contact_anchor: ContactAnchor::Base,
         }
     }

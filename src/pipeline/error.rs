@@ -14,8 +14,14 @@ pub enum PipelineError {
         segment: usize,
         source: KinematicsError,
     },
-    #[error("epsilon overrides give {given} values for a robot of {segments} segments")]
-    EpsilonCount { given: usize, segments: usize },
+    #[error("{what} overrides give {given} values for a robot of {segments} segments")]
+    PerSegmentCount {
+        what: &'static str,
+        given: usize,
+        segments: usize,
+    },
+    #[error(transparent)]
+    Method(#[from] crate::method::MethodError),
     #[error(
         "a localization window ({window_s} s) needs a Savitzky–Golay estimator: backward \
          differences have no window (leave localization_window_s unset)"

@@ -6,13 +6,19 @@
 //! segment's detector (Algorithm 1) watches them. When it detects, Algorithm 2 runs over the
 //! detection window. Dropouts are skipped.
 
-mod channel;
 mod config;
 mod error;
+mod paper_detector;
+mod paper_localizer;
+mod poses;
 mod reading;
 mod streaming;
 
 pub use config::{PipelineConfig, DEFAULT_LOCALIZATION_WINDOW_S};
 pub use error::PipelineError;
+pub use paper_detector::PaperDetector;
+pub use paper_localizer::PaperLocalizer;
+pub use poses::{nearest_instant, CommandHistory, SegmentSensors};
 pub use reading::{read_detection_order, Affected, Reading};
+pub(crate) use streaming::check_config;
 pub use streaming::{Pipeline, PipelineEvent, SegmentOutcome, SmdRecord};

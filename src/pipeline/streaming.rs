@@ -1,10 +1,11 @@
-//! The streaming pipeline: samples in, events and per-segment outcomes out.
+//! The streaming pipeline: one method's detector and localizer driven over a stream of samples,
+//! its events and per-segment outcomes out.
 
-use super::channel::Channel;
-use super::{PipelineConfig, PipelineError};
+use super::{PaperDetector, PaperLocalizer, PipelineConfig, PipelineError};
 use crate::detect::{Detection, DetectorStep};
 use crate::estimate::EstimatorConfig;
-use crate::localize::{Aggregate, Localization};
+use crate::localize::Localization;
+use crate::method::{BuildContext, Detector, Localizer, MethodConfig, MethodId};
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
 
@@ -29,7 +30,8 @@ pub enum PipelineEvent {
     },
 }
 
-/// One detector step with the commanded values it used: one row of μ_k(t).
+/// One detector step with the commanded values it used: one row of a detector's score over
+/// time (for the paper's, μ_k(t)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SmdRecord {
     pub step: DetectorStep,
@@ -45,92 +47,172 @@ pub struct SegmentOutcome {
     pub monitored: bool,
     pub detection: Option<Detection>,
     pub localization: Option<Localization>,
+    /// The detector's threshold on this segment, in its score's units.
+    pub threshold: Option<f64>,
 }
 
-/// The streaming pipeline over all segments.
+/// One method run over a stream: its detector on every sample, its localizer told of every
+/// detection.
 pub struct Pipeline {
-    channels: Vec<Channel>,
-    aggregate: Aggregate,
-    /// How much commanded history an estimate can reach back into, s.
-    history_s: f64,
+    method: MethodId,
+    config: Option<PipelineConfig>,
+    detector: Box<dyn Detector>,
+    localizer: Option<Box<dyn Localizer>>,
+    localizations: Vec<Option<Localization>>,
 }
 
 impl Pipeline {
+    /// The paper's Algorithms 1 and 2 as `config` says (the `paper` method with no parameters
+    /// on top of `config`).
     pub fn new(robot: &Robot, config: &PipelineConfig) -> Result<Self, PipelineError> {
-        let n = robot.n_segments();
-        if let Some(eps) = &config.epsilon_m {
-            if eps.len() != n {
-                return Err(PipelineError::EpsilonCount {
-                    given: eps.len(),
-                    segments: n,
-                });
-            }
-        }
-        if let Some(q_s) = config.window_q_s {
-            if !(q_s.is_finite() && q_s >= 0.0) {
-                return Err(PipelineError::BadWindow { q_s });
-            }
-        }
-        // An option that would do nothing is refused rather than written into the results.
-        if let (EstimatorConfig::Difference, Some(window_s)) =
-            (config.estimator, config.localization_window_s)
-        {
-            return Err(PipelineError::LocalizationWindowUnused { window_s });
-        }
-        let channels = (1..=n)
-            .map(|k| Channel::new(robot, k, config))
-            .collect::<Result<Vec<_>, _>>()?;
-        // Only the detector's estimates read the commanded history (the localization fit's are
-        // matched to the detector's records, which carry their own ψ, ψ̇).
-        let history_s = match config.estimator {
-            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
-            EstimatorConfig::Difference => 1.0,
-        };
+        check_config(robot, config)?;
         Ok(Self {
-            channels,
-            aggregate: config.aggregate,
-            history_s,
+            method: MethodConfig::default_of(&crate::method::paper::PAPER).id(),
+            config: Some(config.clone()),
+            detector: Box::new(PaperDetector::new(robot, config)?),
+            localizer: Some(Box::new(PaperLocalizer::new(robot, config)?)),
+            localizations: vec![None; robot.n_segments()],
         })
     }
 
-    /// Feeds one sample (in time order) and returns what happened.
+    /// The method `method` on `robot`; `base` is how the scene (or replay's flags) configures
+    /// the paper's pipeline, which `paper` starts from.
+    pub fn of_method(
+        robot: &Robot,
+        method: &MethodConfig,
+        base: &PipelineConfig,
+    ) -> Result<Self, PipelineError> {
+        let built = (method.info.build)(
+            &BuildContext {
+                robot,
+                pipeline: base,
+            },
+            &method.params,
+        )?;
+        Ok(Self {
+            method: method.id(),
+            config: built.pipeline,
+            detector: built.detector,
+            localizer: built.localizer,
+            localizations: vec![None; robot.n_segments()],
+        })
+    }
+
+    /// Which method this is.
+    pub fn method(&self) -> &MethodId {
+        &self.method
+    }
+
+    /// The paper's pipeline configuration, when the method is the paper's.
+    pub fn config(&self) -> Option<&PipelineConfig> {
+        self.config.as_ref()
+    }
+
+    /// Feeds one sample (in time order) and returns what happened; a localization follows the
+    /// detection it answers.
     pub fn push(&mut self, sample: &Sample) -> Result<Vec<PipelineEvent>, PipelineError> {
-        if sample.psi.len() != self.channels.len() || sample.psi_dot.len() != self.channels.len() {
+        let n = self.localizations.len();
+        if sample.psi.len() != n || sample.psi_dot.len() != n {
             return Err(PipelineError::SampleShape {
                 t_s: sample.t_s,
                 got: sample.psi.len().min(sample.psi_dot.len()),
-                expected: self.channels.len(),
+                expected: n,
             });
         }
-        let mut events = Vec::new();
-        for ch in &mut self.channels {
-            ch.push(sample, self.aggregate, self.history_s, &mut events)?;
+        if let Some(loc) = &mut self.localizer {
+            loc.push(sample)?;
+        }
+        let mut found = Vec::new();
+        self.detector.push(sample, &mut found)?;
+        let mut events = Vec::with_capacity(found.len());
+        for event in found {
+            let detected = match &event {
+                PipelineEvent::Detected { segment, detection } => Some((*segment, *detection)),
+                _ => None,
+            };
+            events.push(event);
+            let (Some((segment, detection)), Some(loc)) = (detected, self.localizer.as_mut())
+            else {
+                continue;
+            };
+            let slot = segment.wrapping_sub(1);
+            if slot >= n || self.localizations[slot].is_some() {
+                continue;
+            }
+            if let Some(localization) = loc.localize(segment, &detection)? {
+                self.localizations[slot] = Some(localization.clone());
+                events.push(PipelineEvent::Localized {
+                    segment,
+                    localization,
+                });
+            }
         }
         Ok(events)
     }
 
-    /// Each segment's μ_k(t) so far.
+    /// Each segment's score over time so far.
     pub fn records(&self, segment: usize) -> &[SmdRecord] {
-        self.channels
-            .get(segment.wrapping_sub(1))
-            .map_or(&[], Channel::records)
+        self.detector.records(segment)
     }
 
     pub fn outcomes(&self) -> Vec<SegmentOutcome> {
-        self.channels.iter().map(Channel::outcome).collect()
+        (1..=self.localizations.len())
+            .map(|k| SegmentOutcome {
+                segment: k,
+                monitored: self.detector.monitored(k),
+                detection: self.detector.detection(k),
+                localization: self.localizations[k - 1].clone(),
+                threshold: self.detector.threshold(k),
+            })
+            .collect()
     }
 
-    /// The estimator's declared look-ahead at sample period `dt_s`.
+    /// The detector's estimates' look-ahead at sample period `dt_s`.
     pub fn estimator_delay_s(&self, dt_s: f64) -> f64 {
-        self.channels
-            .first()
-            .map_or(0.0, |c| c.estimator_delay_s(dt_s))
+        self.detector.delay_s(dt_s)
     }
 
-    /// The detector's estimator, and Algorithm 2's when it scores another one.
+    /// How the method estimates: for the paper's, the detector's estimator, and Algorithm 2's
+    /// when it scores another one.
     pub fn estimator_name(&self) -> String {
-        self.channels
-            .first()
-            .map_or_else(String::new, Channel::estimator_name)
+        let detector = self.detector.describe();
+        match &self.config {
+            Some(c) if c.localization_estimator() != c.estimator => format!(
+                "{detector} for detection, {} for localization",
+                c.localization_estimator()
+                    .build()
+                    .map(|e| e.describe())
+                    .unwrap_or_default()
+            ),
+            _ => detector,
+        }
     }
+}
+
+/// Checks a paper pipeline configuration against the robot.
+pub(crate) fn check_config(robot: &Robot, config: &PipelineConfig) -> Result<(), PipelineError> {
+    let n = robot.n_segments();
+    for (given, what) in [(&config.epsilon_m, "epsilon"), (&config.zeta_rad_s, "zeta")] {
+        if let Some(v) = given {
+            if v.len() != n {
+                return Err(PipelineError::PerSegmentCount {
+                    what,
+                    given: v.len(),
+                    segments: n,
+                });
+            }
+        }
+    }
+    if let Some(q_s) = config.window_q_s {
+        if !(q_s.is_finite() && q_s >= 0.0) {
+            return Err(PipelineError::BadWindow { q_s });
+        }
+    }
+    // An option that would do nothing is refused rather than written into the results.
+    if let (EstimatorConfig::Difference, Some(window_s)) =
+        (config.estimator, config.localization_window_s)
+    {
+        return Err(PipelineError::LocalizationWindowUnused { window_s });
+    }
+    Ok(())
 }

@@ -127,7 +127,7 @@ pub fn our_tables(runs: &Runs) -> Vec<OurTable> {
                 Some(loc) => loc
                     .candidates
                     .iter()
-                    .map(|c| c.score(loc.aggregate).map(|v| v * 1e3))
+                    .map(|c| c.score(loc.aggregate.unwrap_or_default()).map(|v| v * 1e3))
                     .collect(),
                 None => vec![None; robot_disks + 1],
             };
@@ -158,7 +158,7 @@ pub fn our_tables(runs: &Runs) -> Vec<OurTable> {
                 localized_disk: seg.localization.as_ref().map(|l| l.disk),
                 scores_mm,
                 max_gated_mu_mm: seg.max_gated_smd_m.map(|m| m * 1e3),
-                epsilon_mm: seg.epsilon_m * 1e3,
+                epsilon_mm: seg.epsilon_m.unwrap_or(f64::NAN) * 1e3,
                 detected_before,
             });
         }

@@ -1,8 +1,8 @@
 //! The results document (docs/design.md, "Results"): what a replay or one trial found, per segment.
 
 use crate::localize::Localization;
-use crate::pipeline::{read_detection_order, PipelineConfig, Reading, SegmentOutcome, SmdRecord};
-use crate::robot::Robot;
+use crate::method::MethodId;
+use crate::pipeline::{read_detection_order, Pipeline, PipelineConfig, Reading};
 use serde::Serialize;
 
 /// One segment's row of the results document.
@@ -19,10 +19,13 @@ pub struct SegmentResult {
     pub detected_at_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub localization: Option<Localization>,
-    /// Largest μ_k with the gate open, m (how close free motion came to ε_k).
+    /// Largest score with the gate open, in the score's units (for the paper's method μ_k in
+    /// m: how close free motion came to ε_k).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_gated_smd_m: Option<f64>,
-    pub epsilon_m: f64,
+    /// The detector's threshold, in the score's units (the paper's ε_k, m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub epsilon_m: Option<f64>,
 }
 
 /// How the pipeline ran, so a result can be reproduced.
@@ -48,34 +51,23 @@ pub struct SourceInfo {
     pub sample_period_s: f64,
 }
 
-/// The results document written by `axode replay` (and later `axode run`).
+/// The results document of one method on one stream (`axode replay`, one trial of `axode run`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Results {
     pub segments: Vec<SegmentResult>,
     pub detection_order: Vec<usize>,
     pub reading: Reading,
-    pub pipeline: PipelineInfo,
+    pub method: MethodId,
+    /// How the paper's pipeline ran (the `paper` method only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pipeline: Option<PipelineInfo>,
     pub source: SourceInfo,
 }
 
 impl Results {
-    /// Assembles the document; `records(k)` gives segment k's μ_k(t).
-    pub fn new<'a>(
-        robot: &Robot,
-        outcomes: &[SegmentOutcome],
-        records: impl Fn(usize) -> &'a [SmdRecord],
-        pipeline: PipelineInfo,
-        source: SourceInfo,
-    ) -> Self {
-        let epsilon = |o: &SegmentOutcome| {
-            pipeline
-                .config
-                .epsilon_m
-                .as_ref()
-                .map_or(robot.segments[o.segment - 1].detection.epsilon_m, |e| {
-                    e[o.segment - 1]
-                })
-        };
+    /// The document of what `pipeline` found on the stream `source` describes.
+    pub fn of_pipeline(pipeline: &Pipeline, source: SourceInfo) -> Self {
+        let outcomes = pipeline.outcomes();
         let segments = outcomes
             .iter()
             .map(|o| SegmentResult {
@@ -85,20 +77,27 @@ impl Results {
                 window_start_s: o.detection.map(|d| d.window_start_available_s),
                 detected_at_s: o.detection.map(|d| d.detected_available_s),
                 localization: o.localization.clone(),
-                max_gated_smd_m: records(o.segment)
+                max_gated_smd_m: pipeline
+                    .records(o.segment)
                     .iter()
                     .filter(|r| r.step.gate_open)
                     .filter_map(|r| r.step.score)
                     .max_by(f64::total_cmp),
-                epsilon_m: epsilon(o),
+                epsilon_m: o.threshold,
             })
             .collect();
-        let reading = read_detection_order(outcomes);
+        let reading = read_detection_order(&outcomes);
+        let info = pipeline.config().map(|config| PipelineInfo {
+            config: config.clone(),
+            estimator_name: pipeline.estimator_name(),
+            estimator_delay_s: pipeline.estimator_delay_s(source.sample_period_s),
+        });
         Self {
             segments,
             detection_order: reading.order.clone(),
             reading,
-            pipeline,
+            method: pipeline.method().clone(),
+            pipeline: info,
             source,
         }
     }

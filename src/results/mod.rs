@@ -12,4 +12,6 @@ pub use document::{PipelineInfo, Results, SegmentResult, SourceInfo};
 pub use output::{check_dir_writable, check_file_writable, write_atomic, OutputError};
 pub use records_csv::{trial_csv_names, write_trial_csvs};
 pub use text::candidate_table;
-pub use trial::{trials_json, GroundTruth, Latency, SegmentSummary, TrialResult, TrialsSummary};
+pub use trial::{
+    trials_json, GroundTruth, Latency, MethodResults, SegmentSummary, TrialResult, TrialsSummary,
+};

@@ -83,11 +83,12 @@ mod tests {
             segments: Vec::new(),
             detection_order: Vec::new(),
             reading: crate::pipeline::read_detection_order(&[]),
-            pipeline: PipelineInfo {
+            method: crate::method::MethodConfig::parse("paper").unwrap().id(),
+            pipeline: Some(PipelineInfo {
                 config: Default::default(),
                 estimator_name: "test".into(),
                 estimator_delay_s: 0.0,
-            },
+            }),
             source: SourceInfo {
                 robot: "r".into(),
                 robot_file: "r.toml".into(),
@@ -105,6 +106,8 @@ mod tests {
             ground_truth: Vec::new(),
             latency_s: Vec::new(),
             tracker_latency_s: 0.0,
+            methods: Vec::new(),
+            monitored_motion_s: Vec::new(),
             mu: Vec::new(),
             contacts: vec![(
                 0.5,

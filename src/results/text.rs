@@ -24,19 +24,32 @@ impl Results {
                 .as_ref()
                 .map_or(String::new(), |l| format!(", log {l}"))
         );
-        let p = &self.pipeline;
-        let _ = writeln!(
-            out,
-            "twist estimator {} (look-ahead {:.3} s), localization by the {} SMD",
-            p.estimator_name,
-            p.estimator_delay_s,
-            match p.config.aggregate {
-                Aggregate::Mean => "mean",
-                Aggregate::Median => "median",
+        // The paper's method names μ and ε; another method's score and threshold are in its
+        // own units, printed as they are.
+        let paper = self.pipeline.as_ref();
+        match paper {
+            Some(p) => {
+                let _ = writeln!(
+                    out,
+                    "twist estimator {} (look-ahead {:.3} s), localization by the {} SMD",
+                    p.estimator_name,
+                    p.estimator_delay_s,
+                    match p.config.aggregate {
+                        Aggregate::Mean => "mean",
+                        Aggregate::Median => "median",
+                    }
+                );
             }
-        );
+            None => {
+                let _ = writeln!(out, "method {}", self.method.label);
+            }
+        }
         for s in &self.segments {
-            let eps_mm = s.epsilon_m * 1e3;
+            let eps = match (paper, s.epsilon_m) {
+                (Some(_), Some(e)) => format!("ε {:.1} mm", e * 1e3),
+                (None, Some(e)) => format!("threshold {e}"),
+                (_, None) => "no threshold".to_string(),
+            };
             if !s.monitored {
                 let _ = writeln!(
                     out,
@@ -45,25 +58,21 @@ impl Results {
                 );
                 continue;
             }
-            let peak = s
-                .max_gated_smd_m
-                .map_or("no gated sample".to_string(), |m| {
-                    format!("max μ {:.1} mm", m * 1e3)
-                });
+            let peak = match (paper, s.max_gated_smd_m) {
+                (_, None) => "no gated sample".to_string(),
+                (Some(_), Some(m)) => format!("max μ {:.1} mm", m * 1e3),
+                (None, Some(m)) => format!("max score {m:.4}"),
+            };
             match (s.window_start_s, s.detected_at_s) {
                 (Some(w), Some(d)) => {
                     let _ = writeln!(
                         out,
-                        "segment {}: DETECTED at {d:.3} s (window from {w:.3} s; ε {eps_mm:.1} mm, {peak})",
+                        "segment {}: DETECTED at {d:.3} s (window from {w:.3} s; {eps}, {peak})",
                         s.segment
                     );
                 }
                 _ => {
-                    let _ = writeln!(
-                        out,
-                        "segment {}: no detection (ε {eps_mm:.1} mm, {peak})",
-                        s.segment
-                    );
+                    let _ = writeln!(out, "segment {}: no detection ({eps}, {peak})", s.segment);
                 }
             }
             if let Some(loc) = &s.localization {
@@ -86,7 +95,7 @@ pub fn candidate_table(loc: &Localization) -> String {
     let mut head = String::from("  disk     ");
     let mut row = String::from("  SMD [mm] ");
     for c in &loc.candidates {
-        let cell = match c.score(loc.aggregate) {
+        let cell = match c.score(loc.aggregate.unwrap_or_default()) {
             Some(v) if c.disk == loc.disk => format!("[{:.1}]", v * 1e3),
             Some(v) => format!("{:.1}", v * 1e3),
             None => "-".to_string(),

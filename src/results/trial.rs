@@ -23,6 +23,14 @@ pub struct Latency {
     pub latency_s: f64,
 }
 
+/// One method's results document on a trial, with its detection latencies.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MethodResults {
+    #[serde(flatten)]
+    pub results: Results,
+    pub latency_s: Vec<Latency>,
+}
+
 /// One trial's results document (docs/design.md, "Results") and what the CSVs and viewer need.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct TrialResult {
@@ -35,12 +43,20 @@ pub struct TrialResult {
     pub latency_s: Vec<Latency>,
     /// Tracker latency added to detection instants for `latency_s`, s.
     pub tracker_latency_s: f64,
+    /// Every method's document when the run named its methods (`--method`), the first
+    /// method's (the one at the top) included.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub methods: Vec<MethodResults>,
     /// μ_k(t) of every segment (index k − 1).
     #[serde(skip)]
     pub mu: Vec<Vec<SmdRecord>>,
     /// The touching contacts at every tracker sample instant.
     #[serde(skip)]
     pub contacts: Vec<(f64, Vec<ContactTruth>)>,
+    /// Per segment (index k − 1), the time the robot was commanded to move while the segment
+    /// was monitored and not yet touched, s: the exposure over which false alarms are counted.
+    #[serde(skip)]
+    pub monitored_motion_s: Vec<f64>,
 }
 
 /// Per segment over trials: detections, and the spread of the detection instants and latencies

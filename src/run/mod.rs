@@ -3,6 +3,7 @@
 //! [`run_stream`]; named scenarios through [`run_scenario`].
 
 mod expect;
+mod methods;
 mod parallel;
 mod placement;
 mod scenario;
@@ -11,6 +12,7 @@ mod stream;
 pub use crate::observe::{NoObserver, RunObserver};
 pub use crate::results::{GroundTruth, Latency, TrialResult};
 pub use expect::{check_trial, Verdict};
-pub use parallel::{par_map_progress, run_trials, Progress};
-pub use scenario::{run_scenario, run_scenario_observed, trial_seed, RunError};
+pub use methods::build_pipelines;
+pub use parallel::{par_map_progress, run_trials, run_trials_with, Progress};
+pub use scenario::{run_methods, run_scenario, run_scenario_observed, trial_seed, RunError};
 pub use stream::{median_period_s, run_stream, run_stream_observed, StreamRun, StreamSource};

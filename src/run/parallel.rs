@@ -4,7 +4,9 @@
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use super::scenario::{run_scenario, trial_seed, RunError};
+use super::scenario::{run_methods, trial_seed, RunError};
+use crate::method::MethodConfig;
+use crate::observe::NoObserver;
 use crate::results::TrialResult;
 use crate::scenario::Scenario;
 
@@ -59,13 +61,25 @@ pub fn run_trials(
     range: std::ops::Range<usize>,
     progress: bool,
 ) -> Result<Vec<TrialResult>, RunError> {
+    run_trials_with(scenario, &[], seed, range, progress)
+}
+
+/// [`run_trials`] with every method of `methods` watching each trial (see
+/// [`super::run_methods`]).
+pub fn run_trials_with(
+    scenario: &Scenario,
+    methods: &[MethodConfig],
+    seed: u64,
+    range: std::ops::Range<usize>,
+    progress: bool,
+) -> Result<Vec<TrialResult>, RunError> {
     let trials: Vec<usize> = range.collect();
     let bar = progress.then(|| Progress {
         prefix: scenario.name.clone(),
         unit: "trials",
     });
     par_map_progress(&trials, bar, |&i| {
-        run_scenario(scenario, i, trial_seed(seed, i))
+        run_methods(scenario, methods, i, trial_seed(seed, i), &mut NoObserver)
     })
     .into_iter()
     .collect()

@@ -11,8 +11,9 @@
 //! there. Up to the new rod's contact the real trial is that run, so its disk meets the rod at
 //! `at_s`. A trial with n hits costs up to n runs, the later ones shorter.
 
-use super::scenario::{run_trial, RunError};
+use super::scenario::{run_trial, RunError, Trial};
 use crate::math::{Iso3, Vec3};
+use crate::method::MethodConfig;
 use crate::observe::RunObserver;
 use crate::robot::Robot;
 use crate::scenario::{ObstacleSpec, Scenario};
@@ -34,6 +35,7 @@ const PATH_STEP_S: f64 = 0.01;
 pub(super) fn place_obstacles(
     scenario: &Scenario,
     robot: &Robot,
+    methods: &[MethodConfig],
     trial: usize,
     seed: u64,
 ) -> Result<Vec<Obstacle>, RunError> {
@@ -78,10 +80,12 @@ pub(super) fn place_obstacles(
             let so_far: Vec<Obstacle> = slots.iter().flatten().cloned().collect();
             let mut probe = DiskProbe::new(*segment, *disk, *at_s);
             run_trial(
-                scenario,
-                robot,
-                trial,
-                seed,
+                &Trial {
+                    scenario,
+                    methods,
+                    trial,
+                    seed,
+                },
                 &so_far,
                 &mut probe,
                 at_s + 2.0 * MOTION_HALF_SPAN_S,

@@ -2,11 +2,12 @@
 //! obstacles, virtual trackers sample it, the pipeline watches the samples, the reaction acts on
 //! detections, and ground truth is kept for scoring.
 
+use super::methods::{build_pipelines, new_records};
 use super::stream::median_spacing_s;
+use crate::method::MethodConfig;
 use crate::observe::{NoObserver, RunObserver};
-use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
-use crate::results::{GroundTruth, Latency, PipelineInfo, Results, SourceInfo, TrialResult};
-use crate::robot::Robot;
+use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SegmentSensors};
+use crate::results::{GroundTruth, Latency, MethodResults, Results, SourceInfo, TrialResult};
 use crate::sample::{Psi, PsiDot, Sample};
 use crate::scenario::{Reaction, Scenario};
 use crate::sensors::{SensorError, TrackerSample, TrackerSystem};
@@ -74,7 +75,8 @@ impl Command<'_> {
     }
 }
 
-/// Runs trial `trial` of `scenario` with `seed`.
+/// Runs trial `trial` of `scenario` with `seed`, watched by the paper's method as the scene
+/// configures it.
 pub fn run_scenario(scenario: &Scenario, trial: usize, seed: u64) -> Result<TrialResult, RunError> {
     run_scenario_observed(scenario, trial, seed, &mut NoObserver)
 }
@@ -87,30 +89,54 @@ pub fn run_scenario_observed(
     seed: u64,
     observer: &mut dyn RunObserver,
 ) -> Result<TrialResult, RunError> {
+    run_methods(scenario, &[], trial, seed, observer)
+}
+
+/// Runs trial `trial` of `scenario` with `seed`, every method of `methods` watching the same
+/// samples (none: the paper's method as the scene configures it). The first method is the one
+/// the scene's reaction acts on; the others only watch. Every method's document is in the
+/// result's `methods`, the first's also at its top.
+pub fn run_methods(
+    scenario: &Scenario,
+    methods: &[MethodConfig],
+    trial: usize,
+    seed: u64,
+    observer: &mut dyn RunObserver,
+) -> Result<TrialResult, RunError> {
     let robot = &scenario.robot;
-    let placed = super::placement::place_obstacles(scenario, robot, trial, seed)?;
+    let placed = super::placement::place_obstacles(scenario, robot, methods, trial, seed)?;
     run_trial(
-        scenario,
-        robot,
-        trial,
-        seed,
+        &Trial {
+            scenario,
+            methods,
+            trial,
+            seed,
+        },
         &placed,
         observer,
         scenario.duration_s,
     )
 }
 
+/// Which trial, watched by which methods.
+pub(super) struct Trial<'a> {
+    pub scenario: &'a Scenario,
+    pub methods: &'a [MethodConfig],
+    pub trial: usize,
+    pub seed: u64,
+}
+
 /// One trial among `obstacles` (already placed), up to scenario time `until_s` (the scenario's
 /// duration, or less for a placement's look-ahead).
 pub(super) fn run_trial(
-    scenario: &Scenario,
-    robot: &Robot,
-    trial: usize,
-    seed: u64,
+    plan: &Trial<'_>,
     obstacles: &[Obstacle],
     observer: &mut dyn RunObserver,
     until_s: f64,
 ) -> Result<TrialResult, RunError> {
+    let scenario = plan.scenario;
+    let robot = &scenario.robot;
+    let seed = plan.seed;
     let name = scenario.name.clone();
     let sim_err = |source| RunError::Sim {
         scenario: name.clone(),
@@ -140,8 +166,12 @@ pub(super) fn run_trial(
         scenario: name.clone(),
         source,
     };
-    let mut pipeline = Pipeline::new(robot, &scenario.pipeline).map_err(pipe_err)?;
+    let mut pipelines =
+        build_pipelines(robot, plan.methods, &scenario.pipeline).map_err(pipe_err)?;
 
+    let sensors: Vec<SegmentSensors> = (1..=robot.n_segments())
+        .map(|k| SegmentSensors::of(robot, k))
+        .collect();
     let mut command = Command {
         scenario,
         frozen: vec![None; robot.n_segments()],
@@ -173,22 +203,32 @@ pub(super) fn run_trial(
                 psi_dot,
                 sensors: s.poses,
             };
-            let before: Vec<usize> = (1..=robot.n_segments())
-                .map(|k| pipeline.records(k).len())
-                .collect();
-            let events = pipeline.push(&sample).map_err(pipe_err)?;
-            observer.pipeline_step(&sample, &new_records(&pipeline, &before));
-            for e in &events {
-                observer.event(e);
-                if let PipelineEvent::Detected { segment, .. } = e {
-                    react(&mut command, *segment, t, robot.n_segments());
+            tally.count_motion(&sample, &sensors);
+            for (i, pipeline) in pipelines.iter_mut().enumerate() {
+                let before: Vec<usize> = (1..=robot.n_segments())
+                    .map(|k| pipeline.records(k).len())
+                    .collect();
+                let events = pipeline.push(&sample).map_err(pipe_err)?;
+                let records = new_records(pipeline, &before);
+                let label = &pipeline.method().label;
+                observer.method_step(i, label, &records);
+                for e in &events {
+                    observer.method_event(i, label, e);
+                }
+                if i > 0 {
+                    continue;
+                }
+                observer.pipeline_step(&sample, &records);
+                for e in &events {
+                    observer.event(e);
+                    if let PipelineEvent::Detected { segment, .. } = e {
+                        react(&mut command, *segment, t, robot.n_segments());
+                    }
                 }
             }
         }
     }
-    Ok(trial_result(
-        scenario, robot, trial, seed, &pipeline, truth, tally,
-    ))
+    Ok(trial_result(plan, &pipelines, truth, tally))
 }
 
 /// Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts; returns the
@@ -250,6 +290,10 @@ struct Tally {
     sample_times: Vec<f64>,
     /// The touching contacts at every tracker sample instant.
     contacts: Vec<(f64, Vec<ContactTruth>)>,
+    /// Per segment, the (instant, interval) of every sample at which the robot was commanded
+    /// to move and the segment was monitored (both its poses measured).
+    moving: Vec<Vec<(f64, f64)>>,
+    last_t_s: Option<f64>,
 }
 
 impl Tally {
@@ -263,70 +307,104 @@ impl Tally {
         self.samples += 1;
         self.sample_times.push(s.t_s);
     }
+
+    /// Counts the interval up to `sample` as monitored motion of the segments it applies to.
+    fn count_motion(&mut self, sample: &Sample, sensors: &[SegmentSensors]) {
+        let dt = self.last_t_s.map_or(0.0, |t0| sample.t_s - t0);
+        self.last_t_s = Some(sample.t_s);
+        let n = sample.psi.len();
+        self.moving.resize(n, Vec::new());
+        let moving = sample
+            .psi_dot
+            .iter()
+            .any(|d| d.theta_l_dot != 0.0 || d.delta_dot != 0.0);
+        if !moving || dt <= 0.0 {
+            return;
+        }
+        for (k, s) in sensors.iter().enumerate().take(n) {
+            if s.relative(sample).is_some() {
+                self.moving[k].push((sample.t_s, dt));
+            }
+        }
+    }
 }
 
-/// The trial's results document, ground truth and latencies.
+/// The trial's results documents, ground truth and latencies.
 fn trial_result(
-    scenario: &Scenario,
-    robot: &Robot,
-    trial: usize,
-    seed: u64,
-    pipeline: &Pipeline,
+    plan: &Trial<'_>,
+    pipelines: &[Pipeline],
     truth: Vec<Option<GroundTruth>>,
     tally: Tally,
 ) -> TrialResult {
+    let scenario = plan.scenario;
+    let robot = &scenario.robot;
     let tracker_latency_s = scenario.sensors.tracker.latency_s;
-    let period = median_spacing_s(&tally.sample_times);
-    let info = PipelineInfo {
-        config: scenario.pipeline.clone(),
-        estimator_name: pipeline.estimator_name(),
-        estimator_delay_s: pipeline.estimator_delay_s(period),
-    };
     let source = SourceInfo {
         robot: robot.name.clone(),
         robot_file: scenario.robot_file.display().to_string(),
         log_file: None,
         samples: tally.samples,
         dropouts: tally.dropouts,
-        sample_period_s: period,
+        sample_period_s: median_spacing_s(&tally.sample_times),
     };
-    let outcomes = pipeline.outcomes();
-    let results = Results::new(robot, &outcomes, |k| pipeline.records(k), info, source);
     let ground_truth: Vec<GroundTruth> = truth.into_iter().flatten().collect();
-    let latency_s = outcomes
+    let scored: Vec<MethodResults> = pipelines
         .iter()
-        .filter_map(|o| {
-            let d = o.detection?;
-            let g = ground_truth.iter().find(|g| g.segment == o.segment)?;
-            Some(Latency {
-                segment: o.segment,
-                latency_s: d.detected_available_s + tracker_latency_s - g.first_contact_s,
+        .map(|p| {
+            let results = Results::of_pipeline(p, source.clone());
+            let latency_s = latencies(&results, &ground_truth, tracker_latency_s);
+            MethodResults { results, latency_s }
+        })
+        .collect();
+    let monitored_motion_s = (1..=robot.n_segments())
+        .map(|k| {
+            let before = ground_truth
+                .iter()
+                .find(|g| g.segment == k)
+                .map_or(f64::INFINITY, |g| g.first_contact_s);
+            tally.moving.get(k - 1).map_or(0.0, |v| {
+                v.iter()
+                    .filter(|(t, _)| *t <= before)
+                    .map(|(_, dt)| dt)
+                    .sum()
             })
         })
         .collect();
+    let first = scored[0].clone();
     TrialResult {
         scenario: scenario.name.clone(),
-        trial,
-        seed,
-        results,
+        trial: plan.trial,
+        seed: plan.seed,
+        results: first.results,
         ground_truth,
-        latency_s,
+        latency_s: first.latency_s,
         tracker_latency_s,
+        methods: if plan.methods.is_empty() {
+            Vec::new()
+        } else {
+            scored
+        },
         mu: (1..=robot.n_segments())
-            .map(|k| pipeline.records(k).to_vec())
+            .map(|k| pipelines[0].records(k).to_vec())
             .collect(),
         contacts: tally.contacts,
+        monitored_motion_s,
     }
 }
 
-/// The records each segment appended since it held `before[k − 1]`.
-pub(super) fn new_records(pipeline: &Pipeline, before: &[usize]) -> Vec<(usize, SmdRecord)> {
-    before
+/// The latency of every segment that detected and was truly touched: the detection's delivery
+/// (its newest sample plus the tracker's latency) minus the first true contact.
+fn latencies(results: &Results, truth: &[GroundTruth], tracker_latency_s: f64) -> Vec<Latency> {
+    results
+        .segments
         .iter()
-        .enumerate()
-        .flat_map(|(i, &n)| {
-            let k = i + 1;
-            pipeline.records(k)[n..].iter().map(move |r| (k, *r))
+        .filter_map(|s| {
+            let d = s.detected_at_s?;
+            let g = truth.iter().find(|g| g.segment == s.segment)?;
+            Some(Latency {
+                segment: s.segment,
+                latency_s: d + tracker_latency_s - g.first_contact_s,
+            })
         })
         .collect()
 }

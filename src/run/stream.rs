@@ -1,9 +1,10 @@
-//! The pipeline over a finished stream of samples (a replayed log).
+//! The methods over a finished stream of samples (a replayed log).
 
-use super::scenario::new_records;
+use super::methods::{build_pipelines, new_records};
+use crate::method::MethodConfig;
 use crate::observe::{NoObserver, RunObserver};
 use crate::pipeline::{Pipeline, PipelineConfig, PipelineError, PipelineEvent};
-use crate::results::{PipelineInfo, Results, SourceInfo};
+use crate::results::{Results, SourceInfo};
 use crate::robot::Robot;
 use crate::sample::Sample;
 
@@ -15,13 +16,30 @@ pub struct StreamSource {
     pub dropouts: usize,
 }
 
-/// A finished pass over a stream: the pipeline (with every μ_k(t)) and the results document.
+/// A finished pass over a stream: the first method's pipeline (with every μ_k(t)) and results
+/// document, and every method's document when methods were named.
 pub struct StreamRun {
     pub pipeline: Pipeline,
     pub results: Results,
+    pub methods: Vec<Results>,
 }
 
-/// Runs the pipeline over `samples` in order; `on_event` sees each event as it happens.
+impl StreamRun {
+    /// The results document: the first method's, with `methods: [...]` when methods were named.
+    pub fn to_json(&self) -> String {
+        if self.methods.is_empty() {
+            return self.results.to_json();
+        }
+        let mut doc = serde_json::to_value(&self.results).expect("results are plain data");
+        doc["methods"] = serde_json::to_value(&self.methods).expect("results are plain data");
+        let mut s = serde_json::to_string_pretty(&doc).expect("results are plain data");
+        s.push('\n');
+        s
+    }
+}
+
+/// Runs the paper's method as `config` says over `samples` in order; `on_event` sees each event
+/// as it happens.
 pub fn run_stream(
     robot: &Robot,
     samples: &[Sample],
@@ -29,50 +47,72 @@ pub fn run_stream(
     source: StreamSource,
     on_event: impl FnMut(&PipelineEvent),
 ) -> Result<StreamRun, PipelineError> {
-    run_stream_observed(robot, samples, config, source, on_event, &mut NoObserver)
+    run_stream_observed(
+        robot,
+        samples,
+        config,
+        &[],
+        source,
+        on_event,
+        &mut NoObserver,
+    )
 }
 
-/// [`run_stream`], telling `observer` about every sample, record and event as well.
+/// Runs every method of `methods` (none: the paper's as `config` says) over `samples`, telling
+/// `observer` about every sample, record and event as well; `on_event` sees the first method's
+/// events.
 pub fn run_stream_observed(
     robot: &Robot,
     samples: &[Sample],
     config: &PipelineConfig,
+    methods: &[MethodConfig],
     source: StreamSource,
     mut on_event: impl FnMut(&PipelineEvent),
     observer: &mut dyn RunObserver,
 ) -> Result<StreamRun, PipelineError> {
-    let mut pipeline = Pipeline::new(robot, config)?;
+    let mut pipelines = build_pipelines(robot, methods, config)?;
     observer.start(robot, &[]);
     for sample in samples {
-        let before: Vec<usize> = (1..=robot.n_segments())
-            .map(|k| pipeline.records(k).len())
-            .collect();
-        let events = pipeline.push(sample)?;
-        observer.pipeline_step(sample, &new_records(&pipeline, &before));
-        for event in &events {
-            observer.event(event);
-            on_event(event);
+        for (i, pipeline) in pipelines.iter_mut().enumerate() {
+            let before: Vec<usize> = (1..=robot.n_segments())
+                .map(|k| pipeline.records(k).len())
+                .collect();
+            let events = pipeline.push(sample)?;
+            let records = new_records(pipeline, &before);
+            let label = &pipeline.method().label;
+            observer.method_step(i, label, &records);
+            for event in &events {
+                observer.method_event(i, label, event);
+            }
+            if i == 0 {
+                observer.pipeline_step(sample, &records);
+                for event in &events {
+                    observer.event(event);
+                    on_event(event);
+                }
+            }
         }
     }
-    let dt_s = median_period_s(samples);
-    let info = PipelineInfo {
-        config: config.clone(),
-        estimator_name: pipeline.estimator_name(),
-        estimator_delay_s: pipeline.estimator_delay_s(dt_s),
-    };
     let src = SourceInfo {
         robot: robot.name.clone(),
         robot_file: source.robot_file,
         log_file: source.log_file,
         samples: samples.len(),
         dropouts: source.dropouts,
-        sample_period_s: dt_s,
+        sample_period_s: median_period_s(samples),
     };
-    let outcomes = pipeline.outcomes();
-    let results = Results::new(robot, &outcomes, |k| pipeline.records(k), info, src);
-    Ok(StreamRun { pipeline, results })
+    let all: Vec<Results> = pipelines
+        .iter()
+        .map(|p| Results::of_pipeline(p, src.clone()))
+        .collect();
+    let results = all[0].clone();
+    let pipeline = pipelines.swap_remove(0);
+    Ok(StreamRun {
+        pipeline,
+        results,
+        methods: if methods.is_empty() { Vec::new() } else { all },
+    })
 }
-
 /// The median spacing of sample times (0 for fewer than two samples).
 pub fn median_period_s(samples: &[Sample]) -> f64 {
     let times: Vec<f64> = samples.iter().map(|s| s.t_s).collect();

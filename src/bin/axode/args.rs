@@ -36,9 +36,26 @@ pub enum Command {
     /// Write a synthetic tracker log from the constant-curvature model: the paper's quintic,
     /// contacts held per assumption A4, white jitter and dropouts from a seeded generator.
     Synth(SynthArgs),
+    /// List the detection and localization methods with their parameters and defaults.
+    Methods,
     /// Reproduce the paper's Section VIII side by side: Figs 4, 7–11 as plots, Tables III–V
     /// beside the paper's numbers, A3/A4 measured; writes DIR/report.md with its images.
     Reproduce(ReproduceArgs),
+}
+
+/// The methods a run or replay drives.
+#[derive(Args)]
+#[command(next_help_heading = "Methods")]
+pub struct MethodArgs {
+    /// A method to run, NAME or NAME:KEY=VALUE,… (repeatable; see `axode methods`): every one
+    /// watches the same samples; the first is the one the scene's reaction acts on. Without
+    /// it, the paper's method as the scene (or replay's flags) configures it.
+    #[arg(long = "method", value_name = "NAME[:KEY=VALUE,…]", value_parser = parse_method)]
+    pub methods: Vec<axode::method::MethodConfig>,
+}
+
+fn parse_method(text: &str) -> Result<axode::method::MethodConfig, String> {
+    axode::method::MethodConfig::parse(text).map_err(|e| e.to_string())
 }
 
 /// Where named scenes come from.
@@ -80,6 +97,8 @@ pub struct ReplayArgs {
     pub json: Option<PathBuf>,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
+    #[command(flatten)]
+    pub methods: MethodArgs,
     #[command(flatten)]
     pub rerun: RerunArgs,
 }
@@ -158,6 +177,8 @@ pub struct RunArgs {
     /// Write μ_k(t) and ground-truth CSVs (one pair per trial) into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub methods: MethodArgs,
     #[command(flatten)]
     pub scenes: ScenesArg,
     #[command(flatten)]

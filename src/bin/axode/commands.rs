@@ -1,5 +1,6 @@
 //! One function per command: each takes its parsed arguments, calls the library and prints.
 
+mod methods;
 mod replay;
 mod reproduce;
 mod scenes;
@@ -20,6 +21,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::List(args) => scenes::list(args),
         Command::Run(args) => scenes::run(args),
         Command::Check(args) => scenes::check(args),
+        Command::Methods => methods::methods(),
         Command::Reproduce(args) => reproduce::reproduce(args),
     }
 }

@@ -64,7 +64,7 @@ pub fn instants(trial: &TrialResult) -> Vec<SegmentInstants> {
                 .map(|r| r.step.t_s);
             SegmentInstants {
                 segment: k,
-                epsilon_mm: seg.epsilon_m * 1e3,
+                epsilon_mm: seg.epsilon_m.unwrap_or(f64::NAN) * 1e3,
                 gate_on_s: on,
                 gate_off_s: off,
                 first_contact_s: truth.map(|g| g.first_contact_s),

@@ -318,14 +318,16 @@ fn header(runs: &Runs, options: &Options) -> Header {
             .map_or(String::new(), |f| f.to_string_lossy().into_owned()),
         trajectories,
         physics_steps_ms: steps,
-        pipeline: first.map(|r| PipelineView {
-            estimator: r.pipeline.estimator_name.clone(),
-            estimator_delay_s: r.pipeline.estimator_delay_s,
-            aggregate: match r.pipeline.config.aggregate {
-                crate::localize::Aggregate::Mean => "mean",
-                crate::localize::Aggregate::Median => "median",
-            },
-        }),
+        pipeline: first
+            .and_then(|r| r.pipeline.as_ref())
+            .map(|p| PipelineView {
+                estimator: p.estimator_name.clone(),
+                estimator_delay_s: p.estimator_delay_s,
+                aggregate: match p.config.aggregate {
+                    crate::localize::Aggregate::Mean => "mean",
+                    crate::localize::Aggregate::Median => "median",
+                },
+            }),
         scenes: runs
             .scenes
             .iter()

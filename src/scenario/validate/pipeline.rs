@@ -103,6 +103,7 @@ pub(super) fn pipeline(
         gate_on_sensed,
         window_q_s,
         epsilon_m,
+        zeta_rad_s: None,
         contact_anchor,
     })
 }

@@ -1,10 +1,11 @@
 //! `axode replay`: the pipeline on a recorded tracker log.
 
 use anyhow::Result;
+use axode::observe::NoObserver;
 use axode::pipeline::PipelineEvent;
 use axode::replay::read_log;
 use axode::robot::Robot;
-use axode::run::{run_stream, run_stream_observed, StreamSource};
+use axode::run::{run_stream_observed, StreamSource};
 
 use super::{check_outputs, write_output};
 use crate::args::ReplayArgs;
@@ -49,13 +50,35 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
     };
     let mut recorder = recording::open(&args.rerun, &format!("replay {}", args.log.display()))?;
     let run = match recorder.as_mut() {
-        Some(r) => run_stream_observed(&robot, &log.samples, &config, source, on_event, r)?,
-        None => run_stream(&robot, &log.samples, &config, source, on_event)?,
+        Some(r) => run_stream_observed(
+            &robot,
+            &log.samples,
+            &config,
+            &args.methods.methods,
+            source,
+            on_event,
+            r,
+        )?,
+        None => run_stream_observed(
+            &robot,
+            &log.samples,
+            &config,
+            &args.methods.methods,
+            source,
+            on_event,
+            &mut NoObserver,
+        )?,
     };
-    print!("{}", run.results.to_text());
+    if run.methods.is_empty() {
+        print!("{}", run.results.to_text());
+    }
+    for m in &run.methods {
+        println!("=== method {}", m.method.label);
+        print!("{}", m.to_text());
+    }
     recording::finish(recorder, &args.rerun)?;
     if let Some(path) = &args.json {
-        write_output(path, &run.results.to_json(), "results")?;
+        write_output(path, &run.to_json(), "results")?;
     }
     Ok(())
 }

@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Result};
 use axode::results::{trial_csv_names, trials_json, write_trial_csvs, TrialResult};
-use axode::run::{check_trial, run_scenario_observed, run_trials, trial_seed};
+use axode::run::{check_trial, run_methods, run_trials, run_trials_with, trial_seed};
 
 use super::{check_outputs, warn_unsimulated, write_output};
 use crate::args::{CheckArgs, ListArgs, RunArgs};
@@ -37,17 +37,18 @@ pub fn run(args: RunArgs) -> Result<()> {
         seed,
         seed + trials as u64 - 1
     );
+    let methods = &args.methods.methods;
     let name = format!("{} trial 0 (seed {seed})", scenario.name);
     let mut recorder = recording::open(&args.rerun, &name)?;
     let results = match recorder.as_mut() {
         // The recorded trial runs alone (an observer sees one trial); the others in parallel.
         Some(r) => {
-            let first = run_scenario_observed(&scenario, 0, trial_seed(seed, 0), r)?;
+            let first = run_methods(&scenario, methods, 0, trial_seed(seed, 0), r)?;
             let mut all = vec![first];
-            all.extend(run_trials(&scenario, seed, 1..trials, true)?);
+            all.extend(run_trials_with(&scenario, methods, seed, 1..trials, true)?);
             all
         }
-        None => run_trials(&scenario, seed, 0..trials, true)?,
+        None => run_trials_with(&scenario, methods, seed, 0..trials, true)?,
     };
     for r in &results {
         print_trial(&scenario, r, trials > 1);
@@ -82,9 +83,18 @@ fn print_trial(scenario: &axode::scenario::Scenario, r: &TrialResult, header: bo
             g.sigma_m * 1e3
         );
     }
-    print!("{}", r.results.to_text());
-    for l in &r.latency_s {
-        println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
+    if r.methods.is_empty() {
+        print!("{}", r.results.to_text());
+        for l in &r.latency_s {
+            println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
+        }
+    }
+    for m in &r.methods {
+        println!("=== method {}", m.results.method.label);
+        print!("{}", m.results.to_text());
+        for l in &m.latency_s {
+            println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
+        }
     }
     let v = check_trial(scenario, r);
     if !v.passed {

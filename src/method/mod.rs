@@ -1,0 +1,18 @@
+//! Contact detection and localization methods as plug-ins: the [`Detector`] and [`Localizer`]
+//! traits, typed parameters, and the registry of named methods (`axode methods`). A method is
+//! one file here and one line in [`METHODS`]; docs/methods.md shows how.
+
+mod config;
+mod error;
+mod params;
+mod registry;
+mod traits;
+
+pub mod paper;
+pub mod pose_residual;
+
+pub use config::{MethodConfig, MethodId};
+pub use error::MethodError;
+pub use params::{Bound, ParamKind, ParamSpec, ParamValue, Params};
+pub use registry::{find, BuildContext, Built, MethodInfo, METHODS};
+pub use traits::{Detector, Localizer};

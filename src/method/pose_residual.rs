@@ -1,0 +1,140 @@
+//! `pose-residual`: the example of docs/methods.md, a whole method in one file. Each segment's
+//! end disk is measured in its base frame (eqs 23–24) and compared with where the
+//! constant-curvature model puts it for the commanded ψ_k; a contact holds the segment off its
+//! commanded shape, so the distance grows. A detection needs the distance over the threshold
+//! for `hold_s` without a break (Algorithm 1's window logic).
+//!
+//! Its threshold was chosen on calibration seeds (docs/methods.md): free motion stays within
+//! a few millimetres of the model in axode's physics.
+
+use super::{Bound, BuildContext, Built, MethodInfo, ParamKind, ParamSpec, Params};
+use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
+use crate::kinematics::end_disk_in_base;
+use crate::method::Detector;
+use crate::pipeline::{PipelineError, PipelineEvent, SegmentSensors, SmdRecord};
+use crate::robot::{Robot, Segment};
+use crate::sample::{PsiDot, Sample};
+
+pub static POSE_RESIDUAL: MethodInfo = MethodInfo {
+    name: "pose-residual",
+    summary: "example: the end disk's distance from the constant-curvature model's pose for the \
+              commanded ψ, over a threshold for a hold time (no localization)",
+    params: &[
+        ParamSpec {
+            name: "threshold_mm",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "6",
+            help: "distance from the model's end-disk position that counts as a contact, mm",
+        },
+        ParamSpec {
+            name: "hold_s",
+            kind: ParamKind::Float(Bound::NonNegative),
+            default: "0.1",
+            help: "how long the distance must stay over the threshold, s",
+        },
+    ],
+    threshold: Some("threshold_mm"),
+    build,
+};
+
+fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
+    let threshold_m = params.f64("threshold_mm").unwrap_or(6.0) * 1e-3;
+    let hold_s = params.f64("hold_s").unwrap_or(0.1);
+    Ok(Built {
+        detector: Box::new(PoseResidual::new(ctx.robot, threshold_m, hold_s)),
+        localizer: None,
+        pipeline: None,
+    })
+}
+
+struct PoseResidual {
+    segments: Vec<Channel>,
+    threshold_m: f64,
+}
+
+struct Channel {
+    segment: Segment,
+    sensors: SegmentSensors,
+    window: DetectionWindow,
+    records: Vec<SmdRecord>,
+}
+
+impl PoseResidual {
+    fn new(robot: &Robot, threshold_m: f64, hold_s: f64) -> Self {
+        let segments = (1..=robot.n_segments())
+            .map(|k| Channel {
+                segment: robot.segments[k - 1].clone(),
+                sensors: SegmentSensors::of(robot, k),
+                window: DetectionWindow::new(hold_s),
+                records: Vec::new(),
+            })
+            .collect();
+        Self {
+            segments,
+            threshold_m,
+        }
+    }
+}
+
+impl Detector for PoseResidual {
+    fn push(
+        &mut self,
+        sample: &Sample,
+        events: &mut Vec<PipelineEvent>,
+    ) -> Result<(), PipelineError> {
+        for (i, ch) in self.segments.iter_mut().enumerate() {
+            let Some((_, measured)) = ch.sensors.relative(sample) else {
+                continue;
+            };
+            let psi = sample.psi[i];
+            let model = end_disk_in_base(&ch.segment, psi);
+            let residual_m = (measured.p_g_in_b - model.translation.vector).norm();
+            let t = sample.t_s;
+            let event = ch.window.step(t, t, Some(residual_m > self.threshold_m));
+            ch.records.push(SmdRecord {
+                step: DetectorStep {
+                    t_s: t,
+                    available_s: t,
+                    score: Some(residual_m),
+                    threshold: self.threshold_m,
+                    gate_open: true,
+                    omega_model_rad_s: 0.0,
+                    isa_expected: None,
+                    isa_sensed: None,
+                    event,
+                },
+                psi,
+                psi_dot: sample.psi_dot.get(i).copied().unwrap_or(PsiDot::default()),
+            });
+            let segment = i + 1;
+            if let Some(WindowEvent::Detected(detection)) = event {
+                events.push(PipelineEvent::Detected { segment, detection });
+            }
+        }
+        Ok(())
+    }
+
+    fn detection(&self, k: usize) -> Option<Detection> {
+        self.segments.get(k.wrapping_sub(1))?.window.detection()
+    }
+
+    fn monitored(&self, k: usize) -> bool {
+        self.segments
+            .get(k.wrapping_sub(1))
+            .is_some_and(|c| c.sensors.monitored())
+    }
+
+    fn records(&self, k: usize) -> &[SmdRecord] {
+        self.segments
+            .get(k.wrapping_sub(1))
+            .map_or(&[], |c| &c.records)
+    }
+
+    fn threshold(&self, _k: usize) -> Option<f64> {
+        Some(self.threshold_m)
+    }
+
+    fn describe(&self) -> String {
+        "end-disk position against the constant-curvature model".to_string()
+    }
+}

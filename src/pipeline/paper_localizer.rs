@@ -1,0 +1,187 @@
+//! Algorithm 2 as a [`Localizer`]: per segment, its own twist estimates of the relative pose
+//! (the localization window's fit), the commanded ψ, ψ̇ at each, and — for the world-anchored
+//! variant — the sensed motion of the segment's base; on a detection, the candidates d_0 … d_N
+//! scored over the detection window [t_c, t_f].
+
+use super::poses::{nearest_instant, CommandHistory, SegmentSensors};
+use super::{PipelineConfig, PipelineError};
+use crate::detect::Detection;
+use crate::estimate::{relative_pose, EstimatorConfig, TwistEstimator};
+use crate::localize::{
+    localize_anchored, Aggregate, BaseMotion, ContactAnchor, Localization, WindowSample,
+};
+use crate::math::{iso3, Vec3};
+use crate::method::Localizer;
+use crate::robot::Robot;
+use crate::sample::{Psi, PsiDot, Sample};
+use crate::screw::isa;
+
+/// Algorithm 2 on every segment of a robot.
+pub struct PaperLocalizer {
+    channels: Vec<LocChannel>,
+    aggregate: Aggregate,
+}
+
+/// One estimate Algorithm 2 may score: the instant, the commanded ψ, ψ̇ there, and the sensed
+/// ISA's point r̄_k (`None` where the sensed twist has no axis).
+#[derive(Debug, Clone, Copy)]
+struct LocRecord {
+    t_s: f64,
+    psi: Psi,
+    psi_dot: PsiDot,
+    sensed_isa_point: Option<Vec3>,
+}
+
+struct LocChannel {
+    sensors: SegmentSensors,
+    length_m: f64,
+    disks: usize,
+    estimator: Box<dyn TwistEstimator>,
+    commanded: CommandHistory,
+    records: Vec<LocRecord>,
+    /// For [`ContactAnchor::World`] on segments 2..n: the sensed motion of {B_k} in {B_1}, from
+    /// the same estimator run on the base's pose relative to the robot's base.
+    base_estimator: Option<Box<dyn TwistEstimator>>,
+    base_track: Vec<(f64, BaseMotion)>,
+}
+
+impl PaperLocalizer {
+    /// Algorithm 2 on every segment of `robot`, scoring the twists of `config`'s localization
+    /// estimator.
+    pub fn new(robot: &Robot, config: &PipelineConfig) -> Result<Self, PipelineError> {
+        let estimator = config.localization_estimator();
+        let history_s = match estimator {
+            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
+            EstimatorConfig::Difference => 1.0,
+        };
+        let channels = (1..=robot.n_segments())
+            .map(|k| {
+                let seg = &robot.segments[k - 1];
+                Ok(LocChannel {
+                    sensors: SegmentSensors::of(robot, k),
+                    length_m: seg.length_m,
+                    disks: seg.disks,
+                    estimator: estimator.build()?,
+                    commanded: CommandHistory::new(k, history_s),
+                    records: Vec::new(),
+                    base_estimator: match config.contact_anchor {
+                        ContactAnchor::World if k > 1 => Some(estimator.build()?),
+                        _ => None,
+                    },
+                    base_track: Vec::new(),
+                })
+            })
+            .collect::<Result<_, PipelineError>>()?;
+        Ok(Self {
+            channels,
+            aggregate: config.aggregate,
+        })
+    }
+}
+
+impl Localizer for PaperLocalizer {
+    fn push(&mut self, sample: &Sample) -> Result<(), PipelineError> {
+        for ch in &mut self.channels {
+            ch.push(sample);
+        }
+        Ok(())
+    }
+
+    fn localize(
+        &mut self,
+        k: usize,
+        detection: &Detection,
+    ) -> Result<Option<Localization>, PipelineError> {
+        match self.channels.get(k.wrapping_sub(1)) {
+            Some(ch) => ch.localize(detection, self.aggregate),
+            None => Ok(None),
+        }
+    }
+}
+
+impl LocChannel {
+    fn push(&mut self, sample: &Sample) {
+        self.commanded.push(sample);
+        let Some((base, rel)) = self.sensors.relative(sample) else {
+            return;
+        };
+        self.track_base(sample, &base);
+        let Some(est) = self.estimator.push(&rel) else {
+            return;
+        };
+        let Some((psi, psi_dot)) = self.commanded.at(est.t_s) else {
+            return;
+        };
+        self.records.push(LocRecord {
+            t_s: est.t_s,
+            psi,
+            psi_dot,
+            sensed_isa_point: isa(&est.p_g_in_b, &est.twist).map(|s| s.point),
+        });
+    }
+
+    /// Feeds the base's pose relative to the robot's base to the base estimator, if any.
+    fn track_base(&mut self, sample: &Sample, base: &crate::math::Iso3) {
+        let Some(estimator) = &mut self.base_estimator else {
+            return;
+        };
+        let Some(robot_base) = self.sensors.robot_base_pose(sample) else {
+            return;
+        };
+        if let Some(est) = estimator.push(&relative_pose(sample.t_s, &robot_base, base)) {
+            self.base_track.push((
+                est.t_s,
+                BaseMotion {
+                    pose_in_b1: iso3(&est.p_g_in_b, &est.r_g_in_b),
+                    twist_in_b1: est.twist,
+                },
+            ));
+        }
+    }
+
+    /// Algorithm 2 over the estimates of the detection window [t_c, t_f], the contact frozen at
+    /// ψ(t_c).
+    fn localize(
+        &self,
+        d: &Detection,
+        aggregate: Aggregate,
+    ) -> Result<Option<Localization>, PipelineError> {
+        let from = self.records.partition_point(|r| r.t_s < d.window_start_t_s);
+        let in_window: Vec<&LocRecord> = self.records[from..]
+            .iter()
+            .take_while(|r| r.t_s <= d.detected_t_s)
+            .collect();
+        let Some(first) = in_window.first() else {
+            return Ok(None);
+        };
+        let window: Vec<WindowSample> = in_window
+            .iter()
+            .filter_map(|r| {
+                Some(WindowSample {
+                    psi: r.psi,
+                    psi_dot: r.psi_dot,
+                    sensed_isa_point: r.sensed_isa_point?,
+                    base: nearest_instant(&self.base_track, r.t_s).copied(),
+                })
+            })
+            .collect();
+        // Only segments with a base estimator have base motion to take out.
+        let anchor = if self.base_estimator.is_some() {
+            ContactAnchor::World
+        } else {
+            ContactAnchor::Base
+        };
+        localize_anchored(
+            self.length_m,
+            self.disks,
+            first.psi,
+            &window,
+            aggregate,
+            anchor,
+        )
+        .map_err(|source| PipelineError::Kinematics {
+            segment: self.sensors.segment,
+            source,
+        })
+    }
+}

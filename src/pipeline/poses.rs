@@ -1,0 +1,167 @@
+//! What every per-segment method reads of a sample: the segment's base and end-disk poses from
+//! their sensors, their relative pose (eqs 23–24), and the commanded ψ, ψ̇ at an instant.
+
+use crate::estimate::{disk_pose_from_sensor, relative_pose, RelativePose};
+use crate::math::Iso3;
+use crate::robot::Robot;
+use crate::sample::{Psi, PsiDot, Sample};
+use std::collections::VecDeque;
+
+/// The sensors segment k is tracked with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentSensors {
+    pub segment: usize,
+    /// Sensor k − 1 (the base disk) and k (the end disk), with their mount offsets.
+    pub base: Option<(usize, Iso3)>,
+    pub end: Option<(usize, Iso3)>,
+    /// Sensor 0, on the robot's base.
+    pub robot_base: Option<(usize, Iso3)>,
+}
+
+impl SegmentSensors {
+    pub fn of(robot: &Robot, k: usize) -> Self {
+        let mount = |id: usize| robot.sensor(id).map(|m| (id, m.offset));
+        Self {
+            segment: k,
+            base: mount(k - 1),
+            end: mount(k),
+            robot_base: mount(0),
+        }
+    }
+
+    /// Both ends tracked (segment 1 may take the tracker frame as its base).
+    pub fn monitored(&self) -> bool {
+        self.end.is_some() && (self.segment == 1 || self.base.is_some())
+    }
+
+    /// The base disk's pose in the tracker frame, or `None` on a dropout. Segment 1 without a
+    /// base sensor takes the tracker frame as its base.
+    pub fn base_pose(&self, sample: &Sample) -> Option<Iso3> {
+        match self.base {
+            None if self.segment > 1 => None,
+            mount => mounted_pose_or_origin(sample, mount),
+        }
+    }
+
+    /// The end disk's pose in the tracker frame, or `None` on a dropout.
+    pub fn end_pose(&self, sample: &Sample) -> Option<Iso3> {
+        let (id, offset) = self.end?;
+        sensor_disk_pose(sample, id, &offset)
+    }
+
+    /// The robot base's pose in the tracker frame (the tracker frame itself without sensor 0).
+    pub fn robot_base_pose(&self, sample: &Sample) -> Option<Iso3> {
+        mounted_pose_or_origin(sample, self.robot_base)
+    }
+
+    /// The base and the end disk's relative pose at the sample, if both were measured.
+    pub fn relative(&self, sample: &Sample) -> Option<(Iso3, RelativePose)> {
+        let base = self.base_pose(sample)?;
+        let end = self.end_pose(sample)?;
+        Some((base, relative_pose(sample.t_s, &base, &end)))
+    }
+}
+
+/// The pose of the disk at `mount`, or the tracker frame's origin when nothing is mounted (the
+/// robot's base, taken as the tracker frame); `None` on a dropout.
+fn mounted_pose_or_origin(sample: &Sample, mount: Option<(usize, Iso3)>) -> Option<Iso3> {
+    match mount {
+        Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
+        None => Some(Iso3::identity()),
+    }
+}
+
+fn sensor_disk_pose(sample: &Sample, id: usize, offset: &Iso3) -> Option<Iso3> {
+    sample
+        .sensors
+        .get(id)
+        .copied()
+        .flatten()
+        .map(|s| disk_pose_from_sensor(&s, offset))
+}
+
+/// Recent commanded (t, ψ_k, ψ̇_k) of one segment, to read them at the instant an estimate
+/// describes (which a fit places before the newest sample).
+#[derive(Debug, Clone)]
+pub struct CommandHistory {
+    segment: usize,
+    history_s: f64,
+    buf: VecDeque<(f64, Psi, PsiDot)>,
+}
+
+impl CommandHistory {
+    /// Segment `k`'s history, reaching `history_s` back.
+    pub fn new(k: usize, history_s: f64) -> Self {
+        Self {
+            segment: k,
+            history_s,
+            buf: VecDeque::new(),
+        }
+    }
+
+    pub fn push(&mut self, sample: &Sample) {
+        let i = self.segment - 1;
+        self.buf
+            .push_back((sample.t_s, sample.psi[i], sample.psi_dot[i]));
+        while self
+            .buf
+            .front()
+            .is_some_and(|c| c.0 < sample.t_s - self.history_s)
+        {
+            self.buf.pop_front();
+        }
+    }
+
+    /// Commanded ψ, ψ̇ at `t_s` by linear interpolation (exact at a sample).
+    pub fn at(&self, t_s: f64) -> Option<(Psi, PsiDot)> {
+        let buf = &self.buf;
+        let after = buf.iter().position(|c| c.0 >= t_s)?;
+        let (t1, p1, d1) = buf[after];
+        if t1 == t_s || after == 0 {
+            return (t1 - t_s <= 1e-12).then_some((p1, d1));
+        }
+        let (t0, p0, d0) = buf[after - 1];
+        let a = (t_s - t0) / (t1 - t0);
+        let lerp = |x: f64, y: f64| x + a * (y - x);
+        Some((
+            Psi {
+                theta_l: lerp(p0.theta_l, p1.theta_l),
+                delta: lerp(p0.delta, p1.delta),
+            },
+            PsiDot {
+                theta_l_dot: lerp(d0.theta_l_dot, d1.theta_l_dot),
+                delta_dot: lerp(d0.delta_dot, d1.delta_dot),
+            },
+        ))
+    }
+}
+
+/// The entry of a time-ordered track nearest to `t_s`, if it is within half the track's local
+/// sample spacing. Causal fits of any window estimate at the newest sample's instant, so their
+/// tracks share instants exactly. A centred fit estimates half its window back, which for
+/// another window, or irregular samples, falls between the other track's instants; the nearest
+/// estimate is then at most half a sample period away. An instant outside the track (the
+/// other fit not yet full, or a dropout gap) finds nothing and its record is skipped.
+pub fn nearest_instant<T>(track: &[(f64, T)], t_s: f64) -> Option<&T> {
+    const EXACT_S: f64 = 1e-9;
+    let i = track.partition_point(|(t, _)| *t < t_s);
+    let j = match (i.checked_sub(1), track.get(i)) {
+        (Some(a), Some((tb, _))) if t_s - track[a].0 < tb - t_s => a,
+        (_, Some(_)) => i,
+        (Some(a), None) => a,
+        (None, None) => return None,
+    };
+    let t_j = track[j].0;
+    let spacing = [j.checked_sub(1), Some(j + 1)]
+        .into_iter()
+        .flatten()
+        .filter_map(|n| track.get(n))
+        .map(|(t, _)| (t - t_j).abs())
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = if spacing.is_finite() {
+        0.5 * spacing + EXACT_S
+    } else {
+        EXACT_S
+    };
+    ((t_j - t_s).abs() <= tolerance).then(|| &track[j].1)
+}
