@@ -13,7 +13,7 @@
 mod a3a4;
 mod figures;
 pub mod paper;
-mod plot;
+pub(crate) mod plot;
 mod report;
 mod runs;
 mod tables;

@@ -43,6 +43,9 @@ pub enum SweepError {
         row: usize,
         message: String,
     },
+    /// A plot that could not be drawn or written.
+    #[error("plot {path}: {message}")]
+    Plot { path: PathBuf, message: String },
     #[error("{message}")]
     Other { message: String },
 }

@@ -15,4 +15,6 @@ pub use grid::{points_for, GridAxis, GridKey, GridPoint, GridValue};
 pub use plot::{write_plots, PlotFiles};
 pub use rows::{append_rows, header, read_rows, record, write_rows, TrialRow};
 pub use spec::SweepSpec;
-pub use summary::{ConfigSummary, LatencyStats, LocalizationStats, FalseAlarmStats, Summary};
+pub use summary::{
+    ConfigSummary, FalseAlarmStats, LatencyStats, LocalizationStats, SceneSummary, Summary,
+};

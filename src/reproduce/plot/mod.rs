@@ -24,11 +24,11 @@ pub struct PlotError {
     pub message: String,
 }
 
-pub(super) const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     REGISTER.call_once(|| {
         if plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_err() {
             panic!("the embedded DejaVu Sans is a valid TrueType font");
@@ -50,7 +50,7 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(0, 0, 0),
 ];
 
-pub(super) fn palette(i: usize) -> RGBColor {
+pub(crate) fn palette(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
