@@ -46,6 +46,26 @@ pub enum SweepError {
     /// A plot that could not be drawn or written.
     #[error("plot {path}: {message}")]
     Plot { path: PathBuf, message: String },
+    /// A scene of the spec that does not load.
+    #[error("{spec}: scenes: {source}")]
+    Scene {
+        spec: PathBuf,
+        source: crate::scenario::ScenarioError,
+    },
+    /// A method of the spec that is not registered or not configured right.
+    #[error("{spec}: methods: {source}")]
+    Method {
+        spec: PathBuf,
+        source: crate::method::MethodError,
+    },
+    /// A trial that could not run.
+    #[error("trial {trial} ({scene}, seed {seed}): {source}")]
+    Run {
+        trial: usize,
+        scene: String,
+        seed: u64,
+        source: crate::run::RunError,
+    },
     #[error("{message}")]
     Other { message: String },
 }

@@ -4,14 +4,18 @@
 //! configuration, and plots. docs/sweeps.md is the user's guide.
 
 mod error;
+mod execute;
 mod grid;
+mod plan;
 mod plot;
 mod rows;
 mod spec;
 mod summary;
 
 pub use error::SweepError;
+pub use execute::{merge, run_sweep, SweepOptions, SweepOutcome};
 pub use grid::{points_for, GridAxis, GridKey, GridPoint, GridValue};
+pub use plan::{Plan, PlannedTrial, Shard};
 pub use plot::{write_plots, PlotFiles};
 pub use rows::{append_rows, header, read_rows, record, write_rows, TrialRow};
 pub use spec::SweepSpec;

@@ -151,10 +151,8 @@ fn writer(out: &mut Vec<u8>) -> csv::Writer<&mut Vec<u8>> {
 /// last line cut short (a crash mid-write) is dropped, not an error.
 ///
 /// The header must equal [`header`]`(grid_columns)`. The last record is dropped when it has
-/// fewer cells than the header, or when it does not end with a line break and does not parse
-/// (a record whose every cell is present and valid is kept even without its line break, so a
-/// file edited by hand still reads whole; a crash that cut the last number short of some of its
-/// digits cannot be told from such a file).
+/// fewer cells than the header or does not end with a line break: every row is written with
+/// one, so a crash that cut the last number short of some of its digits is not read as data.
 ///
 /// # Errors
 /// [`SweepError::Io`] if the file cannot be read; [`SweepError::Rows`] for a header other than
@@ -205,9 +203,13 @@ fn parse_rows(data: &[u8], grid_columns: &[&str]) -> Result<Vec<TrialRow>, (usiz
         let parsed = csv::StringRecord::from_byte_record(rec.clone())
             .map_err(|e| format!("not UTF-8: {e}"))
             .and_then(|rec| parse_row(&rec, &expected, n_grid));
+        // Every row is written with its line break, so a last line without one was cut
+        // short, even when what is left parses (a number missing its last digits).
+        if last && !terminated {
+            break;
+        }
         match parsed {
             Ok(row) => rows.push(row),
-            Err(_) if last && !terminated => break,
             Err(message) => return Err((i + 1, message)),
         }
     }
@@ -524,9 +526,9 @@ mod tests {
             let back = read_rows(&path, &GRID).unwrap_or_else(|e| panic!("cut {cut}: {e}"));
             assert_eq!(back, rows[..2], "cut at byte {cut}");
         }
-        // Complete but without its line break: kept.
+        // Complete but without its line break: dropped (its last number may be cut short).
         let (_d, path) = file_with(&full[..full.len() - 1]);
-        assert_eq!(read_rows(&path, &GRID).unwrap(), rows);
+        assert_eq!(read_rows(&path, &GRID).unwrap(), rows[..2]);
         // Cut inside a cell that then fails to parse, no line break: dropped.
         let mut bad = full[..full.len() - 1].to_vec();
         bad.extend_from_slice(b"e");

@@ -38,6 +38,11 @@ pub enum Command {
     Synth(SynthArgs),
     /// List the detection and localization methods with their parameters and defaults.
     Methods,
+    /// Run a Monte Carlo study: scenes × grid × seeds, every method configuration scored on
+    /// each simulated trial; writes DIR/trials.csv, summary.json and latency/ROC plots.
+    Sweep(SweepArgs),
+    /// Combine the directories of a sweep's shards into the files a single run writes.
+    Merge(MergeArgs),
     /// Reproduce the paper's Section VIII side by side: Figs 4, 7–11 as plots, Tables III–V
     /// beside the paper's numbers, A3/A4 measured; writes DIR/report.md with its images.
     Reproduce(ReproduceArgs),
@@ -177,12 +182,48 @@ pub struct RunArgs {
     /// Write μ_k(t) and ground-truth CSVs (one pair per trial) into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Change the scene as a sweep's grid would, KEY=VALUE (repeatable): hit_segment,
+    /// hit_disk, hit_at_s, speed, preset, jitter_mm, jitter_deg, friction, compliance.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     #[command(flatten)]
     pub methods: MethodArgs,
     #[command(flatten)]
     pub scenes: ScenesArg,
     #[command(flatten)]
     pub rerun: RerunArgs,
+}
+
+#[derive(Args)]
+pub struct SweepArgs {
+    /// The study (TOML: scenes, seeds, methods, [grid]; see docs/sweeps.md).
+    pub spec: PathBuf,
+    /// Directory for spec.toml, trials.csv, summary.json and the plots; a directory left by an
+    /// interrupted run of the same spec is resumed.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Run only the I-th of N disjoint parts of the trials (1 ≤ I ≤ N); `axode merge` combines
+    /// the parts.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    pub shard: Option<axode::sweep::Shard>,
+    #[command(flatten)]
+    pub scenes: ScenesArg,
+}
+
+fn parse_shard(text: &str) -> Result<axode::sweep::Shard, String> {
+    axode::sweep::Shard::parse(text)
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The shards' directories (each written by `axode sweep --shard`).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Directory for the merged files.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub scenes: ScenesArg,
 }
 
 #[derive(Args)]

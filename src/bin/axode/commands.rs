@@ -5,6 +5,7 @@ mod replay;
 mod reproduce;
 mod scenes;
 mod shape;
+mod sweep;
 mod synth;
 
 use std::path::Path;
@@ -22,6 +23,8 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Run(args) => scenes::run(args),
         Command::Check(args) => scenes::check(args),
         Command::Methods => methods::methods(),
+        Command::Sweep(args) => sweep::sweep(args),
+        Command::Merge(args) => sweep::merge(args),
         Command::Reproduce(args) => reproduce::reproduce(args),
     }
 }

@@ -26,6 +26,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     recording::check_target(&args.rerun)?;
     let scenario = args.scenes.catalogue().load(&args.scenario)?;
+    let scenario = if args.set.is_empty() {
+        scenario
+    } else {
+        let point = axode::sweep::GridPoint::parse_assignments(&args.set)
+            .map_err(|e| anyhow::anyhow!("--set: {e}"))?;
+        point.apply(&scenario)?
+    };
     warn_unsimulated(&scenario.robot);
     let seed = args.seed.unwrap_or(scenario.seed);
     let trials = args.trials.map_or(scenario.trials, |t| t as usize);
