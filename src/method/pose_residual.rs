@@ -5,7 +5,8 @@
 //! for `hold_s` without a break (Algorithm 1's window logic).
 //!
 //! Its threshold was chosen on calibration seeds (docs/methods.md): free motion stays within
-//! a few millimetres of the model in axode's physics.
+//! a few millimetres of the model in axode's physics, but a contact on a distal segment bends
+//! the proximal ones off it too (which the paper's reading, A3, explains).
 
 use super::{Bound, BuildContext, Built, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
@@ -15,6 +16,11 @@ use crate::pipeline::{PipelineError, PipelineEvent, SegmentSensors, SmdRecord};
 use crate::robot::{Robot, Segment};
 use crate::sample::{PsiDot, Sample};
 
+/// Chosen on calibration seeds 101..110 of free-motion and single-seg1/2/3 (docs/methods.md):
+/// the smallest threshold without a false alarm there, and the shortest hold tried.
+const DEFAULT_THRESHOLD_MM: f64 = 4.0;
+const DEFAULT_HOLD_S: f64 = 0.05;
+
 pub static POSE_RESIDUAL: MethodInfo = MethodInfo {
     name: "pose-residual",
     summary: "example: the end disk's distance from the constant-curvature model's pose for the \
@@ -23,13 +29,13 @@ pub static POSE_RESIDUAL: MethodInfo = MethodInfo {
         ParamSpec {
             name: "threshold_mm",
             kind: ParamKind::Float(Bound::Positive),
-            default: "6",
+            default: "4",
             help: "distance from the model's end-disk position that counts as a contact, mm",
         },
         ParamSpec {
             name: "hold_s",
             kind: ParamKind::Float(Bound::NonNegative),
-            default: "0.1",
+            default: "0.05",
             help: "how long the distance must stay over the threshold, s",
         },
     ],
@@ -38,8 +44,8 @@ pub static POSE_RESIDUAL: MethodInfo = MethodInfo {
 };
 
 fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
-    let threshold_m = params.f64("threshold_mm").unwrap_or(6.0) * 1e-3;
-    let hold_s = params.f64("hold_s").unwrap_or(0.1);
+    let threshold_m = params.f64("threshold_mm").unwrap_or(DEFAULT_THRESHOLD_MM) * 1e-3;
+    let hold_s = params.f64("hold_s").unwrap_or(DEFAULT_HOLD_S);
     Ok(Built {
         detector: Box::new(PoseResidual::new(ctx.robot, threshold_m, hold_s)),
         localizer: None,

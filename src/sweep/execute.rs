@@ -394,9 +394,11 @@ fn row(
         .iter()
         .find(|l| l.segment == k)
         .map(|l| l.latency_s);
-    // A detection delivered before the first true contact knew of no contact: a false alarm
-    // (as `[expect] no_false_detections` counts it).
+    // A detection delivered before the segment's first true contact knew of no contact of its
+    // own: a false alarm, unless the paper's reading explains it as the effect of a distal
+    // contact detected before it (A3) — as `[expect] no_false_detections` counts it.
     let latency_s = raw_latency.filter(|l| *l >= 0.0);
+    let explained = m.results.reading.affected.iter().any(|a| a.segment == k);
     let loc = s.localization.as_ref();
     TrialRow {
         trial: t.index,
@@ -413,7 +415,7 @@ fn row(
         detected: s.detected,
         detected_at_s: s.detected_at_s,
         latency_s,
-        false_alarm: s.detected && latency_s.is_none(),
+        false_alarm: s.detected && latency_s.is_none() && !explained,
         localized_disk: loc.map(|l| l.disk),
         error_disks: g.zip(loc).map(|(g, l)| g.disk.abs_diff(l.disk)),
         error_mm: g.zip(loc).map(|(g, l)| (g.sigma_m - l.sigma_m).abs() * 1e3),

@@ -26,7 +26,8 @@ pub struct TrialRow {
     pub detected_at_s: Option<f64>,
     /// From the first true contact to the detection's delivery, s (touched and detected only).
     pub latency_s: Option<f64>,
-    /// Detected with no true contact at or before the detection.
+    /// Detected with no true contact of the segment at or before the detection, and not read
+    /// as the effect of a distal segment's earlier detection (the paper's A3 reading).
     pub false_alarm: bool,
     pub localized_disk: Option<usize>,
     /// |localized − true| in disks and along the arc in mm (touched and localized only).
