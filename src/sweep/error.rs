@@ -19,7 +19,8 @@ pub enum SweepError {
         column: usize,
         message: String,
     },
-    /// A value out of range; `field` is the dotted key (`grid.hit_disk[2]`).
+    /// A value out of range, or a method configuration the registry refuses; `field` is the
+    /// dotted key (`grid.hit_disk[2]`, `methods[1]`).
     #[error("{path}:{line}:{column}: {field}: {message}")]
     Invalid {
         path: PathBuf,
@@ -52,7 +53,8 @@ pub enum SweepError {
         spec: PathBuf,
         source: crate::scenario::ScenarioError,
     },
-    /// A method of the spec that is not registered or not configured right.
+    /// A method of the spec that is not registered or not configured right (a spec read from
+    /// text reports it as [`SweepError::Invalid`], with its line).
     #[error("{spec}: methods: {source}")]
     Method {
         spec: PathBuf,

@@ -18,7 +18,7 @@ pub use grid::{points_for, GridAxis, GridKey, GridPoint, GridValue};
 pub use plan::{Plan, PlannedTrial, Shard};
 pub use plot::{write_plots, PlotFiles};
 pub use rows::{append_rows, header, read_rows, record, write_rows, TrialRow};
-pub use spec::SweepSpec;
+pub use spec::{SpecPosition, SweepSpec};
 pub use summary::{
     ConfigSummary, FalseAlarmStats, LatencyStats, LocalizationStats, SceneSummary, Summary,
 };

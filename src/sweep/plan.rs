@@ -52,10 +52,20 @@ impl Plan {
         let methods = spec
             .methods
             .iter()
-            .map(|text| {
-                MethodConfig::parse(text).map_err(|source| SweepError::Method {
-                    spec: spec_path.to_path_buf(),
-                    source,
+            .enumerate()
+            .map(|(i, text)| {
+                MethodConfig::parse(text).map_err(|source| match spec.method_origins.get(i) {
+                    Some(at) => SweepError::Invalid {
+                        path: spec_path.to_path_buf(),
+                        field: at.field.clone(),
+                        line: at.line,
+                        column: at.column,
+                        message: source.to_string(),
+                    },
+                    None => SweepError::Method {
+                        spec: spec_path.to_path_buf(),
+                        source,
+                    },
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;

@@ -22,8 +22,20 @@ pub struct SweepSpec {
     /// Method configurations as the command line writes them (`paper:epsilon_mm=8`), parameter
     /// lists expanded.
     pub methods: Vec<String>,
+    /// Where each of `methods` is written (one per configuration): its entry's field
+    /// (`methods[2]`) and position, for the errors found when a configuration is resolved
+    /// against the registry (an unknown method or parameter).
+    pub method_origins: Vec<SpecPosition>,
     /// The grid's axes, in [`GridKey::ALL`] order.
     pub grid: Vec<GridAxis>,
+}
+
+/// Where a value is written in a spec file: its dotted field, 1-based line and column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecPosition {
+    pub field: String,
+    pub line: usize,
+    pub column: usize,
 }
 
 impl SweepSpec {
@@ -55,11 +67,16 @@ impl SweepSpec {
             }
         })?;
         let (mut scenes, mut seeds, mut methods, mut grid) = (None, None, None, Vec::new());
+        let mut method_origins = Vec::new();
         for (key, value) in in_file_order(root.get_ref()) {
             match key.get_ref().as_ref() {
                 "scenes" => scenes = Some(cx.scenes(value)?),
                 "seeds" => seeds = Some(cx.seeds(value)?),
-                "methods" => methods = Some(cx.methods(value)?),
+                "methods" => {
+                    let (configs, origins) = cx.methods(value)?;
+                    methods = Some(configs);
+                    method_origins = origins;
+                }
                 "grid" => grid = cx.grid(value)?,
                 other => {
                     return Err(cx.parse_err(
@@ -87,6 +104,7 @@ impl SweepSpec {
                     "the method configurations to evaluate, e.g. [\"paper\"]",
                 )
             })?,
+            method_origins,
             grid,
         })
     }
@@ -324,7 +342,7 @@ impl Cx<'_> {
 
     /// `methods = [..]`: strings kept as written (trimmed), tables expanded; no configuration
     /// twice.
-    fn methods(&self, v: &Value<'_>) -> Result<Vec<String>, SweepError> {
+    fn methods(&self, v: &Value<'_>) -> Result<(Vec<String>, Vec<SpecPosition>), SweepError> {
         let list = self.array(
             v,
             "methods",
@@ -338,6 +356,7 @@ impl Cx<'_> {
             ));
         }
         let mut methods: Vec<String> = Vec::new();
+        let mut origins: Vec<SpecPosition> = Vec::new();
         // Each configuration → the 1-based entry that gave it first.
         let mut from: HashMap<String, usize> = HashMap::new();
         for (i, entry) in list.iter().enumerate() {
@@ -367,6 +386,12 @@ impl Cx<'_> {
                 } else {
                     from.insert(config.clone(), i + 1);
                     methods.push(config);
+                    let (line, column) = line_column(self.text, entry.span().start);
+                    origins.push(SpecPosition {
+                        field: field.clone(),
+                        line,
+                        column,
+                    });
                 }
             }
             if !repeats.is_empty() {
@@ -384,7 +409,7 @@ impl Cx<'_> {
                 ));
             }
         }
-        Ok(methods)
+        Ok((methods, origins))
     }
 
     /// `{ name = "paper", epsilon_mm = [4, 6], q_s = 0.5 }` → one configuration per element of
