@@ -51,7 +51,7 @@ pub enum SweepError {
     #[error("{spec}: scenes: {source}")]
     Scene {
         spec: PathBuf,
-        source: crate::scenario::ScenarioError,
+        source: Box<crate::scenario::ScenarioError>,
     },
     /// A method of the spec that is not registered or not configured right (a spec read from
     /// text reports it as [`SweepError::Invalid`], with its line).
@@ -66,7 +66,7 @@ pub enum SweepError {
         trial: usize,
         scene: String,
         seed: u64,
-        source: crate::run::RunError,
+        source: Box<crate::run::RunError>,
     },
     #[error("{message}")]
     Other { message: String },

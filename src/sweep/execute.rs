@@ -336,7 +336,7 @@ fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError
         trial: t.index,
         scene: base.name.clone(),
         seed: t.seed,
-        source,
+        source: Box::new(source),
     };
     let mut scored: Vec<(MethodResults, Vec<GroundTruth>, Vec<f64>)> = Vec::new();
     if scenario.reaction == Reaction::None {

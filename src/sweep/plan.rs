@@ -45,7 +45,7 @@ impl Plan {
             .map(|name| {
                 catalogue.load(name).map_err(|source| SweepError::Scene {
                     spec: spec_path.to_path_buf(),
-                    source,
+                    source: Box::new(source),
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
