@@ -1,17 +1,22 @@
 //! Rerun recordings: a run and a replay recorded in memory and read back (every entity path of
-//! docs/decisions.md is there, μ_k and ε_k hold one value per pipeline record), `--save` writes
-//! a file the rrd decoder reads, and `--spawn` without a viewer says how to install one and
-//! still reports.
+//! docs/decisions.md is there, μ_k and ε_k hold one value per pipeline record), a run of two
+//! methods shows each under its own name, `--save` writes a file the rrd decoder reads, and
+//! `--spawn` without a viewer says how to install one and still reports.
 #![cfg(feature = "rerun")]
 
+use axode::method::MethodConfig;
 use axode::replay::read_log;
 use axode::robot::Robot;
-use axode::run::{run_scenario_observed, run_stream_observed, RunObserver, StreamSource};
+use axode::run::{
+    run_methods, run_scenario_observed, run_stream_observed, RunObserver, StreamSource,
+};
 use axode::scenario::Scenario;
 use axode::sinks::rerun::RerunSink;
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::external::re_log_types::StoreKind;
-use rerun::external::re_sdk_types::blueprint::archetypes::{ViewBlueprint, VisibleTimeRanges};
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    ContainerBlueprint, PlotLegend, ViewBlueprint, ViewContents, VisibleTimeRanges,
+};
 use rerun::external::re_sdk_types::datatypes::{TimeInt, TimeRangeBoundary};
 use rerun::log::{Chunk, LogMsg};
 use std::collections::BTreeMap;
@@ -34,6 +39,13 @@ struct Entity {
     times_ns: Vec<i64>,
     /// Text log entries: instant (ns) and text.
     texts: Vec<(i64, String)>,
+}
+
+/// A view or container of the blueprint: its name and its query expressions.
+#[derive(Default, Debug)]
+struct Item {
+    names: Vec<String>,
+    queries: Vec<String>,
 }
 
 /// What a recording holds: the recording store by entity path, and the blueprint.
@@ -126,6 +138,39 @@ impl Contents {
 
     fn missing<'a>(&self, paths: &[&'a str]) -> Vec<&'a str> {
         paths.iter().copied().filter(|p| !self.has(p)).collect()
+    }
+
+    /// The blueprint's views' and containers' names and query expressions, by view or container
+    /// (`view/{id}`, `container/{id}`).
+    fn blueprint_items(&self) -> BTreeMap<String, Item> {
+        let view_name = ViewBlueprint::descriptor_display_name().component;
+        let container_name = ContainerBlueprint::descriptor_display_name().component;
+        let query = ViewContents::descriptor_query().component;
+        let mut items: BTreeMap<String, Item> = BTreeMap::new();
+        for chunk in &self.blueprint {
+            let path = path_of(chunk);
+            let key: Vec<&str> = path.split('/').take(2).collect();
+            let item = items.entry(key.join("/")).or_default();
+            for name in [view_name, container_name] {
+                for b in chunk.iter_component::<rerun::components::Name>(name) {
+                    item.names
+                        .extend(b.as_slice().iter().map(|n| n.0.as_str().to_string()));
+                }
+            }
+            for b in chunk.iter_component::<rerun::blueprint::components::QueryExpression>(query) {
+                item.queries
+                    .extend(b.as_slice().iter().map(|q| q.0.as_str().to_string()));
+            }
+        }
+        items
+    }
+
+    /// Every name in the blueprint.
+    fn blueprint_names(&self) -> Vec<String> {
+        self.blueprint_items()
+            .into_values()
+            .flat_map(|i| i.names)
+            .collect()
     }
 
     /// The blueprint's entity paths holding `component`.
@@ -285,6 +330,10 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
     assert!(localized, "single-seg2 localizes a contact");
     assert!(c.has("world/contacts/estimate"));
 
+    // One method: nothing under `methods/`, no methods column.
+    assert!(!c.has_under("methods"), "{:?}", c.entities.keys());
+    assert!(!c.blueprint_names().iter().any(|n| n.contains("method")));
+
     // Every entity the blueprint gives a time range is one the recording holds.
     for path in c.blueprint_paths_with(VisibleTimeRanges::descriptor_ranges().component) {
         let entity = path
@@ -293,6 +342,134 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
             .unwrap_or_else(|| panic!("{path}"));
         assert!(c.has(entity), "{entity}");
     }
+}
+
+/// Two methods on the same samples: each has its score and threshold per segment and its
+/// events under `methods/<label>/` (the label escaped as one entity path part), the first one
+/// still fills `plots/smd` and `events`, and the blueprint gains a "methods" column with one
+/// plot per segment holding both methods' scores and thresholds.
+#[test]
+fn two_methods_are_recorded_each_under_its_own_name_with_a_methods_view() {
+    let path = format!("{}/scenes/single-seg2.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut scenario = Scenario::load(path.as_ref()).unwrap();
+    // The contact is at 3.0 s; both methods detect it well within a second.
+    scenario.duration_s = 4.5;
+    let methods =
+        ["paper", "pose-residual:threshold_mm=4"].map(|m| MethodConfig::parse(m).unwrap());
+    let (mut sink, storage) = memory_sink();
+    let result = run_methods(&scenario, &methods, 0, scenario.seed, &mut sink).unwrap();
+    let c = finish(sink, &storage);
+    let robot = Robot::load(&scenario.robot_file).unwrap();
+    let n = robot.n_segments();
+
+    // The label as one part: `:` and `=` escaped.
+    let parts = ["paper", r"pose-residual\:threshold_mm\=4"];
+    assert_eq!(result.methods.len(), 2);
+    for (m, part) in result.methods.iter().zip(parts) {
+        for k in 1..=n {
+            let score = format!("methods/{part}/seg{k}/score");
+            let threshold = format!("methods/{part}/seg{k}/threshold");
+            let values = c.scalars(&score);
+            assert!(values > 100, "{score}: {values} values");
+            assert_eq!(c.scalars(&threshold), values, "{threshold}");
+            assert_eq!(c.times_ns(&threshold), c.times_ns(&score), "{threshold}");
+        }
+        // Each detection at its instant, under the method's own events.
+        let events = c.texts(&format!("methods/{part}/events"));
+        let detected: Vec<_> = m.results.segments.iter().filter(|s| s.detected).collect();
+        assert!(!detected.is_empty(), "{part} detects the contact");
+        let detections = events.iter().filter(|(_, t)| t.contains("DETECTED"));
+        assert_eq!(detections.count(), detected.len(), "{part}: {events:?}");
+        for seg in detected {
+            let (k, t) = (seg.segment, ns(seg.detected_at_s.unwrap()));
+            let what = format!("segment {k}: contact DETECTED");
+            assert!(
+                events
+                    .iter()
+                    .any(|(at, text)| *at == t && text.contains(&what)),
+                "{part}: {what} at {t} ns: {events:?}"
+            );
+        }
+    }
+    // The first method's score is its μ_k: the same instants as `plots/smd`, which it still
+    // fills, with `events`.
+    for k in 1..=n {
+        let mu = format!("plots/smd/seg{k}");
+        assert_eq!(
+            c.times_ns(&format!("methods/paper/seg{k}/score")),
+            c.times_ns(&mu)
+        );
+        let records = result.mu[k - 1].len() as u64;
+        assert_eq!(c.scalars(&mu), records, "μ_{k}");
+    }
+    assert!(c
+        .texts("events")
+        .iter()
+        .any(|(_, t)| t.contains("DETECTED")));
+    // Nothing under `methods/` but the two methods.
+    let under: std::collections::BTreeSet<&str> = c
+        .entities
+        .keys()
+        .filter_map(|p| p.strip_prefix("methods/"))
+        .filter_map(|p| p.split_once("/seg").or_else(|| p.split_once("/events")))
+        .map(|(part, _)| part)
+        .collect();
+    assert_eq!(under, parts.into_iter().collect());
+
+    // One blueprint, with the methods column: a plot per segment showing both methods.
+    assert_eq!(c.blueprint_stores.len(), 1, "{:?}", c.blueprint_stores);
+    assert_eq!(c.activations, vec![(c.blueprint_stores[0].clone(), true)]);
+    let items = c.blueprint_items();
+    assert!(items.values().any(|i| i.names == ["methods"]), "{items:?}");
+    let mut legends = Vec::new();
+    for k in 1..=n {
+        let name = format!("segment {k}: methods' scores [m]");
+        let (id, view) = items
+            .iter()
+            .find(|(_, i)| i.names.contains(&name))
+            .unwrap_or_else(|| panic!("no view {name}: {items:?}"));
+        legends.push(format!("{id}/PlotLegend"));
+        for part in parts {
+            for which in ["score", "threshold"] {
+                let q = format!("+ methods/{part}/seg{k}/{which}");
+                assert!(
+                    view.queries.contains(&q),
+                    "{name}: {q} in {:?}",
+                    view.queries
+                );
+            }
+        }
+    }
+    // Their legends (one entry per method) top left, where the scores do not lie.
+    let mut with_legend = c.blueprint_paths_with(PlotLegend::descriptor_corner().component);
+    with_legend.sort();
+    legends.sort();
+    assert_eq!(with_legend, legends);
+    let events = items
+        .values()
+        .find(|i| i.names == ["methods: events"])
+        .expect("a methods event log");
+    for part in parts {
+        assert!(events.queries.contains(&format!("+ methods/{part}/events")));
+    }
+}
+
+/// A run naming a single method records it as a run without methods: nothing under
+/// `methods/`, the layout without a methods column.
+#[test]
+fn a_single_named_method_logs_nothing_under_methods() {
+    let path = format!("{}/scenes/single-seg2.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut scenario = Scenario::load(path.as_ref()).unwrap();
+    scenario.duration_s = 1.0;
+    let methods = [MethodConfig::parse("pose-residual").unwrap()];
+    let (mut sink, storage) = memory_sink();
+    let result = run_methods(&scenario, &methods, 0, scenario.seed, &mut sink).unwrap();
+    let c = finish(sink, &storage);
+    assert!(result.results.source.samples > 10);
+    assert!(c.has("plots/smd/seg2"));
+    assert!(!c.has_under("methods"), "{:?}", c.entities.keys());
+    assert_eq!(c.blueprint_stores.len(), 1);
+    assert!(!c.blueprint_names().iter().any(|n| n.contains("method")));
 }
 
 #[test]
@@ -339,6 +516,7 @@ fn a_replay_records_the_measured_disks_model_backbone_axodes_and_smd() {
     assert!(!c.has_under("world/sensors_truth"));
     assert!(!c.has("world/contacts/truth"));
     assert!(!c.has("world/robot/seg2/disk3"));
+    assert!(!c.has_under("methods"));
     for k in 1..=robot.n_segments() {
         assert!(c.has(&format!("world/axode/seg{k}/expected")));
         assert!(c.has(&format!("world/axode/seg{k}/sensed")));

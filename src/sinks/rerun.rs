@@ -6,12 +6,21 @@
 //! run, and it writes to a [`::rerun::RecordingStream`] it is given ([`open`] builds one from
 //! the command line's `--save`, `--spawn`, `--connect`). Entity paths and visual choices are in
 //! `docs/decisions.md` ("Rerun recordings").
+//!
+//! The first method (the only one without `--method`) is what `plots/smd`, `events` and the
+//! 3-D view show. With several methods, every method, the first included, also has its score,
+//! threshold and events under `methods/<label>/…` and the layout gains a "methods" column: one
+//! plot per segment with every method's score against its threshold, and their events
+//! (`methods.rs`). A run with a single method logs nothing under `methods/`, and its layout
+//! is as without methods. The blueprint is sent once the number of methods is known: at the
+//! second sample (or at [`RerunSink::finish`]).
 
 mod axode;
 mod blueprint;
 mod columns;
 mod frames;
 mod layout;
+mod methods;
 mod open;
 mod pipeline;
 mod series;
@@ -98,6 +107,10 @@ pub struct RerunSink {
     psi: Vec<Psi>,
     /// When the latest detection became known, s: Algorithm 2 answers at that instant.
     last_detection_s: f64,
+    /// Every method's score and events, when there are several (`methods.rs`).
+    methods: methods::Methods,
+    /// Whether the blueprint was sent: once the methods are known (see `methods.rs`).
+    blueprint_sent: bool,
     /// The first logging error; reported by [`RerunSink::finish`] (observers cannot fail).
     error: Option<RerunError>,
     finished: bool,
@@ -125,6 +138,8 @@ impl RerunSink {
             localized: Vec::new(),
             psi: Vec::new(),
             last_detection_s: 0.0,
+            methods: methods::Methods::default(),
+            blueprint_sent: false,
             error: None,
             finished: false,
         }
@@ -135,12 +150,18 @@ impl RerunSink {
         &self.rec
     }
 
-    /// Sends what is still buffered (the last columns of poses, axodes, μ_k and ε_k) and
-    /// flushes the stream,
+    /// Sends the blueprint if no sample made the methods known, what is still buffered (the
+    /// last columns of poses, axodes, μ_k, ε_k and the methods' scores) and flushes the stream,
     /// waiting up to `timeout` for a viewer to take it. Reports the first error of the run.
     pub fn finish(&mut self, timeout: std::time::Duration) -> Result<(), RerunError> {
         if !self.finished {
             self.finished = true;
+            if self.methods.settle() {
+                self.send_blueprint();
+            }
+            if let Err(e) = self.methods.flush(&self.rec) {
+                self.error.get_or_insert(e);
+            }
             let all = self
                 .mu
                 .iter_mut()
@@ -176,6 +197,20 @@ impl RerunSink {
         }
     }
 
+    /// The layout (`blueprint.rs`), with a methods view if several methods are logged; sent
+    /// once, when the methods are known (the second sample, or [`RerunSink::finish`]).
+    fn send_blueprint(&mut self) {
+        if self.blueprint_sent {
+            return;
+        }
+        let Some(robot) = &self.robot else {
+            return;
+        };
+        self.blueprint_sent = true;
+        let r = blueprint::send(&self.rec, robot, &self.methods.shown());
+        self.keep(r);
+    }
+
     fn set_time(&self, t_s: f64) {
         style::set_time(&self.rec, t_s);
     }
@@ -207,9 +242,9 @@ impl RunObserver for RerunSink {
         self.epsilon = (1..=n)
             .map(|k| Series::new(layout::epsilon_path(k)))
             .collect();
+        self.methods = methods::Methods::new(n);
         self.robot = Some(robot.clone());
-        let r = blueprint::send(&self.rec, robot)
-            .and_then(|()| layout::log_static(&self.rec, robot))
+        let r = layout::log_static(&self.rec, robot)
             .and_then(|()| shapes::log_obstacles(&self.rec, obstacles));
         self.keep(r);
     }
@@ -269,6 +304,19 @@ impl RunObserver for RerunSink {
 
     fn event(&mut self, event: &PipelineEvent) {
         self.log_event(event);
+    }
+
+    fn method_step(&mut self, index: usize, label: &str, records: &[(usize, SmdRecord)]) {
+        match self.methods.step(&self.rec, index, label, records) {
+            Ok(true) => self.send_blueprint(),
+            Ok(false) => {}
+            Err(e) => self.keep(Err(e)),
+        }
+    }
+
+    fn method_event(&mut self, index: usize, label: &str, event: &PipelineEvent) {
+        let r = self.methods.event(&self.rec, index, label, event);
+        self.keep(r);
     }
 }
 

@@ -1,5 +1,7 @@
 //! The layout a recording opens with: the 3-D world on the left, one μ_k/ε_k plot per segment
-//! and the event log on the right; in the 3-D view the robot, the obstacles and the contacts
+//! and the event log on the right (with several methods, a third column "methods": one plot per
+//! segment with every method's score against its threshold, and the methods' events); in the
+//! 3-D view the robot, the obstacles and the contacts
 //! show the present (Rerun's default, the latest value at the time cursor) and each segment's
 //! axodes the last detection window Q_k, so the ruled surface being swept now stands beside the
 //! robot instead of a whole run of lines covering it.
@@ -10,7 +12,8 @@
 //! So [`send`] lets the SDK write its blueprint messages into memory, logs the time ranges into
 //! the same blueprint store, and sends both to the recording before the activation command.
 
-use super::layout::{self, EVENTS, WORLD};
+use super::layout::{self, EVENTS, METHODS, WORLD};
+use super::methods::Shown;
 use super::style::TIMELINE;
 use super::RerunError;
 use crate::robot::Robot;
@@ -19,12 +22,17 @@ use ::rerun::blueprint::{
     TimeSeriesView, Vertical,
 };
 use ::rerun::external::re_log_types::{BlueprintActivationCommand, EntityPath};
-use ::rerun::external::re_sdk_types::blueprint::archetypes::{ViewContents, VisibleTimeRanges};
-use ::rerun::external::re_sdk_types::blueprint::components::VisibleTimeRange;
+use ::rerun::external::re_sdk_types::blueprint::archetypes::{
+    PlotLegend, ViewContents, VisibleTimeRanges,
+};
+use ::rerun::external::re_sdk_types::blueprint::components::{Corner2D, VisibleTimeRange};
 use ::rerun::external::re_sdk_types::datatypes::{self, TimeInt, TimeRangeBoundary};
 use ::rerun::external::uuid::Uuid;
 use ::rerun::log::LogMsg;
 use ::rerun::{RecordingStream, RecordingStreamBuilder, StoreKind};
+
+/// The world, the μ_k plots and the methods column, when there is one.
+const COLUMN_SHARES_WITH_METHODS: [f32; 3] = [0.4, 0.27, 0.33];
 
 fn err(e: impl std::fmt::Display) -> RerunError {
     RerunError::log(e)
@@ -57,8 +65,42 @@ pub fn recent_entities(robot: &Robot) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// Sends the layout of the module docs to `rec` and makes it active.
-pub fn send(rec: &RecordingStream, robot: &Robot) -> Result<(), RerunError> {
+/// The "methods" column: per segment, every method's score and threshold in one plot (all
+/// scores are in metres), then their detections and localizations; and the plots' ids.
+fn methods_column(
+    n_segments: usize,
+    methods: &[Shown],
+) -> Result<(ContainerLike, Vec<Uuid>), RerunError> {
+    let mut views: Vec<ContainerLike> = (1..=n_segments)
+        .map(|k| {
+            let contents = methods.iter().flat_map(|m| {
+                [
+                    format!("+ {}", layout::method_score_path(&m.part, k)),
+                    format!("+ {}", layout::method_threshold_path(&m.part, k)),
+                ]
+            });
+            TimeSeriesView::new(format!("segment {k}: methods' scores [m]"))
+                .with_origin(METHODS)
+                .with_contents(contents)
+                .into()
+        })
+        .collect();
+    let plots = views.iter().map(view_id).collect::<Result<_, _>>()?;
+    let events = methods
+        .iter()
+        .map(|m| format!("+ {}", layout::method_events_path(&m.part)));
+    views.push(
+        TextLogView::new("methods: events")
+            .with_origin(METHODS)
+            .with_contents(events)
+            .into(),
+    );
+    Ok((Vertical::new(views).with_name("methods").into(), plots))
+}
+
+/// Sends the layout of the module docs to `rec` and makes it active; `methods` are the methods
+/// logged under `methods/` (none: no methods column).
+pub fn send(rec: &RecordingStream, robot: &Robot, methods: &[Shown]) -> Result<(), RerunError> {
     let n = robot.n_segments();
     let mut right: Vec<ContainerLike> = (1..=n)
         .map(|k| {
@@ -76,7 +118,16 @@ pub fn send(rec: &RecordingStream, robot: &Robot) -> Result<(), RerunError> {
     );
     let world: ContainerLike = Spatial3DView::new("world").with_origin(WORLD).into();
     let world_id = view_id(&world)?;
-    let root = Horizontal::new([world, Vertical::new(right).into()]).with_column_shares([0.6, 0.4]);
+    let (root, legends) = if methods.is_empty() {
+        let root =
+            Horizontal::new([world, Vertical::new(right).into()]).with_column_shares([0.6, 0.4]);
+        (root, Vec::new())
+    } else {
+        let (column, plots) = methods_column(n, methods)?;
+        let root = Horizontal::new([world, Vertical::new(right).into(), column])
+            .with_column_shares(COLUMN_SHARES_WITH_METHODS);
+        (root, plots)
+    };
     let mut msgs = sdk_messages(rec, &Blueprint::new(root))?;
     let activation = msgs
         .iter()
@@ -89,11 +140,10 @@ pub fn send(rec: &RecordingStream, robot: &Robot) -> Result<(), RerunError> {
         m.store_id() == &activation.blueprint_id
             && !matches!(m, LogMsg::BlueprintActivationCommand(_))
     });
-    msgs.extend(time_range_messages(
-        &activation,
-        world_id,
-        &recent_entities(robot),
-    )?);
+    msgs.extend(extra_messages(&activation, |bp| {
+        log_time_ranges(bp, world_id, &recent_entities(robot))?;
+        log_legends(bp, &legends)
+    })?);
     rec.send_blueprint(msgs, activation);
     Ok(())
 }
@@ -127,12 +177,11 @@ fn sdk_messages(rec: &RecordingStream, blueprint: &Blueprint) -> Result<Vec<LogM
     Ok(msgs)
 }
 
-/// `VisibleTimeRanges` at each entity's override path in view `view`, in the blueprint store
-/// that `activation` activates.
-fn time_range_messages(
+/// The rows `log` writes, in the blueprint store that `activation` activates: what the SDK's
+/// `Blueprint` cannot say.
+fn extra_messages(
     activation: &BlueprintActivationCommand,
-    view: Uuid,
-    entities: &[(String, f64)],
+    log: impl FnOnce(&RecordingStream) -> Result<(), RerunError>,
 ) -> Result<Vec<LogMsg>, RerunError> {
     let store = &activation.blueprint_id;
     debug_assert_eq!(store.kind(), StoreKind::Blueprint);
@@ -142,6 +191,22 @@ fn time_range_messages(
         .map_err(err)?;
     // The SDK's blueprint rows are all at blueprint time 0: these belong with them.
     bp.set_time_sequence("blueprint", 0);
+    log(&bp)?;
+    let msgs = storage.take();
+    drop(bp);
+    // The store's info is already in the SDK's messages.
+    Ok(msgs
+        .into_iter()
+        .filter(|m| matches!(m, LogMsg::ArrowMsg(..)))
+        .collect())
+}
+
+/// `VisibleTimeRanges` at each entity's override path in view `view`.
+fn log_time_ranges(
+    bp: &RecordingStream,
+    view: Uuid,
+    entities: &[(String, f64)],
+) -> Result<(), RerunError> {
     for (path, window_s) in entities {
         let at = ViewContents::blueprint_base_visualizer_path_for_entity(
             view,
@@ -150,11 +215,17 @@ fn time_range_messages(
         bp.log(at, &VisibleTimeRanges::new([recent(*window_s)]))
             .map_err(err)?;
     }
-    let msgs = storage.take();
-    drop(bp);
-    // The store's info is already in the SDK's messages.
-    Ok(msgs
-        .into_iter()
-        .filter(|m| matches!(m, LogMsg::ArrowMsg(..)))
-        .collect())
+    Ok(())
+}
+
+/// The legend of each plot of `views` in its top-left corner (a view property, at
+/// `view/{id}/PlotLegend` as the Python SDK logs it): the scores lie near zero for most of a
+/// run, where the default bottom-left legend would hide them.
+fn log_legends(bp: &RecordingStream, views: &[Uuid]) -> Result<(), RerunError> {
+    for id in views {
+        let legend = PlotLegend::new().with_corner(Corner2D::LeftTop);
+        bp.log(format!("view/{id}/PlotLegend"), &legend)
+            .map_err(err)?;
+    }
+    Ok(())
 }

@@ -44,6 +44,39 @@ pub fn gated_path(k: usize) -> String {
     format!("plots/smd/seg{k}/gated")
 }
 
+/// Where every method's score, threshold and events go when a run has several methods.
+pub const METHODS: &str = "methods";
+
+/// A method's label as one entity path part, escaped as Rerun escapes it (`:`, `=` and `,`
+/// get a backslash), so that the viewer's entity tree shows the label as `--method` names it.
+pub fn method_part(label: &str) -> String {
+    ::rerun::external::re_log_types::EntityPathPart::new(label).escaped_string()
+}
+
+/// Method `part`'s score on segment k (gate open; NaN elsewhere).
+pub fn method_score_path(part: &str, k: usize) -> String {
+    format!("{METHODS}/{part}/seg{k}/score")
+}
+
+/// Method `part`'s score on segment k with its gate closed; not in the default view.
+pub fn method_gated_path(part: &str, k: usize) -> String {
+    format!("{METHODS}/{part}/seg{k}/gated")
+}
+
+pub fn method_threshold_path(part: &str, k: usize) -> String {
+    format!("{METHODS}/{part}/seg{k}/threshold")
+}
+
+/// Method `part`'s detections and localizations.
+pub fn method_events_path(part: &str) -> String {
+    format!("{METHODS}/{part}/events")
+}
+
+/// Method `part`'s every window start and reset; not in the default view.
+pub fn method_window_events_path(part: &str) -> String {
+    format!("{METHODS}/{part}/events/windows")
+}
+
 pub fn obstacle_path(name: &str) -> String {
     // An entity path part may hold any text, but '/' would split it.
     format!("world/obstacles/{}", name.replace('/', "_"))

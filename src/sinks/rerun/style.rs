@@ -34,6 +34,30 @@ pub const ESTIMATE: Rgba = [255, 150, 0, 150];
 pub const EPSILON: Rgba = [200, 200, 200, 255];
 pub const GATED_SERIES: Rgba = [150, 150, 150, 120];
 
+/// Method i's score in the methods view, by the order of `--method` (cycling): blue, orange,
+/// green, violet, red, brown; its threshold is the same hue, paler and thinner.
+const METHOD_COLOURS: [Rgba; 6] = [
+    [70, 130, 220, 255],
+    [235, 130, 40, 255],
+    [50, 170, 80, 255],
+    [150, 90, 210, 255],
+    [215, 60, 60, 255],
+    [150, 110, 70, 255],
+];
+pub const METHOD_SCORE_WIDTH: f32 = 1.5;
+pub const METHOD_THRESHOLD_WIDTH: f32 = 1.0;
+
+pub fn method_colour(index: usize) -> Rgba {
+    METHOD_COLOURS[index % METHOD_COLOURS.len()]
+}
+
+/// Method i's colour halfway to white.
+pub fn method_threshold_colour(index: usize) -> Rgba {
+    let [r, g, b, _] = method_colour(index);
+    let pale = |c: u8| c + (255 - c) / 2;
+    [pale(r), pale(g), pale(b), 255]
+}
+
 /// Thickness of an axode line, m.
 pub const AXODE_RADIUS_M: f32 = 1.5e-4;
 pub const BACKBONE_RADIUS_M: f32 = 2.5e-4;
