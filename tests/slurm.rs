@@ -65,16 +65,29 @@ fn the_slurm_script_runs_shards_and_merges_them_into_a_single_runs_files() {
 
     let whole = tmp.path().join("whole");
     let status = Command::new(axode)
-        .args(["sweep", spec.to_str().unwrap(), "--out", whole.to_str().unwrap()])
+        .args([
+            "sweep",
+            spec.to_str().unwrap(),
+            "--out",
+            whole.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
 
     let script: PathBuf = [env!("CARGO_MANIFEST_DIR"), "scripts/slurm/sweep.sbatch"]
         .iter()
         .collect();
     let out = tmp.path().join("cluster");
-    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
     let run = Command::new("bash")
         .arg(&script)
         .args([spec.to_str().unwrap(), out.to_str().unwrap(), "3"])
@@ -89,7 +102,10 @@ fn the_slurm_script_runs_shards_and_merges_them_into_a_single_runs_files() {
         String::from_utf8_lossy(&run.stderr)
     );
     for i in 1..=3 {
-        assert!(out.join(format!("shard-{i}/trials.csv")).exists(), "shard {i} ran");
+        assert!(
+            out.join(format!("shard-{i}/trials.csv")).exists(),
+            "shard {i} ran"
+        );
     }
     assert_eq!(files(&out.join("merged")), files(&whole));
 }
