@@ -1,7 +1,7 @@
 //! `axode replay`: the pipeline on a recorded tracker log.
 
 use anyhow::Result;
-use axode::observe::NoObserver;
+use axode::observe::{NoObserver, RunObserver};
 use axode::pipeline::PipelineEvent;
 use axode::replay::read_log;
 use axode::robot::Robot;
@@ -49,26 +49,20 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
         }
     };
     let mut recorder = recording::open(&args.rerun, &format!("replay {}", args.log.display()))?;
-    let run = match recorder.as_mut() {
-        Some(r) => run_stream_observed(
-            &robot,
-            &log.samples,
-            &config,
-            &args.methods.methods,
-            source,
-            on_event,
-            r,
-        )?,
-        None => run_stream_observed(
-            &robot,
-            &log.samples,
-            &config,
-            &args.methods.methods,
-            source,
-            on_event,
-            &mut NoObserver,
-        )?,
+    let mut no_viewer = NoObserver;
+    let observer: &mut dyn RunObserver = match recorder.as_mut() {
+        Some(r) => r,
+        None => &mut no_viewer,
     };
+    let run = run_stream_observed(
+        &robot,
+        &log.samples,
+        &config,
+        &args.methods.methods,
+        source,
+        on_event,
+        observer,
+    )?;
     if run.methods.is_empty() {
         print!("{}", run.results.to_text());
     }
