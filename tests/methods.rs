@@ -593,3 +593,63 @@ fn replay_runs_several_methods_on_one_log() {
     let seg2 = &methods[0]["segments"][1];
     assert_eq!(seg2["detected"], true, "{seg2}");
 }
+
+#[test]
+fn smd_cusum_detects_the_rod_sooner_than_the_paper_and_not_free_motion() {
+    let rod = scene("single-seg1");
+    let methods = [parse("paper"), parse("smd-cusum")];
+    let hit = one_trial("single-seg1", &methods, rod.seed);
+    let latency = |i: usize| {
+        hit.methods[i]
+            .latency_s
+            .iter()
+            .find(|l| l.segment == 1)
+            .map(|l| l.latency_s)
+    };
+    let (paper, cusum) = (latency(0).expect("paper detects"), latency(1));
+    let cusum = cusum.unwrap_or_else(|| panic!("smd-cusum missed the rod: {:?}", hit.methods[1]));
+    assert!(
+        (0.0..paper).contains(&cusum),
+        "smd-cusum {cusum} s, paper {paper} s"
+    );
+    let free = scene("free-motion");
+    let quiet = one_trial("free-motion", &methods[1..], free.seed);
+    assert!(
+        quiet.methods[0]
+            .results
+            .segments
+            .iter()
+            .all(|s| !s.detected),
+        "{:?}",
+        quiet.methods[0].results.segments
+    );
+}
+
+#[test]
+fn smd_cusum_needs_a_calibration_of_the_robot_and_the_window() {
+    let desectbot =
+        Robot::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/robots/desectbot.toml"))
+            .unwrap();
+    for (robot, text) in [
+        (&desectbot, "smd-cusum"),
+        (&robot(), "smd-cusum:window_s=0.45"),
+    ] {
+        let err = Pipeline::of_method(robot, &parse(text), &PipelineConfig::default())
+            .err()
+            .unwrap_or_else(|| panic!("{text} built without a calibration"));
+        assert!(
+            err.to_string().contains("no free-motion calibration"),
+            "{text}: {err}"
+        );
+    }
+    let cal = axode::method::SmdCalibration::embedded("bajo2012", 0.3).expect("shipped");
+    assert_eq!(cal.segments.len(), 3);
+    for s in &cal.segments {
+        // The bins hold free motion's μ: positive spreads, the first bin at the gate ζ.
+        assert!(s.std_m.iter().all(|&x| x > 0.0), "{s:?}");
+        assert_eq!(s.omega_edges_rad_s[0], 0.1);
+        assert_eq!(s.at(0.0), (s.mean_m[0], s.std_m[0]));
+        let last = s.mean_m.len() - 1;
+        assert_eq!(s.at(10.0), (s.mean_m[last], s.std_m[last]));
+    }
+}

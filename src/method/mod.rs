@@ -2,6 +2,7 @@
 //! traits, typed parameters, and the registry of named methods (`axode methods`). A method is
 //! one file here and one line in [`METHODS`]; docs/methods.md shows how.
 
+mod calibration;
 mod config;
 mod error;
 mod params;
@@ -10,7 +11,9 @@ mod traits;
 
 pub mod paper;
 pub mod pose_residual;
+pub mod smd_cusum;
 
+pub use calibration::{SegmentStats, SmdCalibration};
 pub use config::{MethodConfig, MethodId};
 pub use error::MethodError;
 pub use params::{Bound, ParamKind, ParamSpec, ParamValue, Params};

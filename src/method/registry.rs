@@ -5,8 +5,13 @@ use crate::method::{Detector, Localizer};
 use crate::pipeline::{PipelineConfig, PipelineError};
 use crate::robot::Robot;
 
-/// Every method axode knows, in the order `axode methods` lists them.
-pub static METHODS: &[&MethodInfo] = &[&super::paper::PAPER, &super::pose_residual::POSE_RESIDUAL];
+/// Every method axode knows, in the order `axode methods` lists them: one line each.
+#[rustfmt::skip]
+pub static METHODS: &[&MethodInfo] = &[
+    &super::paper::PAPER,
+    &super::pose_residual::POSE_RESIDUAL,
+    &super::smd_cusum::SMD_CUSUM,
+];
 
 /// A method as the registry knows it: its name, its parameters and how to build it.
 #[derive(Debug)]

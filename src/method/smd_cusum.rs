@@ -1,0 +1,266 @@
+//! `smd-cusum`: a sequential test (Page's CUSUM) on the paper's screw motion deviation μ_k.
+//! Algorithm 1 waits for μ_k to stay over ε_k for Q seconds; a CUSUM instead accumulates the
+//! evidence of every estimate, z = (μ_k − m(‖ω‖)) / s(‖ω‖), normalised by μ_k's free-motion mean
+//! and spread at the model's ‖ω‖ (read from a calibration file, never from the trial scored):
+//! S ← max(0, S + z − drift), a detection when S > h. A large deviation crosses h in a few
+//! samples, a small one in more; free-motion noise, whose z has mean 0 and spread 1, drifts S
+//! back to 0. The gate (model ‖ω‖ > ζ_k) is the paper's, and S restarts when it closes.
+//!
+//! It assumes the free-motion z is roughly stationary given ‖ω‖ (binned), and that calibration
+//! runs (free-motion seeds 101..130, trakSTAR) represent the scored motion. h and the drift were
+//! chosen on calibration seeds (docs/methods.md).
+
+use super::calibration::{SegmentStats, SmdCalibration};
+use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
+use crate::detect::{Detection, SegmentDetector, SegmentObservation, SmdDetector};
+use crate::estimate::{EstimatorConfig, FitMode, TwistEstimator};
+use crate::method::Detector;
+use crate::pipeline::{CommandHistory, PipelineError, PipelineEvent, SegmentSensors, SmdRecord};
+use crate::robot::Robot;
+use crate::sample::Sample;
+
+const DEFAULT_WINDOW_S: f64 = 0.3;
+/// Chosen on calibration seeds 101..115 (docs/methods.md): free motion raised no alarm from
+/// h = 20 at this drift; twice that for margin.
+const DEFAULT_DRIFT: f64 = 2.0;
+const DEFAULT_H: f64 = 40.0;
+
+pub static SMD_CUSUM: MethodInfo = MethodInfo {
+    name: "smd-cusum",
+    summary: "Page's CUSUM on the SMD μ_k, normalised by its free-motion statistics at the \
+              model's ‖ω‖ (a calibration file); no localization",
+    params: &[
+        ParamSpec {
+            name: "h",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "40",
+            help: "decision threshold on the cumulative sum (in free-motion standard deviations)",
+        },
+        ParamSpec {
+            name: "drift",
+            kind: ParamKind::Float(Bound::NonNegative),
+            default: "2",
+            help: "what each estimate must exceed the free-motion mean by, in standard deviations",
+        },
+        ParamSpec {
+            name: "window_s",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "0.3",
+            help: "causal Savitzky–Golay window of the twists, s (needs a calibration for it)",
+        },
+    ],
+    threshold: Some("h"),
+    build,
+};
+
+fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
+    let window_s = params.f64("window_s").unwrap_or(DEFAULT_WINDOW_S);
+    let calibration = SmdCalibration::embedded(&ctx.robot.name, window_s).ok_or_else(|| {
+        MethodError::Invalid {
+            method: SMD_CUSUM.name.to_string(),
+            message: format!(
+                "no free-motion calibration of robot {} for a {window_s} s fit (scenes/calibration/; \
+                 make one with `cargo run --release --example calibrate_smd`)",
+                ctx.robot.name
+            ),
+        }
+    })?;
+    let detector = SmdCusum::new(
+        ctx.robot,
+        &calibration,
+        window_s,
+        params.f64("drift").unwrap_or(DEFAULT_DRIFT),
+        params.f64("h").unwrap_or(DEFAULT_H),
+    )?;
+    Ok(Built {
+        detector: Box::new(detector),
+        localizer: None,
+        pipeline: None,
+    })
+}
+
+struct SmdCusum {
+    channels: Vec<Channel>,
+    drift: f64,
+    h: f64,
+}
+
+struct Channel {
+    sensors: SegmentSensors,
+    estimator: Box<dyn TwistEstimator>,
+    /// Algorithm 1's μ_k and gate, with a threshold it never crosses.
+    smd: SmdDetector,
+    commanded: CommandHistory,
+    stats: SegmentStats,
+    sum: f64,
+    /// Where the sum last left 0: (estimate instant, when it was available).
+    start: Option<(f64, f64)>,
+    detection: Option<Detection>,
+    records: Vec<SmdRecord>,
+    /// The last sample gave an estimate (a record).
+    fresh: bool,
+}
+
+impl SmdCusum {
+    fn new(
+        robot: &Robot,
+        calibration: &SmdCalibration,
+        window_s: f64,
+        drift: f64,
+        h: f64,
+    ) -> Result<Self, PipelineError> {
+        let estimator = EstimatorConfig::SavitzkyGolay {
+            window_s,
+            order: 2,
+            mode: FitMode::Causal,
+        };
+        let channels = (1..=robot.n_segments())
+            .map(|k| {
+                let seg = &robot.segments[k - 1];
+                let stats = calibration
+                    .segments
+                    .iter()
+                    .find(|s| s.segment == k)
+                    .cloned()
+                    .ok_or_else(|| MethodError::Invalid {
+                        method: SMD_CUSUM.name.to_string(),
+                        message: format!("the calibration has no segment {k}"),
+                    })?;
+                let smd = SmdDetector::new(
+                    seg.length_m,
+                    f64::INFINITY,
+                    seg.detection.zeta_rad_s,
+                    0.0,
+                    false,
+                )
+                .map_err(|source| PipelineError::Kinematics { segment: k, source })?;
+                Ok(Channel {
+                    sensors: SegmentSensors::of(robot, k),
+                    estimator: estimator.build()?,
+                    smd,
+                    commanded: CommandHistory::new(k, window_s + 1.0),
+                    stats,
+                    sum: 0.0,
+                    start: None,
+                    detection: None,
+                    records: Vec::new(),
+                    fresh: false,
+                })
+            })
+            .collect::<Result<_, PipelineError>>()?;
+        Ok(Self { channels, drift, h })
+    }
+}
+
+impl Detector for SmdCusum {
+    /// Every segment's sum first, then the decisions from the distal end: a segment over h
+    /// waits while a more distal one not yet detected holds a larger sum, since a contact
+    /// bends the proximal segments too (the paper's A3) and the most deviating segment is the
+    /// one touched. It detects on a later sample if its own sum stays over h.
+    fn push(
+        &mut self,
+        sample: &Sample,
+        events: &mut Vec<PipelineEvent>,
+    ) -> Result<(), PipelineError> {
+        for ch in &mut self.channels {
+            ch.update(sample, self.drift, self.h);
+        }
+        for i in (0..self.channels.len()).rev() {
+            let ch = &self.channels[i];
+            let Some(last) = ch.records.last().filter(|_| ch.fresh) else {
+                continue;
+            };
+            if ch.detection.is_some() || ch.sum <= self.h {
+                continue;
+            }
+            let blamed_elsewhere = self.channels[i + 1..]
+                .iter()
+                .any(|d| d.detection.is_none() && d.sum >= ch.sum);
+            if blamed_elsewhere {
+                continue;
+            }
+            let (t_c, avail_c) = ch.start.unwrap_or((last.step.t_s, last.step.available_s));
+            let d = Detection {
+                window_start_t_s: t_c,
+                window_start_available_s: avail_c,
+                detected_t_s: last.step.t_s,
+                detected_available_s: last.step.available_s,
+            };
+            self.channels[i].detection = Some(d);
+            events.push(PipelineEvent::Detected {
+                segment: i + 1,
+                detection: d,
+            });
+        }
+        Ok(())
+    }
+
+    fn detection(&self, k: usize) -> Option<Detection> {
+        self.channels.get(k.wrapping_sub(1))?.detection
+    }
+
+    fn monitored(&self, k: usize) -> bool {
+        self.channels
+            .get(k.wrapping_sub(1))
+            .is_some_and(|c| c.sensors.monitored())
+    }
+
+    fn records(&self, k: usize) -> &[SmdRecord] {
+        self.channels
+            .get(k.wrapping_sub(1))
+            .map_or(&[], |c| &c.records)
+    }
+
+    fn threshold(&self, _k: usize) -> Option<f64> {
+        Some(self.h)
+    }
+
+    fn describe(&self) -> String {
+        self.channels
+            .first()
+            .map_or_else(String::new, |c| c.estimator.describe())
+    }
+}
+
+impl Channel {
+    /// Takes the sample into the sum; `fresh` says whether it gave a new estimate.
+    fn update(&mut self, sample: &Sample, drift: f64, h: f64) {
+        self.fresh = false;
+        self.commanded.push(sample);
+        let Some((_, rel)) = self.sensors.relative(sample) else {
+            return;
+        };
+        let Some(sensed) = self.estimator.push(&rel) else {
+            return;
+        };
+        let Some((psi, psi_dot)) = self.commanded.at(sensed.t_s) else {
+            return;
+        };
+        let mut step = self.smd.observe(&SegmentObservation {
+            psi,
+            psi_dot,
+            sensed,
+        });
+        match step.score.filter(|_| step.gate_open) {
+            Some(mu) => {
+                let (mean, std) = self.stats.at(step.omega_model_rad_s);
+                let z = (mu - mean) / std.max(1e-6);
+                self.sum = (self.sum + z - drift).max(0.0);
+                if self.sum == 0.0 {
+                    self.start = None;
+                } else if self.start.is_none() {
+                    self.start = Some((step.t_s, step.available_s));
+                }
+            }
+            None => {
+                self.sum = 0.0;
+                self.start = None;
+            }
+        }
+        step.score = Some(self.sum);
+        step.threshold = h;
+        step.event = None;
+        self.records.push(SmdRecord { step, psi, psi_dot });
+        self.fresh = true;
+    }
+}
