@@ -1,7 +1,11 @@
 //! Named scenarios end to end: determinism, ground truth, reactions, and the regression of
 //! detection over the catalogue.
 
-use axode::run::{check_trial, run_scenario, run_scenario_observed, trial_seed, RunObserver};
+use axode::observe::NoObserver;
+use axode::run::{
+    check_methods, check_trial, run_methods, run_scenario, run_scenario_observed, trial_seed,
+    RunObserver,
+};
 use axode::scenario::{Reaction, Scenario};
 use std::process::Command;
 
@@ -225,8 +229,9 @@ fn the_catalogue_meets_its_expectations() {
         }
         // Free motion has the most to lose (a false detection anywhere): more seeds.
         let trials = if name == "free-motion" { 4 } else { 2 }.min(s.trials);
+        let methods = check_methods(&s);
         for i in 0..trials {
-            let r = run_scenario(&s, i, trial_seed(s.seed, i)).unwrap();
+            let r = run_methods(&s, &methods, i, trial_seed(s.seed, i), &mut NoObserver).unwrap();
             let v = check_trial(&s, &r);
             assert!(v.passed, "{name} trial {i}: {:?}", v.failures);
         }
@@ -243,10 +248,11 @@ fn the_catalogue_meets_its_expectations() {
 fn a_detector_half_a_second_slower_misses_the_single_contact_bounds() {
     for name in ["single-seg1", "single-seg2", "single-seg3"] {
         let mut s = scene(name);
-        let r = run_scenario(&s, 0, s.seed).unwrap();
+        let methods = check_methods(&s);
+        let r = run_methods(&s, &methods, 0, s.seed, &mut NoObserver).unwrap();
         assert!(check_trial(&s, &r).passed, "{name} passes as it is");
         s.pipeline.window_q_s = Some(1.0);
-        let r = run_scenario(&s, 0, s.seed).unwrap();
+        let r = run_methods(&s, &methods, 0, s.seed, &mut NoObserver).unwrap();
         let v = check_trial(&s, &r);
         assert!(
             !v.passed,
@@ -391,4 +397,34 @@ fn the_shipped_catalogue_runs_from_any_directory() {
         "{err}"
     );
     assert!(!String::from_utf8_lossy(&out.stdout).contains("first true contact"));
+}
+
+/// A sequential detector's bound catches a slower one: smd-cusum with a threshold ten times its
+/// own passes single-seg1's paper bounds but misses its own.
+#[test]
+fn a_methods_own_latency_bound_catches_a_slower_configuration() {
+    let mut s = scene("single-seg1");
+    let methods = check_methods(&s);
+    assert_eq!(
+        methods.len(),
+        2,
+        "single-seg1 expects smd-cusum beside the paper"
+    );
+    let r = run_methods(&s, &methods, 0, s.seed, &mut NoObserver).unwrap();
+    assert!(
+        check_trial(&s, &r).passed,
+        "{:?}",
+        check_trial(&s, &r).failures
+    );
+    s.expect.methods[0].label = "smd-cusum:h=400".to_string();
+    let r = run_methods(&s, &check_methods(&s), 0, s.seed, &mut NoObserver).unwrap();
+    let v = check_trial(&s, &r);
+    assert!(
+        !v.passed
+            && v.failures
+                .iter()
+                .all(|f| f.starts_with("smd-cusum:h=400: ")),
+        "{:?}",
+        v.failures
+    );
 }

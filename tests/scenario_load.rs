@@ -385,6 +385,7 @@ fn the_full_example_loads_in_si() {
             max_latency_s: vec![(2, 1.0), (3, 0.8)],
             localization_tolerance_disks: Some(1),
             no_false_detections: true,
+            methods: Vec::new(),
         }
     );
 }
@@ -1006,4 +1007,32 @@ fn a_missing_scene_file_is_an_io_error() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn a_method_expectation_is_read_and_its_errors_name_the_method_field() {
+    let text = format!(
+        "{}\n[expect]\ndetect = [2]\n\n[expect.method.\"smd-cusum:h=40.0\"]\ndetect = [1]\nmax_latency_s = {{ 1 = 0.5 }}\n",
+        minimal()
+    );
+    let s = load(&text).unwrap();
+    assert_eq!(s.expect.detect, vec![2]);
+    assert_eq!(s.expect.methods.len(), 1);
+    let m = &s.expect.methods[0];
+    assert_eq!(m.label, "smd-cusum:h=40", "stored as the canonical label");
+    assert_eq!(m.expect.max_latency_s, vec![(1, 0.5)]);
+
+    let unknown = format!("{}\n[expect.method.\"nosuch\"]\ndetect = [1]\n", minimal());
+    let err = load(&unknown).unwrap_err().to_string();
+    assert!(
+        err.contains("expect.method.nosuch") && err.contains("no method named"),
+        "{err}"
+    );
+
+    let bad = format!(
+        "{}\n[expect.method.\"smd-cusum\"]\ndetect = [9]\n",
+        minimal()
+    );
+    let err = load(&bad).unwrap_err().to_string();
+    assert!(err.contains("expect.method.smd-cusum.detect[1]"), "{err}");
 }

@@ -1,7 +1,8 @@
 //! Scoring a trial against its scenario's `[expect]` block.
 
-use crate::results::TrialResult;
-use crate::scenario::Scenario;
+use crate::method::MethodConfig;
+use crate::results::{Latency, Results, TrialResult};
+use crate::scenario::{Expect, Scenario};
 
 /// Whether a trial met its expectations, and every way it did not.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -13,11 +14,61 @@ pub struct Verdict {
     pub failures: Vec<String>,
 }
 
-/// Checks one trial. A detection is false when its segment was never truly touched before it
-/// detected, unless the paper's reading explains it as the effect of a distal contact (A3).
+/// Checks one trial: the paper's method (the document at its top) against the scene's
+/// `[expect]`, and every method of `[expect.method."…"]` against its own document (the trial
+/// must have run them: [`check_methods`]). A detection is false when its segment was never truly
+/// touched before it detected, unless the paper's reading explains it as the effect of a distal
+/// contact (A3).
 pub fn check_trial(scenario: &Scenario, trial: &TrialResult) -> Verdict {
-    let e = &scenario.expect;
-    let r = &trial.results;
+    let mut failures = check_document(&scenario.expect, &trial.results, &trial.latency_s, trial);
+    for m in &scenario.expect.methods {
+        match trial
+            .methods
+            .iter()
+            .find(|d| d.results.method.label == m.label)
+        {
+            Some(doc) => failures.extend(
+                check_document(&m.expect, &doc.results, &doc.latency_s, trial)
+                    .into_iter()
+                    .map(|f| format!("{}: {f}", m.label)),
+            ),
+            None => failures.push(format!("{}: the trial did not run it", m.label)),
+        }
+    }
+    Verdict {
+        scenario: scenario.name.clone(),
+        trial: trial.trial,
+        seed: trial.seed,
+        passed: failures.is_empty(),
+        failures,
+    }
+}
+
+/// The methods a trial must run for [`check_trial`]: none when the scene expects nothing of
+/// other methods, else the paper's (the scene's own pipeline, first) and each expected one.
+pub fn check_methods(scenario: &Scenario) -> Vec<MethodConfig> {
+    if scenario.expect.methods.is_empty() {
+        return Vec::new();
+    }
+    let paper = MethodConfig::default_of(&crate::method::paper::PAPER);
+    std::iter::once(paper)
+        .chain(
+            scenario
+                .expect
+                .methods
+                .iter()
+                .map(|m| MethodConfig::parse(&m.label).expect("checked when the scene loaded")),
+        )
+        .collect()
+}
+
+/// What of `e` one method's document `r` (with its latencies) misses.
+fn check_document(
+    e: &Expect,
+    r: &Results,
+    latency_s: &[Latency],
+    trial: &TrialResult,
+) -> Vec<String> {
     let mut failures = Vec::new();
     let seg = |k: usize| r.segments.iter().find(|s| s.segment == k);
     let truth = |k: usize| trial.ground_truth.iter().find(|g| g.segment == k);
@@ -27,7 +78,7 @@ pub fn check_trial(scenario: &Scenario, trial: &TrialResult) -> Verdict {
         }
     }
     for &(k, bound) in &e.max_latency_s {
-        match trial.latency_s.iter().find(|l| l.segment == k) {
+        match latency_s.iter().find(|l| l.segment == k) {
             Some(l) if l.latency_s <= bound => {}
             Some(l) => failures.push(format!(
                 "segment {k}: latency {:.3} s over the bound {bound:.3} s",
@@ -67,11 +118,5 @@ pub fn check_trial(scenario: &Scenario, trial: &TrialResult) -> Verdict {
             }
         }
     }
-    Verdict {
-        scenario: scenario.name.clone(),
-        trial: trial.trial,
-        seed: trial.seed,
-        passed: failures.is_empty(),
-        failures,
-    }
+    failures
 }

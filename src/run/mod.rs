@@ -11,7 +11,7 @@ mod stream;
 
 pub use crate::observe::{NoObserver, RunObserver};
 pub use crate::results::{GroundTruth, Latency, TrialResult};
-pub use expect::{check_trial, Verdict};
+pub use expect::{check_methods, check_trial, Verdict};
 pub use methods::build_pipelines;
 pub use parallel::{par_map_progress, run_trials, run_trials_with, Progress};
 pub use scenario::{run_methods, run_scenario, run_scenario_observed, trial_seed, RunError};

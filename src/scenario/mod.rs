@@ -164,6 +164,6 @@ mod validate;
 pub use catalogue::{Catalogue, Entry, EMBEDDED, EMBEDDED_ROOT, SCENES_ENV};
 pub use error::ScenarioError;
 pub use model::{
-    inline_obstacles, Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides,
-    SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET,
+    inline_obstacles, Expect, MethodExpect, ObstacleSpec, PhysicsSpec, Reaction, Scenario,
+    SensorOverrides, SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET,
 };

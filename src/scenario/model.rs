@@ -284,6 +284,18 @@ pub struct Expect {
     pub localization_tolerance_disks: Option<usize>,
     /// No segment may detect without (or before) a true contact.
     pub no_false_detections: bool,
+    /// What other methods must show, each run beside the paper's on the same samples by
+    /// `axode check` (`[expect.method."NAME"]`); in file order.
+    pub methods: Vec<MethodExpect>,
+}
+
+/// What one method must show (`[expect.method."LABEL"]`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MethodExpect {
+    /// The method's canonical label (it parses: checked when the scene was loaded).
+    pub label: String,
+    /// Its expectations (without further methods).
+    pub expect: Expect,
 }
 
 impl Scenario {

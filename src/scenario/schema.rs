@@ -245,6 +245,9 @@ pub(crate) struct RawExpect {
     pub localization_tolerance_disks: Option<S<i64>>,
     #[serde(default)]
     pub no_false_detections: Option<S<bool>>,
+    /// `[expect.method."NAME:k=v"]`: the same keys for another method, run beside the paper's.
+    #[serde(default)]
+    pub method: Option<S<BTreeMap<S<String>, S<RawExpect>>>>,
 }
 
 /// Parses `text` into the raw scene; TOML errors become [`ScenarioError::Parse`] with the line

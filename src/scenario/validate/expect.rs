@@ -3,17 +3,53 @@
 use std::collections::BTreeSet;
 
 use super::ctx::Ctx;
+use crate::method::MethodConfig;
 use crate::scenario::error::ScenarioError;
-use crate::scenario::model::Expect;
+use crate::scenario::model::{Expect, MethodExpect};
 use crate::scenario::schema::RawExpect;
 use crate::text_pos::SpannedChecks;
 
 pub(super) fn expect(cx: &Ctx<'_>, raw: &RawExpect, n: usize) -> Result<Expect, ScenarioError> {
+    let mut e = expect_at(cx, raw, n, "expect")?;
+    if let Some(m) = &raw.method {
+        let mut entries: Vec<_> = m.get_ref().iter().collect();
+        entries.sort_by_key(|(k, _)| k.span().start);
+        for (key, inner) in entries {
+            let field = format!("expect.method.{}", key.get_ref());
+            let method = MethodConfig::parse(key.get_ref())
+                .map_err(|err| cx.err(key.span(), &field, err.to_string()))?;
+            if inner.get_ref().method.is_some() {
+                return Err(cx.err(
+                    inner.span(),
+                    &field,
+                    "a method's expectations hold no further methods".to_string(),
+                ));
+            }
+            let label = method.label();
+            if e.methods.iter().any(|m: &MethodExpect| m.label == label) {
+                return Err(cx.err(key.span(), &field, format!("{label} is expected twice")));
+            }
+            e.methods.push(MethodExpect {
+                label,
+                expect: expect_at(cx, inner.get_ref(), n, &field)?,
+            });
+        }
+    }
+    Ok(e)
+}
+
+/// One `[expect]` table's own keys, their fields named under `prefix`.
+fn expect_at(
+    cx: &Ctx<'_>,
+    raw: &RawExpect,
+    n: usize,
+    prefix: &str,
+) -> Result<Expect, ScenarioError> {
     let range = format!("a segment of the robot, 1 to {n}");
     let mut detect = BTreeSet::new();
     if let Some(d) = &raw.detect {
         for (i, k) in d.get_ref().iter().enumerate() {
-            let field = format!("expect.detect[{}]", i + 1);
+            let field = format!("{prefix}.detect[{}]", i + 1);
             let seg = cx.int_in(k, &field, 1, n, &range)?;
             if !detect.insert(seg) {
                 return Err(cx.err(k.span(), &field, format!("segment {seg} is listed twice")));
@@ -27,7 +63,7 @@ pub(super) fn expect(cx: &Ctx<'_>, raw: &RawExpect, n: usize) -> Result<Expect, 
         let mut entries: Vec<_> = m.get_ref().iter().collect();
         entries.sort_by_key(|(k, _)| k.span().start);
         for (key, bound) in entries {
-            let field = format!("expect.max_latency_s.{}", key.get_ref());
+            let field = format!("{prefix}.max_latency_s.{}", key.get_ref());
             let seg = match key.get_ref().trim().parse::<usize>() {
                 Ok(s) if (1..=n).contains(&s) => s,
                 _ => {
@@ -51,7 +87,7 @@ pub(super) fn expect(cx: &Ctx<'_>, raw: &RawExpect, n: usize) -> Result<Expect, 
                     key.span(),
                     &field,
                     format!(
-                        "a latency bound on segment {seg} needs segment {seg} in expect.detect"
+                        "a latency bound on segment {seg} needs segment {seg} in {prefix}.detect"
                     ),
                 ));
             }
@@ -61,7 +97,9 @@ pub(super) fn expect(cx: &Ctx<'_>, raw: &RawExpect, n: usize) -> Result<Expect, 
     }
 
     let localization_tolerance_disks = match &raw.localization_tolerance_disks {
-        Some(v) => Some(cx.int_at_least(v, "expect.localization_tolerance_disks", 0)?),
+        Some(v) => {
+            Some(cx.int_at_least(v, &format!("{prefix}.localization_tolerance_disks"), 0)?)
+        }
         None => None,
     };
     let no_false_detections = raw
@@ -74,5 +112,6 @@ pub(super) fn expect(cx: &Ctx<'_>, raw: &RawExpect, n: usize) -> Result<Expect, 
         max_latency_s,
         localization_tolerance_disks,
         no_false_detections,
+        methods: Vec::new(),
     })
 }

@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Result};
 use axode::results::{trial_csv_names, trials_json, write_trial_csvs, TrialResult};
-use axode::run::{check_trial, run_methods, run_trials, run_trials_with, trial_seed};
+use axode::run::{check_methods, check_trial, run_methods, run_trials_with, trial_seed};
 
 use super::{check_outputs, warn_unsimulated, write_output};
 use crate::args::{CheckArgs, ListArgs, RunArgs};
@@ -103,7 +103,12 @@ fn print_trial(scenario: &axode::scenario::Scenario, r: &TrialResult, header: bo
             println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
         }
     }
-    let v = check_trial(scenario, r);
+    // The expectations of the methods this run ran (`axode check` runs them all).
+    let mut ran = scenario.clone();
+    ran.expect
+        .methods
+        .retain(|m| r.methods.iter().any(|d| d.results.method.label == m.label));
+    let v = check_trial(&ran, r);
     if !v.passed {
         println!("expectations missed: {}", v.failures.join("; "));
     }
@@ -124,7 +129,8 @@ pub fn check(args: CheckArgs) -> Result<()> {
         let trials = args
             .max_trials
             .map_or(scenario.trials, |m| (m as usize).min(scenario.trials));
-        for r in run_trials(&scenario, scenario.seed, 0..trials, true)? {
+        let methods = check_methods(&scenario);
+        for r in run_trials_with(&scenario, &methods, scenario.seed, 0..trials, true)? {
             let v = check_trial(&scenario, &r);
             if !v.passed {
                 missed += 1;
