@@ -595,9 +595,9 @@ fn replay_runs_several_methods_on_one_log() {
 }
 
 #[test]
-fn smd_cusum_detects_the_rod_sooner_than_the_paper_and_not_free_motion() {
+fn the_sequential_tests_detect_the_rod_sooner_than_the_paper_and_not_free_motion() {
     let rod = scene("single-seg1");
-    let methods = [parse("paper"), parse("smd-cusum")];
+    let methods = [parse("paper"), parse("smd-cusum"), parse("smd-glr")];
     let hit = one_trial("single-seg1", &methods, rod.seed);
     let latency = |i: usize| {
         hit.methods[i]
@@ -606,23 +606,22 @@ fn smd_cusum_detects_the_rod_sooner_than_the_paper_and_not_free_motion() {
             .find(|l| l.segment == 1)
             .map(|l| l.latency_s)
     };
-    let (paper, cusum) = (latency(0).expect("paper detects"), latency(1));
-    let cusum = cusum.unwrap_or_else(|| panic!("smd-cusum missed the rod: {:?}", hit.methods[1]));
-    assert!(
-        (0.0..paper).contains(&cusum),
-        "smd-cusum {cusum} s, paper {paper} s"
-    );
+    let paper = latency(0).expect("paper detects");
+    for i in 1..methods.len() {
+        let label = &hit.methods[i].results.method.label;
+        let t = latency(i).unwrap_or_else(|| panic!("{label} missed the rod"));
+        assert!((0.0..paper).contains(&t), "{label} {t} s, paper {paper} s");
+    }
     let free = scene("free-motion");
     let quiet = one_trial("free-motion", &methods[1..], free.seed);
-    assert!(
-        quiet.methods[0]
-            .results
-            .segments
-            .iter()
-            .all(|s| !s.detected),
-        "{:?}",
-        quiet.methods[0].results.segments
-    );
+    for m in &quiet.methods {
+        assert!(
+            m.results.segments.iter().all(|s| !s.detected),
+            "{}: {:?}",
+            m.results.method.label,
+            m.results.segments
+        );
+    }
 }
 
 #[test]

@@ -11,6 +11,7 @@ pub static METHODS: &[&MethodInfo] = &[
     &super::paper::PAPER,
     &super::pose_residual::POSE_RESIDUAL,
     &super::smd_cusum::SMD_CUSUM,
+    &super::smd_cusum::SMD_GLR,
 ];
 
 /// A method as the registry knows it: its name, its parameters and how to build it.

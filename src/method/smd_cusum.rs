@@ -1,4 +1,5 @@
-//! `smd-cusum`: a sequential test (Page's CUSUM) on the paper's screw motion deviation μ_k.
+//! `smd-cusum` and `smd-glr`: sequential tests (Page's CUSUM, a generalized likelihood ratio) on
+//! the paper's screw motion deviation μ_k.
 //! Algorithm 1 waits for μ_k to stay over ε_k for Q seconds; a CUSUM instead accumulates the
 //! evidence of every estimate, z = (μ_k − m(‖ω‖)) / s(‖ω‖), normalised by μ_k's free-motion mean
 //! and spread at the model's ‖ω‖ (read from a calibration file, never from the trial scored):
@@ -53,7 +54,69 @@ pub static SMD_CUSUM: MethodInfo = MethodInfo {
     build,
 };
 
+/// Chosen like CUSUM's on calibration seeds 101..115 (docs/methods.md): free motion raised no
+/// alarm from h = 80 with 20 samples; 1.5 times that.
+const DEFAULT_GLR_H: f64 = 120.0;
+const DEFAULT_GLR_WINDOW: u64 = 20;
+
+pub static SMD_GLR: MethodInfo = MethodInfo {
+    name: "smd-glr",
+    summary: "a generalized likelihood ratio test for a rise of the normalised SMD μ_k (unknown \
+              size and onset, over the last samples); no localization",
+    params: &[
+        ParamSpec {
+            name: "h",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "120",
+            help: "decision threshold on the log-likelihood ratio",
+        },
+        ParamSpec {
+            name: "samples",
+            kind: ParamKind::Int { min: 2, max: 1000 },
+            default: "20",
+            help: "how many recent estimates an onset may lie back",
+        },
+        ParamSpec {
+            name: "window_s",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "0.3",
+            help: "causal Savitzky–Golay window of the twists, s (needs a calibration for it)",
+        },
+    ],
+    threshold: Some("h"),
+    build: build_glr,
+};
+
+/// The sequential test a channel runs on z.
+#[derive(Debug, Clone, Copy)]
+enum Test {
+    /// Page's CUSUM with this drift.
+    Cusum { drift: f64 },
+    /// The GLR of a positive mean shift of unit-variance Gaussian z, its onset within the last
+    /// `samples` estimates: max over onsets j of (Σ_{i≥j} z_i)² / (2 n_j), for positive sums.
+    Glr { samples: usize },
+}
+
 fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
+    let test = Test::Cusum {
+        drift: params.f64("drift").unwrap_or(DEFAULT_DRIFT),
+    };
+    build_test(ctx, params, test, params.f64("h").unwrap_or(DEFAULT_H))
+}
+
+fn build_glr(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
+    let test = Test::Glr {
+        samples: params.u64("samples").unwrap_or(DEFAULT_GLR_WINDOW) as usize,
+    };
+    build_test(ctx, params, test, params.f64("h").unwrap_or(DEFAULT_GLR_H))
+}
+
+fn build_test(
+    ctx: &BuildContext<'_>,
+    params: &Params,
+    test: Test,
+    h: f64,
+) -> Result<Built, PipelineError> {
     let window_s = params.f64("window_s").unwrap_or(DEFAULT_WINDOW_S);
     let calibration = SmdCalibration::embedded(&ctx.robot.name, window_s).ok_or_else(|| {
         MethodError::Invalid {
@@ -65,13 +128,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
             ),
         }
     })?;
-    let detector = SmdCusum::new(
-        ctx.robot,
-        &calibration,
-        window_s,
-        params.f64("drift").unwrap_or(DEFAULT_DRIFT),
-        params.f64("h").unwrap_or(DEFAULT_H),
-    )?;
+    let detector = SmdCusum::new(ctx.robot, &calibration, window_s, test, h)?;
     Ok(Built {
         detector: Box::new(detector),
         localizer: None,
@@ -81,7 +138,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
 
 struct SmdCusum {
     channels: Vec<Channel>,
-    drift: f64,
+    test: Test,
     h: f64,
 }
 
@@ -92,8 +149,12 @@ struct Channel {
     smd: SmdDetector,
     commanded: CommandHistory,
     stats: SegmentStats,
+    /// The test's statistic (CUSUM's sum, the GLR's maximum).
     sum: f64,
-    /// Where the sum last left 0: (estimate instant, when it was available).
+    /// The GLR's recent (instant, availability, z).
+    recent: std::collections::VecDeque<(f64, f64, f64)>,
+    /// Where the evidence starts: where the sum last left 0, or the GLR's best onset
+    /// (estimate instant, when it was available).
     start: Option<(f64, f64)>,
     detection: Option<Detection>,
     records: Vec<SmdRecord>,
@@ -106,7 +167,7 @@ impl SmdCusum {
         robot: &Robot,
         calibration: &SmdCalibration,
         window_s: f64,
-        drift: f64,
+        test: Test,
         h: f64,
     ) -> Result<Self, PipelineError> {
         let estimator = EstimatorConfig::SavitzkyGolay {
@@ -141,6 +202,7 @@ impl SmdCusum {
                     commanded: CommandHistory::new(k, window_s + 1.0),
                     stats,
                     sum: 0.0,
+                    recent: std::collections::VecDeque::new(),
                     start: None,
                     detection: None,
                     records: Vec::new(),
@@ -148,7 +210,7 @@ impl SmdCusum {
                 })
             })
             .collect::<Result<_, PipelineError>>()?;
-        Ok(Self { channels, drift, h })
+        Ok(Self { channels, test, h })
     }
 }
 
@@ -163,7 +225,7 @@ impl Detector for SmdCusum {
         events: &mut Vec<PipelineEvent>,
     ) -> Result<(), PipelineError> {
         for ch in &mut self.channels {
-            ch.update(sample, self.drift, self.h);
+            ch.update(sample, self.test, self.h);
         }
         for i in (0..self.channels.len()).rev() {
             let ch = &self.channels[i];
@@ -224,7 +286,7 @@ impl Detector for SmdCusum {
 
 impl Channel {
     /// Takes the sample into the sum; `fresh` says whether it gave a new estimate.
-    fn update(&mut self, sample: &Sample, drift: f64, h: f64) {
+    fn update(&mut self, sample: &Sample, test: Test, h: f64) {
         self.fresh = false;
         self.commanded.push(sample);
         let Some((_, rel)) = self.sensors.relative(sample) else {
@@ -245,15 +307,29 @@ impl Channel {
             Some(mu) => {
                 let (mean, std) = self.stats.at(step.omega_model_rad_s);
                 let z = (mu - mean) / std.max(1e-6);
-                self.sum = (self.sum + z - drift).max(0.0);
-                if self.sum == 0.0 {
-                    self.start = None;
-                } else if self.start.is_none() {
-                    self.start = Some((step.t_s, step.available_s));
+                match test {
+                    Test::Cusum { drift } => {
+                        self.sum = (self.sum + z - drift).max(0.0);
+                        if self.sum == 0.0 {
+                            self.start = None;
+                        } else if self.start.is_none() {
+                            self.start = Some((step.t_s, step.available_s));
+                        }
+                    }
+                    Test::Glr { samples } => {
+                        self.recent.push_back((step.t_s, step.available_s, z));
+                        while self.recent.len() > samples {
+                            self.recent.pop_front();
+                        }
+                        let (g, onset) = glr(&self.recent);
+                        self.sum = g;
+                        self.start = onset.map(|j| (self.recent[j].0, self.recent[j].1));
+                    }
                 }
             }
             None => {
                 self.sum = 0.0;
+                self.recent.clear();
                 self.start = None;
             }
         }
@@ -262,5 +338,58 @@ impl Channel {
         step.event = None;
         self.records.push(SmdRecord { step, psi, psi_dot });
         self.fresh = true;
+    }
+}
+
+/// The GLR statistic of `recent` z's and the onset that maximises it (`None` when no suffix sum
+/// is positive).
+fn glr(recent: &std::collections::VecDeque<(f64, f64, f64)>) -> (f64, Option<usize>) {
+    let (mut sum, mut best, mut onset) = (0.0, 0.0, None);
+    for (n, j) in (0..recent.len()).rev().enumerate() {
+        sum += recent[j].2;
+        let g = if sum > 0.0 {
+            sum * sum / (2.0 * (n + 1) as f64)
+        } else {
+            0.0
+        };
+        if g > best {
+            (best, onset) = (g, Some(j));
+        }
+    }
+    (best, onset)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn zs(v: &[f64]) -> std::collections::VecDeque<(f64, f64, f64)> {
+        v.iter()
+            .enumerate()
+            .map(|(i, &z)| (i as f64, i as f64, z))
+            .collect()
+    }
+
+    #[test]
+    fn the_glr_is_the_best_suffix_of_a_gaussian_mean_shift() {
+        // A shift of size d over the last n samples gives n·d²/2 (the closed form), from its onset.
+        let (g, onset) = glr(&zs(&[0.0, -1.0, 0.0, 2.0, 2.0, 2.0]));
+        assert!((g - 3.0 * 4.0 / 2.0).abs() < 1e-12, "{g}");
+        assert_eq!(onset, Some(3));
+        // Only rises count.
+        assert_eq!(glr(&zs(&[-1.0, -2.0])), (0.0, None));
+        // Brute force over every onset agrees on a mixed sequence.
+        let v = [0.3, -0.2, 1.1, 0.4, -0.9, 2.5, 0.1];
+        let brute = (0..v.len())
+            .map(|j| {
+                let s: f64 = v[j..].iter().sum();
+                if s > 0.0 {
+                    s * s / (2.0 * (v.len() - j) as f64)
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max);
+        assert!((glr(&zs(&v)).0 - brute).abs() < 1e-12);
     }
 }
