@@ -54,9 +54,9 @@ pub static SMD_CUSUM: MethodInfo = MethodInfo {
     build,
 };
 
-/// Chosen like CUSUM's on calibration seeds 101..115 (docs/methods.md): free motion raised no
-/// alarm from h = 80 with 20 samples; 1.5 times that.
-const DEFAULT_GLR_H: f64 = 120.0;
+/// Chosen on calibration seeds 101..160 at speeds 0.5×, 1×, 2× (docs/methods.md): the smallest
+/// h of the grid with no alarm in those 180 free-motion trials.
+const DEFAULT_GLR_H: f64 = 200.0;
 const DEFAULT_GLR_WINDOW: u64 = 20;
 
 pub static SMD_GLR: MethodInfo = MethodInfo {
@@ -67,7 +67,7 @@ pub static SMD_GLR: MethodInfo = MethodInfo {
         ParamSpec {
             name: "h",
             kind: ParamKind::Float(Bound::Positive),
-            default: "120",
+            default: "200",
             help: "decision threshold on the log-likelihood ratio",
         },
         ParamSpec {
