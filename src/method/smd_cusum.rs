@@ -26,6 +26,14 @@ const DEFAULT_WINDOW_S: f64 = 0.3;
 const DEFAULT_DRIFT: f64 = 2.0;
 const DEFAULT_H: f64 = 40.0;
 
+/// The fit both tests take their twists from (its calibration must exist).
+const WINDOW_S: ParamSpec = ParamSpec {
+    name: "window_s",
+    kind: ParamKind::Float(Bound::Positive),
+    default: "0.3",
+    help: "causal Savitzky–Golay window of the twists, s (needs a calibration for it)",
+};
+
 pub static SMD_CUSUM: MethodInfo = MethodInfo {
     name: "smd-cusum",
     summary: "Page's CUSUM on the SMD μ_k, normalised by its free-motion statistics at the \
@@ -43,12 +51,7 @@ pub static SMD_CUSUM: MethodInfo = MethodInfo {
             default: "2",
             help: "what each estimate must exceed the free-motion mean by, in standard deviations",
         },
-        ParamSpec {
-            name: "window_s",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "0.3",
-            help: "causal Savitzky–Golay window of the twists, s (needs a calibration for it)",
-        },
+        WINDOW_S,
     ],
     threshold: Some("h"),
     build,
@@ -76,12 +79,7 @@ pub static SMD_GLR: MethodInfo = MethodInfo {
             default: "20",
             help: "how many recent estimates an onset may lie back",
         },
-        ParamSpec {
-            name: "window_s",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "0.3",
-            help: "causal Savitzky–Golay window of the twists, s (needs a calibration for it)",
-        },
+        WINDOW_S,
     ],
     threshold: Some("h"),
     build: build_glr,
