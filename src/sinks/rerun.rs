@@ -111,6 +111,8 @@ pub struct RerunSink {
     methods: methods::Methods,
     /// Whether the blueprint was sent: once the methods are known (see `methods.rs`).
     blueprint_sent: bool,
+    /// The first method's label, when the run named it: its score is what the μ plots show.
+    first_method: Option<String>,
     /// The first logging error; reported by [`RerunSink::finish`] (observers cannot fail).
     error: Option<RerunError>,
     finished: bool,
@@ -140,6 +142,7 @@ impl RerunSink {
             last_detection_s: 0.0,
             methods: methods::Methods::default(),
             blueprint_sent: false,
+            first_method: None,
             error: None,
             finished: false,
         }
@@ -207,7 +210,12 @@ impl RerunSink {
             return;
         };
         self.blueprint_sent = true;
-        let r = blueprint::send(&self.rec, robot, &self.methods.shown());
+        let r = blueprint::send(
+            &self.rec,
+            robot,
+            &self.methods.shown(),
+            self.first_method.as_deref(),
+        );
         self.keep(r);
     }
 
@@ -307,6 +315,9 @@ impl RunObserver for RerunSink {
     }
 
     fn method_step(&mut self, index: usize, label: &str, records: &[(usize, SmdRecord)]) {
+        if index == 0 && self.first_method.is_none() {
+            self.first_method = Some(label.to_string());
+        }
         match self.methods.step(&self.rec, index, label, records) {
             Ok(true) => self.send_blueprint(),
             Ok(false) => {}

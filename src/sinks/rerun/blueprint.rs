@@ -99,12 +99,25 @@ fn methods_column(
 }
 
 /// Sends the layout of the module docs to `rec` and makes it active; `methods` are the methods
-/// logged under `methods/` (none: no methods column).
-pub fn send(rec: &RecordingStream, robot: &Robot, methods: &[Shown]) -> Result<(), RerunError> {
+/// logged under `methods/` (none: no methods column); `first` is the label of the method whose
+/// score the per-segment plots show (`None`: the scene's paper method).
+pub fn send(
+    rec: &RecordingStream,
+    robot: &Robot,
+    methods: &[Shown],
+    first: Option<&str>,
+) -> Result<(), RerunError> {
     let n = robot.n_segments();
+    // The paper's score is μ_k against ε_k, in m; another method's is its own.
+    let title = |k: usize| match first {
+        Some(label) if !label.starts_with("paper") => {
+            format!("segment {k}: {label} score vs threshold")
+        }
+        _ => format!("segment {k}: μ_{k} vs ε_{k} [m]"),
+    };
     let mut right: Vec<ContainerLike> = (1..=n)
         .map(|k| {
-            TimeSeriesView::new(format!("segment {k}: μ_{k} vs ε_{k} [m]"))
+            TimeSeriesView::new(title(k))
                 .with_origin(layout::smd_path(k))
                 .with_contents(["+ $origin/**", "- $origin/gated"])
                 .into()
