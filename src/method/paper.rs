@@ -6,8 +6,7 @@ use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, Para
 use crate::estimate::{EstimatorConfig, FitMode};
 use crate::localize::{Aggregate, ContactAnchor};
 use crate::pipeline::{
-    check_config, PaperDetector, PaperLocalizer, PipelineConfig, PipelineError,
-    DEFAULT_LOCALIZATION_WINDOW_S,
+    PaperDetector, PaperLocalizer, PipelineConfig, PipelineError, DEFAULT_LOCALIZATION_WINDOW_S,
 };
 
 pub static PAPER: MethodInfo = MethodInfo {
@@ -92,7 +91,7 @@ static PARAMS: &[ParamSpec] = &[
 
 fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
     let config = configure(ctx.pipeline, params, ctx.robot.n_segments())?;
-    check_config(ctx.robot, &config)?;
+    config.check(ctx.robot)?;
     Ok(Built {
         detector: Box::new(PaperDetector::new(ctx.robot, &config)?),
         localizer: Some(Box::new(PaperLocalizer::new(ctx.robot, &config)?)),

@@ -13,10 +13,10 @@
 
 use super::calibration::{SegmentStats, SmdCalibration};
 use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
-use crate::detect::{Detection, SegmentDetector, SegmentObservation, SmdDetector};
-use crate::estimate::{EstimatorConfig, FitMode, TwistEstimator};
+use crate::detect::{Detection, SmdDetector};
+use crate::estimate::{EstimatorConfig, FitMode};
 use crate::method::Detector;
-use crate::pipeline::{CommandHistory, PipelineError, PipelineEvent, SegmentSensors, SmdRecord};
+use crate::pipeline::{PipelineError, PipelineEvent, SmdRecord, SmdStage};
 use crate::robot::Robot;
 use crate::sample::Sample;
 
@@ -99,26 +99,39 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     let test = Test::Cusum {
         drift: params.f64("drift").unwrap_or(DEFAULT_DRIFT),
     };
-    build_test(ctx, params, test, params.f64("h").unwrap_or(DEFAULT_H))
+    build_test(
+        ctx,
+        params,
+        &SMD_CUSUM,
+        test,
+        params.f64("h").unwrap_or(DEFAULT_H),
+    )
 }
 
 fn build_glr(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
     let test = Test::Glr {
         samples: params.u64("samples").unwrap_or(DEFAULT_GLR_WINDOW) as usize,
     };
-    build_test(ctx, params, test, params.f64("h").unwrap_or(DEFAULT_GLR_H))
+    build_test(
+        ctx,
+        params,
+        &SMD_GLR,
+        test,
+        params.f64("h").unwrap_or(DEFAULT_GLR_H),
+    )
 }
 
 fn build_test(
     ctx: &BuildContext<'_>,
     params: &Params,
+    info: &MethodInfo,
     test: Test,
     h: f64,
 ) -> Result<Built, PipelineError> {
     let window_s = params.f64("window_s").unwrap_or(DEFAULT_WINDOW_S);
     let calibration = SmdCalibration::embedded(&ctx.robot.name, window_s).ok_or_else(|| {
         MethodError::Invalid {
-            method: SMD_CUSUM.name.to_string(),
+            method: info.name.to_string(),
             message: format!(
                 "no free-motion calibration of robot {} for a {window_s} s fit (scenes/calibration/; \
                  make one with `cargo run --release --example calibrate_smd`)",
@@ -126,7 +139,7 @@ fn build_test(
             ),
         }
     })?;
-    let detector = SmdCusum::new(ctx.robot, &calibration, window_s, test, h)?;
+    let detector = SmdCusum::new(ctx.robot, &calibration, info, window_s, test, h)?;
     Ok(Built {
         detector: Box::new(detector),
         localizer: None,
@@ -141,11 +154,8 @@ struct SmdCusum {
 }
 
 struct Channel {
-    sensors: SegmentSensors,
-    estimator: Box<dyn TwistEstimator>,
     /// Algorithm 1's μ_k and gate, with a threshold it never crosses.
-    smd: SmdDetector,
-    commanded: CommandHistory,
+    stage: SmdStage,
     stats: SegmentStats,
     /// The test's statistic (CUSUM's sum, the GLR's maximum).
     sum: f64,
@@ -164,6 +174,7 @@ impl SmdCusum {
     fn new(
         robot: &Robot,
         calibration: &SmdCalibration,
+        info: &MethodInfo,
         window_s: f64,
         test: Test,
         h: f64,
@@ -182,7 +193,7 @@ impl SmdCusum {
                     .find(|s| s.segment == k)
                     .cloned()
                     .ok_or_else(|| MethodError::Invalid {
-                        method: SMD_CUSUM.name.to_string(),
+                        method: info.name.to_string(),
                         message: format!("the calibration has no segment {k}"),
                     })?;
                 let smd = SmdDetector::new(
@@ -194,10 +205,7 @@ impl SmdCusum {
                 )
                 .map_err(|source| PipelineError::Kinematics { segment: k, source })?;
                 Ok(Channel {
-                    sensors: SegmentSensors::of(robot, k),
-                    estimator: estimator.build()?,
-                    smd,
-                    commanded: CommandHistory::new(k, window_s + 1.0),
+                    stage: SmdStage::new(robot, k, &estimator, smd)?,
                     stats,
                     sum: 0.0,
                     recent: std::collections::VecDeque::new(),
@@ -262,7 +270,7 @@ impl Detector for SmdCusum {
     fn monitored(&self, k: usize) -> bool {
         self.channels
             .get(k.wrapping_sub(1))
-            .is_some_and(|c| c.sensors.monitored())
+            .is_some_and(|c| c.stage.sensors().monitored())
     }
 
     fn records(&self, k: usize) -> &[SmdRecord] {
@@ -278,7 +286,7 @@ impl Detector for SmdCusum {
     fn describe(&self) -> String {
         self.channels
             .first()
-            .map_or_else(String::new, |c| c.estimator.describe())
+            .map_or_else(String::new, |c| c.stage.estimator().describe())
     }
 }
 
@@ -286,21 +294,14 @@ impl Channel {
     /// Takes the sample into the sum; `fresh` says whether it gave a new estimate.
     fn update(&mut self, sample: &Sample, test: Test, h: f64) {
         self.fresh = false;
-        self.commanded.push(sample);
-        let Some((_, rel)) = self.sensors.relative(sample) else {
-            return;
-        };
-        let Some(sensed) = self.estimator.push(&rel) else {
-            return;
-        };
-        let Some((psi, psi_dot)) = self.commanded.at(sensed.t_s) else {
-            return;
-        };
-        let mut step = self.smd.observe(&SegmentObservation {
+        let Some(SmdRecord {
+            mut step,
             psi,
             psi_dot,
-            sensed,
-        });
+        }) = self.stage.step(sample)
+        else {
+            return;
+        };
         match step.score.filter(|_| step.gate_open) {
             Some(mu) => {
                 let (mean, std) = self.stats.at(step.omega_model_rad_s);

@@ -1,7 +1,9 @@
 //! How the pipeline is run, beyond what the robot file fixes.
 
+use super::PipelineError;
 use crate::estimate::EstimatorConfig;
 use crate::localize::{Aggregate, ContactAnchor};
+use crate::robot::Robot;
 
 /// How the pipeline is run, beyond what the robot file fixes.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -45,6 +47,35 @@ impl PipelineConfig {
             localization_window_s,
             ..Self::default()
         }
+    }
+
+    /// Checks it against `robot`: one override per segment, a valid window Q, no option that
+    /// would do nothing.
+    pub fn check(&self, robot: &Robot) -> Result<(), PipelineError> {
+        let n = robot.n_segments();
+        for (given, what) in [(&self.epsilon_m, "epsilon"), (&self.zeta_rad_s, "zeta")] {
+            if let Some(v) = given {
+                if v.len() != n {
+                    return Err(PipelineError::PerSegmentCount {
+                        what,
+                        given: v.len(),
+                        segments: n,
+                    });
+                }
+            }
+        }
+        if let Some(q_s) = self.window_q_s {
+            if !(q_s.is_finite() && q_s >= 0.0) {
+                return Err(PipelineError::BadWindow { q_s });
+            }
+        }
+        // An option that would do nothing is refused rather than written into the results.
+        if let (EstimatorConfig::Difference, Some(window_s)) =
+            (self.estimator, self.localization_window_s)
+        {
+            return Err(PipelineError::LocalizationWindowUnused { window_s });
+        }
+        Ok(())
     }
 
     /// The estimator whose twists Algorithm 2 scores.

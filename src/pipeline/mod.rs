@@ -12,6 +12,7 @@ mod paper_detector;
 mod paper_localizer;
 mod poses;
 mod reading;
+mod smd_stage;
 mod streaming;
 
 pub use config::{PipelineConfig, DEFAULT_LOCALIZATION_WINDOW_S};
@@ -20,5 +21,5 @@ pub use paper_detector::PaperDetector;
 pub use paper_localizer::PaperLocalizer;
 pub use poses::{nearest_instant, CommandHistory, SegmentSensors};
 pub use reading::{read_detection_order, Affected, Reading};
-pub(crate) use streaming::check_config;
+pub use smd_stage::SmdStage;
 pub use streaming::{Pipeline, PipelineEvent, SegmentOutcome, SmdRecord};

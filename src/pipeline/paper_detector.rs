@@ -1,10 +1,9 @@
 //! Algorithm 1 as a [`Detector`]: per segment, relative poses (eqs 23–24), the twist estimator,
 //! and the SMD detector on every estimate.
 
-use super::poses::{CommandHistory, SegmentSensors};
+use super::smd_stage::SmdStage;
 use super::{PipelineConfig, PipelineError, PipelineEvent, SmdRecord};
-use crate::detect::{Detection, SegmentDetector, SegmentObservation, SmdDetector, WindowEvent};
-use crate::estimate::{EstimatorConfig, TwistEstimator};
+use crate::detect::{Detection, SegmentDetector, SmdDetector, WindowEvent};
 use crate::method::Detector;
 use crate::robot::Robot;
 use crate::sample::Sample;
@@ -15,21 +14,13 @@ pub struct PaperDetector {
 }
 
 struct SmdChannel {
-    sensors: SegmentSensors,
-    estimator: Box<dyn TwistEstimator>,
-    detector: SmdDetector,
-    commanded: CommandHistory,
+    stage: SmdStage,
     records: Vec<SmdRecord>,
 }
 
 impl PaperDetector {
     /// Algorithm 1 on every segment of `robot`, as `config` says.
     pub fn new(robot: &Robot, config: &PipelineConfig) -> Result<Self, PipelineError> {
-        // Estimates reach back at most a window into the commanded history.
-        let history_s = match config.estimator {
-            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
-            EstimatorConfig::Difference => 1.0,
-        };
         let channels = (1..=robot.n_segments())
             .map(|k| {
                 let seg = &robot.segments[k - 1];
@@ -45,10 +36,7 @@ impl PaperDetector {
                 )
                 .map_err(|source| PipelineError::Kinematics { segment: k, source })?;
                 Ok(SmdChannel {
-                    sensors: SegmentSensors::of(robot, k),
-                    estimator: config.estimator.build()?,
-                    detector,
-                    commanded: CommandHistory::new(k, history_s),
+                    stage: SmdStage::new(robot, k, &config.estimator, detector)?,
                     records: Vec::new(),
                 })
             })
@@ -74,11 +62,12 @@ impl Detector for PaperDetector {
     }
 
     fn detection(&self, k: usize) -> Option<Detection> {
-        self.channel(k)?.detector.detection()
+        self.channel(k)?.stage.detector().detection()
     }
 
     fn monitored(&self, k: usize) -> bool {
-        self.channel(k).is_some_and(|c| c.sensors.monitored())
+        self.channel(k)
+            .is_some_and(|c| c.stage.sensors().monitored())
     }
 
     fn records(&self, k: usize) -> &[SmdRecord] {
@@ -86,41 +75,30 @@ impl Detector for PaperDetector {
     }
 
     fn threshold(&self, k: usize) -> Option<f64> {
-        Some(self.channel(k)?.detector.epsilon_m())
+        Some(self.channel(k)?.stage.detector().epsilon_m())
     }
 
     fn describe(&self) -> String {
         self.channels
             .first()
-            .map_or_else(String::new, |c| c.estimator.describe())
+            .map_or_else(String::new, |c| c.stage.estimator().describe())
     }
 
     fn delay_s(&self, dt_s: f64) -> f64 {
         self.channels
             .first()
-            .map_or(0.0, |c| c.estimator.delay_s(dt_s))
+            .map_or(0.0, |c| c.stage.estimator().delay_s(dt_s))
     }
 }
 
 impl SmdChannel {
     fn push(&mut self, sample: &Sample, events: &mut Vec<PipelineEvent>) {
-        self.commanded.push(sample);
-        let Some((_, rel)) = self.sensors.relative(sample) else {
+        let Some(record) = self.stage.step(sample) else {
             return;
         };
-        let Some(sensed) = self.estimator.push(&rel) else {
-            return;
-        };
-        let Some((psi, psi_dot)) = self.commanded.at(sensed.t_s) else {
-            return;
-        };
-        let step = self.detector.observe(&SegmentObservation {
-            psi,
-            psi_dot,
-            sensed,
-        });
-        self.records.push(SmdRecord { step, psi, psi_dot });
-        let segment = self.sensors.segment;
+        let step = record.step;
+        self.records.push(record);
+        let segment = self.stage.sensors().segment;
         match step.event {
             Some(WindowEvent::Started) => events.push(PipelineEvent::WindowStarted {
                 segment,

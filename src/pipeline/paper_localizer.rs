@@ -6,7 +6,7 @@
 use super::poses::{nearest_instant, CommandHistory, SegmentSensors};
 use super::{PipelineConfig, PipelineError};
 use crate::detect::Detection;
-use crate::estimate::{relative_pose, EstimatorConfig, TwistEstimator};
+use crate::estimate::{relative_pose, TwistEstimator};
 use crate::localize::{
     localize_anchored, Aggregate, BaseMotion, ContactAnchor, Localization, WindowSample,
 };
@@ -50,10 +50,6 @@ impl PaperLocalizer {
     /// estimator.
     pub fn new(robot: &Robot, config: &PipelineConfig) -> Result<Self, PipelineError> {
         let estimator = config.localization_estimator();
-        let history_s = match estimator {
-            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
-            EstimatorConfig::Difference => 1.0,
-        };
         let channels = (1..=robot.n_segments())
             .map(|k| {
                 let seg = &robot.segments[k - 1];
@@ -62,7 +58,7 @@ impl PaperLocalizer {
                     length_m: seg.length_m,
                     disks: seg.disks,
                     estimator: estimator.build()?,
-                    commanded: CommandHistory::new(k, history_s),
+                    commanded: CommandHistory::for_estimator(k, &estimator),
                     records: Vec::new(),
                     base_estimator: match config.contact_anchor {
                         ContactAnchor::World if k > 1 => Some(estimator.build()?),

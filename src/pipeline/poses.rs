@@ -1,7 +1,7 @@
 //! What every per-segment method reads of a sample: the segment's base and end-disk poses from
 //! their sensors, their relative pose (eqs 23–24), and the commanded ψ, ψ̇ at an instant.
 
-use crate::estimate::{disk_pose_from_sensor, relative_pose, RelativePose};
+use crate::estimate::{disk_pose_from_sensor, relative_pose, EstimatorConfig, RelativePose};
 use crate::math::Iso3;
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
@@ -97,6 +97,16 @@ impl CommandHistory {
             history_s,
             buf: VecDeque::new(),
         }
+    }
+
+    /// Segment `k`'s history for `estimator`'s estimates, which describe an instant at most a
+    /// window back (with a second to spare).
+    pub fn for_estimator(k: usize, estimator: &EstimatorConfig) -> Self {
+        let history_s = match estimator {
+            EstimatorConfig::SavitzkyGolay { window_s, .. } => window_s + 1.0,
+            EstimatorConfig::Difference => 1.0,
+        };
+        Self::new(k, history_s)
     }
 
     pub fn push(&mut self, sample: &Sample) {

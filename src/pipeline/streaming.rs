@@ -1,9 +1,8 @@
 //! The streaming pipeline: one method's detector and localizer driven over a stream of samples,
 //! its events and per-segment outcomes out.
 
-use super::{PaperDetector, PaperLocalizer, PipelineConfig, PipelineError};
+use super::{PipelineConfig, PipelineError};
 use crate::detect::{Detection, DetectorStep};
-use crate::estimate::EstimatorConfig;
 use crate::localize::Localization;
 use crate::method::{BuildContext, Detector, Localizer, MethodConfig, MethodId};
 use crate::robot::Robot;
@@ -65,14 +64,11 @@ impl Pipeline {
     /// The paper's Algorithms 1 and 2 as `config` says (the `paper` method with no parameters
     /// on top of `config`).
     pub fn new(robot: &Robot, config: &PipelineConfig) -> Result<Self, PipelineError> {
-        check_config(robot, config)?;
-        Ok(Self {
-            method: MethodConfig::default_of(&crate::method::paper::PAPER).id(),
-            config: Some(config.clone()),
-            detector: Box::new(PaperDetector::new(robot, config)?),
-            localizer: Some(Box::new(PaperLocalizer::new(robot, config)?)),
-            localizations: vec![None; robot.n_segments()],
-        })
+        Self::of_method(
+            robot,
+            &MethodConfig::default_of(&crate::method::paper::PAPER),
+            config,
+        )
     }
 
     /// The method `method` on `robot`; `base` is how the scene (or replay's flags) configures
@@ -187,32 +183,4 @@ impl Pipeline {
             _ => detector,
         }
     }
-}
-
-/// Checks a paper pipeline configuration against the robot.
-pub(crate) fn check_config(robot: &Robot, config: &PipelineConfig) -> Result<(), PipelineError> {
-    let n = robot.n_segments();
-    for (given, what) in [(&config.epsilon_m, "epsilon"), (&config.zeta_rad_s, "zeta")] {
-        if let Some(v) = given {
-            if v.len() != n {
-                return Err(PipelineError::PerSegmentCount {
-                    what,
-                    given: v.len(),
-                    segments: n,
-                });
-            }
-        }
-    }
-    if let Some(q_s) = config.window_q_s {
-        if !(q_s.is_finite() && q_s >= 0.0) {
-            return Err(PipelineError::BadWindow { q_s });
-        }
-    }
-    // An option that would do nothing is refused rather than written into the results.
-    if let (EstimatorConfig::Difference, Some(window_s)) =
-        (config.estimator, config.localization_window_s)
-    {
-        return Err(PipelineError::LocalizationWindowUnused { window_s });
-    }
-    Ok(())
 }

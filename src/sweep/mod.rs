@@ -20,5 +20,5 @@ pub use plot::{write_plots, PlotFiles};
 pub use rows::{append_rows, header, read_rows, record, write_rows, TrialRow};
 pub use spec::{SpecPosition, SweepSpec};
 pub use summary::{
-    ConfigSummary, FalseAlarmStats, LatencyStats, LocalizationStats, SceneSummary, Summary,
+    ConfigSummary, FalseAlarmStats, Figures, LatencyStats, LocalizationStats, SceneSummary, Summary,
 };

@@ -420,13 +420,13 @@ fn roc_series(
 ) -> Vec<RocSeries> {
     let mut entries: Vec<Entry> = Vec::new();
     for c in &summary.configs {
-        let Some(per_hour) = c.false_alarms.per_hour else {
+        let Some(per_hour) = c.figures.false_alarms.per_hour else {
             continue;
         };
         let point = |text: String| RocPoint {
             per_hour,
-            rate: c.detection_rate,
-            median_s: c.latency.median_s,
+            rate: c.figures.detection_rate,
+            median_s: c.figures.latency.median_s,
             text,
         };
         let Some(t) = threshold_of(&c.method, &c.params, threshold_param) else {

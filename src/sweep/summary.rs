@@ -22,17 +22,8 @@ pub struct ConfigSummary {
     pub label: String,
     pub method: String,
     pub params: String,
-    /// Distinct `trial` values among the configuration's rows.
-    pub trials: usize,
-    /// Segment rows truly touched, and how many of them detected: touched rows with `detected`
-    /// and a latency.
-    pub touched: usize,
-    pub detected: usize,
-    /// `detected / touched`; `None` when nothing was touched.
-    pub detection_rate: Option<f64>,
-    pub latency: LatencyStats,
-    pub false_alarms: FalseAlarmStats,
-    pub localization: LocalizationStats,
+    #[serde(flatten)]
+    pub figures: Figures,
     /// The same figures per scene, scenes in order of first appearance in all the rows (every
     /// configuration lists every scene, with zero counts where it has no rows).
     pub scenes: Vec<SceneSummary>,
@@ -42,9 +33,20 @@ pub struct ConfigSummary {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SceneSummary {
     pub scene: String,
+    #[serde(flatten)]
+    pub figures: Figures,
+}
+
+/// The figures of a set of rows: a configuration's, or its rows of one scene.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Figures {
+    /// Distinct `trial` values among the rows.
     pub trials: usize,
+    /// Segment rows truly touched, and how many of them detected: touched rows with `detected`
+    /// and a latency.
     pub touched: usize,
     pub detected: usize,
+    /// `detected / touched`; `None` when nothing was touched.
     pub detection_rate: Option<f64>,
     pub latency: LatencyStats,
     pub false_alarms: FalseAlarmStats,
@@ -91,17 +93,6 @@ pub struct LocalizationStats {
     pub mean_abs_error_pct_of_l: Option<f64>,
 }
 
-/// The figures shared by a configuration and its scenes.
-struct Stats {
-    trials: usize,
-    touched: usize,
-    detected: usize,
-    detection_rate: Option<f64>,
-    latency: LatencyStats,
-    false_alarms: FalseAlarmStats,
-    localization: LocalizationStats,
-}
-
 /// The row is a real detection of a true contact: touched, detected, with a latency.
 pub(super) fn detection_latency(row: &TrialRow) -> Option<f64> {
     if row.touched && row.detected {
@@ -135,7 +126,7 @@ pub(super) fn latency_stats(mut v: Vec<f64>) -> LatencyStats {
     }
 }
 
-impl Stats {
+impl Figures {
     fn of(rows: &[&TrialRow]) -> Self {
         let trials = distinct_trials(rows.iter().copied());
         let touched = rows.iter().filter(|r| r.touched).count();
@@ -171,7 +162,7 @@ impl Stats {
         loc.mean_abs_error_disks = ratio(disks_sum as f64, loc.localized as f64);
         loc.mean_abs_error_pct_of_l = ratio(pct_sum, pct_n as f64);
 
-        Stats {
+        Self {
             trials,
             touched,
             detected,
@@ -210,31 +201,17 @@ impl Summary {
                     .map(|&scene| {
                         let in_scene: Vec<&TrialRow> =
                             mine.iter().copied().filter(|r| r.scene == scene).collect();
-                        let s = Stats::of(&in_scene);
                         SceneSummary {
                             scene: scene.to_owned(),
-                            trials: s.trials,
-                            touched: s.touched,
-                            detected: s.detected,
-                            detection_rate: s.detection_rate,
-                            latency: s.latency,
-                            false_alarms: s.false_alarms,
-                            localization: s.localization,
+                            figures: Figures::of(&in_scene),
                         }
                     })
                     .collect();
-                let s = Stats::of(&mine);
                 ConfigSummary {
                     label: label(method, params),
                     method: method.clone(),
                     params: params.clone(),
-                    trials: s.trials,
-                    touched: s.touched,
-                    detected: s.detected,
-                    detection_rate: s.detection_rate,
-                    latency: s.latency,
-                    false_alarms: s.false_alarms,
-                    localization: s.localization,
+                    figures: Figures::of(&mine),
                     scenes,
                 }
             })
@@ -337,19 +314,22 @@ mod tests {
         let labels: Vec<&str> = s.configs.iter().map(|c| c.label.as_str()).collect();
         assert_eq!(labels, ["paper:epsilon_mm=8", "norm", "unused:x=1"]);
         let c = &s.configs[0];
-        assert_eq!((c.trials, c.touched, c.detected), (3, 5, 3));
-        assert_eq!(c.detection_rate, Some(0.6));
-        let l = &c.latency;
+        assert_eq!(
+            (c.figures.trials, c.figures.touched, c.figures.detected),
+            (3, 5, 3)
+        );
+        assert_eq!(c.figures.detection_rate, Some(0.6));
+        let l = &c.figures.latency;
         assert_eq!(
             (l.count, l.median_s, l.p95_s, l.max_s),
             (3, Some(0.5), Some(0.9), Some(0.9))
         );
-        let f = &c.false_alarms;
+        let f = &c.figures.false_alarms;
         assert_eq!(f.count, 1);
         assert_eq!(f.per_trial, Some(1.0 / 3.0));
         assert_eq!(f.monitored_motion_h, 1.0);
         assert_eq!(f.per_hour, Some(1.0));
-        let z = &c.localization;
+        let z = &c.figures.localization;
         assert_eq!((z.localized, z.exact, z.within_one), (3, 1, 2));
         assert_eq!(z.mean_abs_error_disks, Some(1.0));
         close(z.mean_abs_error_pct_of_l, 5.0);
@@ -362,61 +342,85 @@ mod tests {
         let names: Vec<&str> = c.scenes.iter().map(|s| s.scene.as_str()).collect();
         assert_eq!(names, ["s1", "s2", "s3"]);
         let s1 = &c.scenes[0];
-        assert_eq!((s1.trials, s1.touched, s1.detected), (2, 3, 2));
-        assert_eq!(s1.detection_rate, Some(2.0 / 3.0));
         assert_eq!(
-            (s1.latency.count, s1.latency.median_s, s1.latency.p95_s),
-            (2, Some(0.9), Some(0.9))
+            (s1.figures.trials, s1.figures.touched, s1.figures.detected),
+            (2, 3, 2)
         );
-        assert_eq!(s1.false_alarms.per_trial, Some(0.5));
-        assert_eq!(s1.false_alarms.per_hour, Some(1.0));
+        assert_eq!(s1.figures.detection_rate, Some(2.0 / 3.0));
         assert_eq!(
             (
-                s1.localization.localized,
-                s1.localization.exact,
-                s1.localization.within_one
+                s1.figures.latency.count,
+                s1.figures.latency.median_s,
+                s1.figures.latency.p95_s
+            ),
+            (2, Some(0.9), Some(0.9))
+        );
+        assert_eq!(s1.figures.false_alarms.per_trial, Some(0.5));
+        assert_eq!(s1.figures.false_alarms.per_hour, Some(1.0));
+        assert_eq!(
+            (
+                s1.figures.localization.localized,
+                s1.figures.localization.exact,
+                s1.figures.localization.within_one
             ),
             (2, 1, 2)
         );
-        assert_eq!(s1.localization.mean_abs_error_disks, Some(0.5));
-        close(s1.localization.mean_abs_error_pct_of_l, 2.5);
+        assert_eq!(s1.figures.localization.mean_abs_error_disks, Some(0.5));
+        close(s1.figures.localization.mean_abs_error_pct_of_l, 2.5);
         let s2 = &c.scenes[1];
-        assert_eq!((s2.trials, s2.touched, s2.detected), (1, 2, 1));
-        assert_eq!(s2.latency.max_s, Some(0.2));
-        assert_eq!(s2.false_alarms.count, 0);
-        assert_eq!(s2.false_alarms.per_trial, Some(0.0));
-        assert_eq!(s2.false_alarms.monitored_motion_h, 0.0);
-        assert_eq!(s2.false_alarms.per_hour, None, "no monitored motion");
-        assert_eq!(s2.localization.mean_abs_error_disks, Some(2.0));
-        close(s2.localization.mean_abs_error_pct_of_l, 10.0);
+        assert_eq!(
+            (s2.figures.trials, s2.figures.touched, s2.figures.detected),
+            (1, 2, 1)
+        );
+        assert_eq!(s2.figures.latency.max_s, Some(0.2));
+        assert_eq!(s2.figures.false_alarms.count, 0);
+        assert_eq!(s2.figures.false_alarms.per_trial, Some(0.0));
+        assert_eq!(s2.figures.false_alarms.monitored_motion_h, 0.0);
+        assert_eq!(
+            s2.figures.false_alarms.per_hour, None,
+            "no monitored motion"
+        );
+        assert_eq!(s2.figures.localization.mean_abs_error_disks, Some(2.0));
+        close(s2.figures.localization.mean_abs_error_pct_of_l, 10.0);
         let s3 = &c.scenes[2];
-        assert_eq!((s3.trials, s3.touched), (0, 0));
-        assert_eq!(s3.detection_rate, None);
+        assert_eq!((s3.figures.trials, s3.figures.touched), (0, 0));
+        assert_eq!(s3.figures.detection_rate, None);
     }
 
     #[test]
     fn nothing_touched_and_no_rows_give_zero_counts_and_no_ratios() {
         let s = Summary::of(&rows(), &configs());
         let norm = &s.configs[1];
-        assert_eq!((norm.trials, norm.touched, norm.detected), (1, 0, 0));
-        assert_eq!(norm.detection_rate, None);
-        assert_eq!(norm.latency.count, 0);
-        assert_eq!(norm.latency.median_s, None);
-        assert_eq!(norm.false_alarms.per_trial, Some(0.0));
-        assert_eq!(norm.false_alarms.monitored_motion_h, 2.0);
-        assert_eq!(norm.false_alarms.per_hour, Some(0.0));
-        assert_eq!(norm.localization.mean_abs_error_pct_of_l, None);
-        assert_eq!(norm.scenes[2].trials, 1);
+        assert_eq!(
+            (
+                norm.figures.trials,
+                norm.figures.touched,
+                norm.figures.detected
+            ),
+            (1, 0, 0)
+        );
+        assert_eq!(norm.figures.detection_rate, None);
+        assert_eq!(norm.figures.latency.count, 0);
+        assert_eq!(norm.figures.latency.median_s, None);
+        assert_eq!(norm.figures.false_alarms.per_trial, Some(0.0));
+        assert_eq!(norm.figures.false_alarms.monitored_motion_h, 2.0);
+        assert_eq!(norm.figures.false_alarms.per_hour, Some(0.0));
+        assert_eq!(norm.figures.localization.mean_abs_error_pct_of_l, None);
+        assert_eq!(norm.scenes[2].figures.trials, 1);
 
         let unused = &s.configs[2];
         assert_eq!(
-            (unused.trials, unused.touched, unused.false_alarms.count),
+            (
+                unused.figures.trials,
+                unused.figures.touched,
+                unused.figures.false_alarms.count
+            ),
             (0, 0, 0)
         );
-        assert_eq!(unused.false_alarms.per_trial, None);
-        assert_eq!(unused.false_alarms.per_hour, None);
-        assert_eq!(unused.localization.localized, 0);
-        assert_eq!(unused.localization.mean_abs_error_disks, None);
+        assert_eq!(unused.figures.false_alarms.per_trial, None);
+        assert_eq!(unused.figures.false_alarms.per_hour, None);
+        assert_eq!(unused.figures.localization.localized, 0);
+        assert_eq!(unused.figures.localization.mean_abs_error_disks, None);
         assert_eq!(unused.scenes.len(), 3);
 
         let empty = Summary::of(&[], &configs());

@@ -61,12 +61,15 @@ fn table(summary: &Summary) -> String {
         out.push_str(&format!(
             "{:width$}  {:>9}  {:>9}  {:>9}  {:>9}  {:>11}  {:>8}\n",
             c.label,
-            format!("{}/{}", c.detected, c.touched),
-            opt(c.latency.median_s, 3),
-            opt(c.latency.p95_s, 3),
-            c.false_alarms.count,
-            opt(c.false_alarms.per_hour, 1),
-            format!("{}/{}", c.localization.within_one, c.localization.localized),
+            format!("{}/{}", c.figures.detected, c.figures.touched),
+            opt(c.figures.latency.median_s, 3),
+            opt(c.figures.latency.p95_s, 3),
+            c.figures.false_alarms.count,
+            opt(c.figures.false_alarms.per_hour, 1),
+            format!(
+                "{}/{}",
+                c.figures.localization.within_one, c.figures.localization.localized
+            ),
         ));
     }
     out
