@@ -171,3 +171,41 @@ fn the_load_cells_change_no_other_method_s_results() {
         serde_json::to_string(&b.methods.iter().map(|m| &m.results).collect::<Vec<_>>()).unwrap()
     );
 }
+
+#[test]
+fn the_wall_scenes_meet_the_tip_disk_head_on_at_their_speed_and_instant() {
+    // Kastner's wall on the continuum robot: in each direction the first contact is the tip
+    // disk's, at the planned instant (the simulated robot lags its free model by a few
+    // hundredths of a second), at about the scenes' 20 mm/s (speed 2.5 runs 2.5 times faster),
+    // with nothing touched before; a heavier payload leaves the contact where it was.
+    for (name, speed, payload_g) in [
+        ("kastner-wall-x", 1.0, 2.0),
+        ("kastner-wall-y", 1.0, 2.0),
+        ("kastner-wall-z", 2.5, 20.0),
+        ("kastner-wall-xyz", 1.0, 20.0),
+    ] {
+        let base = Catalogue::Embedded.load(name).unwrap();
+        let point = GridPoint::parse_assignments(&[
+            format!("speed={speed}"),
+            format!("tip_payload_g={payload_g}"),
+        ])
+        .unwrap();
+        let s = point.apply(&base).unwrap();
+        let t = run_methods(&s, &[method("pose-residual")], 0, 1, &mut NoObserver).unwrap();
+        assert_eq!(t.ground_truth.len(), 1, "{name}: one segment touched");
+        let g = &t.ground_truth[0];
+        assert_eq!((g.segment, g.disk), (3, 6), "{name}: the tip disk");
+        let planned_s = 1.0 + 3.5 / speed;
+        assert!(
+            (g.first_contact_s - planned_s).abs() < 0.15,
+            "{name}: first contact at {} s, planned {planned_s} s",
+            g.first_contact_s
+        );
+        let expected = 20.0 * speed;
+        assert!(
+            (g.approach_speed_mm_s / expected - 1.0).abs() < 0.3,
+            "{name}: {} mm/s against about {expected}",
+            g.approach_speed_mm_s
+        );
+    }
+}

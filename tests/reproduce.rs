@@ -16,6 +16,8 @@ fn options(out: PathBuf, tiered: bool) -> Options {
         scenes: axode::scenario::Catalogue::Embedded,
         trials: Some(2),
         tiered,
+        // Kastner's wall with the full report only (2 seeds per cell: 64 trials).
+        kastner_wall: tiered,
         progress: false,
     }
 }
@@ -158,6 +160,46 @@ fn check_assumptions(s: &Summary) {
     assert!(ideal.median_mu_gate_open_mm.unwrap() < noisy.median_mu_gate_open_mm.unwrap());
 }
 
+/// Kastner's wall: every method of the spec in every cell, two trials each, counted
+/// consistently, its cells in kastner_wall.csv, Kastner's figures beside.
+fn check_wall(summary: &Summary, dir: &Path, md: &str) {
+    let wall = summary
+        .kastner_wall
+        .as_ref()
+        .expect("the wall experiment ran");
+    assert_eq!(wall.seeds, [1, 2]);
+    assert_eq!(wall.methods.len(), 8);
+    assert_eq!(wall.cells.len(), 8 * 4 * 4 * 2);
+    for m in &wall.methods {
+        assert_eq!(m.all.trials, 64, "{}", m.method);
+        let detected = m.all.trials - m.all.misses;
+        assert!(m.all.right_segment_first <= detected);
+        assert_eq!(m.all.latency.count, detected, "{}", m.method);
+        assert_eq!(m.per_speed.iter().map(|(_, c)| c.trials).sum::<usize>(), 64);
+        assert!(
+            md.contains(&format!("| `{}` | 64 |", m.method)),
+            "{}",
+            m.method
+        );
+    }
+    let kastner = wall.methods.iter().find(|m| m.method == "kastner").unwrap();
+    assert_eq!(kastner.all.false_positives, 0, "kastner: false positives");
+    assert!(
+        kastner.all.misses <= 6,
+        "kastner missed {}",
+        kastner.all.misses
+    );
+    for c in &wall.cells {
+        assert_eq!(c.counts.trials, 2);
+        if let Some(f) = c.counts.force_max_n {
+            assert!(f.is_finite() && f >= 0.0);
+        }
+    }
+    let csv = std::fs::read_to_string(dir.join("kastner_wall.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + wall.cells.len());
+    assert!(md.contains("only 1 detection of over 300 failed"));
+}
+
 #[test]
 fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
     let dir = tempfile::tempdir().unwrap();
@@ -181,6 +223,7 @@ fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
         "## With the tiered controller (Section VII)",
         "### Fig. 8 — `single-seg2`, tiered",
         "### Table IV, tiered",
+        "## Kastner's wall experiment (seed 004, Section 4.3)",
         "## Differences from the paper, and why",
     ] {
         assert!(md.contains(heading), "report.md lacks {heading:?}");
@@ -215,6 +258,7 @@ fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
         summary.runs
     );
     check_bounds(&summary);
+    check_wall(&summary, &a, &md);
 
     // The open-loop report alone, on one thread, in another directory: what the open-loop
     // sections say does not depend on either, nor on whether the tiered runs were made.

@@ -14,7 +14,7 @@ use axode::pipeline::PipelineConfig;
 use axode::robot::RobotError;
 use axode::sample::Psi;
 use axode::scenario::{
-    Catalogue, Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, ScenarioError,
+    Catalogue, Expect, HitShape, ObstacleSpec, PhysicsSpec, Reaction, Scenario, ScenarioError,
     SensorOverrides, Trajectory,
 };
 use axode::sensors::TrackerPreset;
@@ -271,8 +271,7 @@ fn the_full_example_loads_in_si() {
             segment,
             disk,
             at_s,
-            radius_m,
-            length_m,
+            shape: HitShape::Rod { radius_m, length_m },
             friction,
             compliance,
         } => {
@@ -374,6 +373,7 @@ fn the_full_example_loads_in_si() {
             solver_iterations: Some(2),
             actuation_yield: Some(0.5),
             line_friction: Some(LineFriction::Robot),
+            tip_payload_kg: None,
         }
     );
     let sim = s.physics.apply(SimConfig::default());
@@ -436,8 +436,7 @@ fn hit_and_shape_defaults() {
     match &s.obstacles[0] {
         ObstacleSpec::Hit {
             name,
-            radius_m,
-            length_m,
+            shape: HitShape::Rod { radius_m, length_m },
             friction,
             compliance,
             ..
@@ -451,6 +450,93 @@ fn hit_and_shape_defaults() {
         other => panic!("{other:?}"),
     }
     assert_eq!(s.obstacles[1].name(), "obstacle-2");
+}
+
+#[test]
+fn a_wall_is_a_hit_with_kind_wall_and_its_own_keys() {
+    let text = minimal()
+        + "[[obstacle]]
+kind = \"wall\"
+hit = { segment = 3, disk = 6, at_s = 4.0 }
+";
+    let s = load(&text).unwrap();
+    match &s.obstacles[0] {
+        ObstacleSpec::Hit {
+            segment: 3,
+            disk: 6,
+            shape:
+                HitShape::Wall {
+                    side_m,
+                    thickness_m,
+                },
+            ..
+        } => {
+            assert_close!(*side_m, 0.080);
+            assert_close!(*thickness_m, 0.010);
+        }
+        other => panic!("{other:?}"),
+    }
+    let sized = minimal()
+        + "[[obstacle]]
+kind = \"wall\"
+hit = { segment = 3, disk = 6, at_s = 4.0 }
+length_mm = 50
+";
+    match &load(&sized).unwrap().obstacles[0] {
+        ObstacleSpec::Hit {
+            shape: HitShape::Wall { side_m, .. },
+            ..
+        } => assert_close!(*side_m, 0.050),
+        other => panic!("{other:?}"),
+    }
+    // A rod's key on a wall, and a wall with nowhere to go: errors at the key.
+    let radius = minimal()
+        + "[[obstacle]]
+kind = \"wall\"
+hit = { segment = 3, disk = 6, at_s = 4.0 }
+radius_mm = 3
+";
+    let e = load(&radius).unwrap_err().to_string();
+    assert!(
+        e.contains("obstacle[1].radius_mm") && e.contains("a hit wall"),
+        "{e}"
+    );
+    let nowhere = minimal()
+        + "[[obstacle]]
+kind = \"wall\"
+";
+    let e = load(&nowhere).unwrap_err().to_string();
+    assert!(
+        e.contains("obstacle[1].kind") && e.contains("hit = {"),
+        "{e}"
+    );
+    // Another shape with a hit is still refused.
+    let both = minimal()
+        + "[[obstacle]]
+kind = \"box\"
+hit = { segment = 3, disk = 6, at_s = 4.0 }
+";
+    let e = load(&both).unwrap_err().to_string();
+    assert!(e.contains("not both"), "{e}");
+}
+
+#[test]
+fn a_tip_payload_is_read_in_grams_and_refused_below_zero() {
+    let text = minimal()
+        + "[physics]
+tip_payload_g = 20
+";
+    let s = load(&text).unwrap();
+    assert_close!(s.physics.apply(SimConfig::default()).tip_payload_kg, 0.020);
+    let e = load(
+        &(minimal()
+            + "[physics]
+tip_payload_g = -1
+"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("physics.tip_payload_g"), "{e}");
 }
 
 #[test]

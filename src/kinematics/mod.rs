@@ -17,4 +17,6 @@ pub use constrained::{
 pub use inverse::{psi_from_end_disk, Bend, SensedPsi, STRAIGHT_RAD};
 pub use joint_space::{coupling_matrix, jacobian_q_psi, jacobian_q_psi_segment, q_segment};
 pub use preroll::preroll_psi;
-pub use statics::{contact_residual, elastic_gradient, end_force_in_base};
+pub use statics::{
+    contact_residual, disk_position_jacobian, elastic_gradient, end_force_in_base, point_force_fit,
+};

@@ -8,7 +8,7 @@
 //! stores U_k = EI_k (θ0 − θ_Lk)² / (2 L_k). In equilibrium with an external generalized force
 //! Q_C: −J_qψᵀ τ + Q_C − ∇U = 0, so Q_C = ∇U + J_qψᵀ τ.
 
-use super::{jacobian_q_psi, ConstrainedSegment, KinematicsError};
+use super::{disk_in_world, jacobian_q_psi, ConstrainedSegment, KinematicsError};
 use crate::math::{Vec3, THETA_0};
 use crate::robot::Robot;
 use crate::sample::Psi;
@@ -59,6 +59,63 @@ pub fn end_force_in_base(
     Ok(j * y)
 }
 
+/// ∂p/∂ψ of disk `disk` of segment `segment` in {W} = {B_1} (3 × 2n, columns θ_L1, δ1, …; zero
+/// for the segments distal to it), by central differences of [`disk_in_world`].
+pub fn disk_position_jacobian(
+    robot: &Robot,
+    psi: &[Psi],
+    segment: usize,
+    disk: usize,
+) -> nalgebra::DMatrix<f64> {
+    const H: f64 = 1e-6;
+    let n = robot.n_segments();
+    let mut j = nalgebra::DMatrix::zeros(3, 2 * n);
+    for col in 0..2 * segment.min(n) {
+        let at = |d: f64| {
+            disk_in_world(robot, &bumped(psi, col, d), segment, disk)
+                .translation
+                .vector
+        };
+        j.set_column(col, &((at(H) - at(-H)) / (2.0 * H)));
+    }
+    j
+}
+
+/// ψ with entry `i` (θ_L1, δ1, θ_L2, …) moved by `d`.
+pub(crate) fn bumped(psi: &[Psi], i: usize, d: f64) -> Vec<Psi> {
+    let mut p = psi.to_vec();
+    if i % 2 == 0 {
+        p[i / 2].theta_l += d;
+    } else {
+        p[i / 2].delta += d;
+    }
+    p
+}
+
+/// The point force at disk `disk` of segment `segment` (in {W}, N) whose virtual work best
+/// explains the whole robot's residual `q_c` (2n entries): the least-squares F of Jᵀ F = q_c
+/// (J from [`disk_position_jacobian`]), and the squared norm of what it leaves unexplained,
+/// (N·m/rad)². A contact on segment k loads the ψ of k and of every proximal segment through
+/// the same F, so the hypothesis that leaves the least unexplained is where the contact is.
+pub fn point_force_fit(
+    robot: &Robot,
+    psi: &[Psi],
+    q_c: &DVector<f64>,
+    segment: usize,
+    disk: usize,
+) -> (Vec3, f64) {
+    let a = disk_position_jacobian(robot, psi, segment, disk).transpose(); // 2n × 3
+    let gram = a.transpose() * &a;
+    // Tikhonov-regularised at 1e-9 of the Gram matrix's scale: a straight segment's ∂p/∂δ
+    // vanishes, leaving the normal equations singular.
+    let eps = 1e-9 * gram.trace().max(1e-30);
+    let f = (gram + nalgebra::DMatrix::identity(3, 3) * eps)
+        .try_inverse()
+        .map_or_else(|| DVector::zeros(3), |g| g * a.transpose() * q_c);
+    let unexplained = (q_c - &a * &f).norm_squared();
+    (Vec3::new(f[0], f[1], f[2]), unexplained)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,15 +160,7 @@ mod tests {
         let g = elastic_gradient(&robot, &psi, &[]);
         let h = 1e-6;
         for i in 0..2 * robot.n_segments() {
-            let bump = |d: f64| {
-                let mut p = psi.clone();
-                if i % 2 == 0 {
-                    p[i / 2].theta_l += d;
-                } else {
-                    p[i / 2].delta += d;
-                }
-                energy(&robot, &p)
-            };
+            let bump = |d: f64| energy(&robot, &bumped(&psi, i, d));
             let fd = (bump(h) - bump(-h)) / (2.0 * h);
             assert!((g[i] - fd).abs() < 1e-9, "entry {i}: {} vs {fd}", g[i]);
         }
@@ -168,6 +217,48 @@ mod tests {
             (f - f_in_range).norm() < 1e-6 * f_in_range.norm(),
             "{f} vs {f_in_range}"
         );
+    }
+
+    #[test]
+    fn a_point_force_is_told_by_its_virtual_work_on_every_segment() {
+        // The residual of a known force at a known disk, by virtual work computed on its own:
+        // Q_i = F · (p(ψ + h e_i) − p(ψ − h e_i)) / 2h. The fit at that disk recovers F with
+        // nothing left over; every disk of another segment leaves more unexplained, proximal or
+        // distal, and so does every other disk of the same segment beyond the first (segment
+        // 1's residual has two entries, which any of its disks explains).
+        let robot = robot();
+        let psi = psi();
+        let f = Vec3::new(0.05, -0.02, 0.03);
+        for (segment, disk) in [(1, 4), (2, 3), (2, 7), (3, 6)] {
+            let h = 1e-7;
+            let q = DVector::from_fn(2 * robot.n_segments(), |i, _| {
+                let bump = |d: f64| {
+                    disk_in_world(&robot, &bumped(&psi, i, d), segment, disk)
+                        .translation
+                        .vector
+                };
+                f.dot(&((bump(h) - bump(-h)) / (2.0 * h)))
+            });
+            let (found, left) = point_force_fit(&robot, &psi, &q, segment, disk);
+            // Segment 1 has two entries for three unknowns: F is found up to what does no
+            // work there; beyond it, F itself.
+            if segment > 1 {
+                assert!((found - f).norm() < 1e-6, "{segment}/{disk}: {found}");
+            }
+            // Nothing left but the finite differences' rounding.
+            assert!(left < 1e-10 * q.norm_squared(), "{segment}/{disk}: {left}");
+            for k in 1..=robot.n_segments() {
+                for j in 1..=robot.segments[k - 1].disks {
+                    if (k, j) != (segment, disk) && !(k == 1 && segment == 1) {
+                        let (_, other) = point_force_fit(&robot, &psi, &q, k, j);
+                        assert!(
+                            other > 1e-6 * q.norm_squared(),
+                            "{segment}/{disk} against {k}/{j}: {other}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -14,7 +14,9 @@
 //!
 //! Each segment's criterion is divided by its calibrated free-motion scale (the largest value
 //! seen in free motion on calibration seeds, `CALIBRATION`), so one level (`level`, in those
-//! units) serves every segment; decisions go from the distal end as `smd-cusum`'s do.
+//! units) serves every segment; decisions go from the distal end as `smd-cusum`'s do, or, with
+//! `attribution = fit`, to the segment whose point force best explains the whole robot's
+//! residual by virtual work (`kinematics::point_force_fit`).
 
 use std::collections::VecDeque;
 
@@ -22,7 +24,7 @@ use super::force_filter::ForceDerivative;
 use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
 use crate::kinematics::{
-    contact_residual, end_disk_in_base, end_force_in_base, ConstrainedSegment,
+    contact_residual, end_disk_in_base, end_force_in_base, point_force_fit, ConstrainedSegment,
 };
 use crate::math::Vec3;
 use crate::method::Detector;
@@ -33,6 +35,8 @@ use nalgebra::Vector2;
 
 /// The criteria, as `criterion` names them.
 const CRITERIA: &[&str] = &["force", "derivative", "controller"];
+/// How the touched segment is chosen, as `attribution` names them.
+const ATTRIBUTIONS: &[&str] = &["distal", "fit", "hybrid"];
 
 /// Chosen on calibration seeds 101..110 of single-seg1/2/3 and localize-seg1 at 0.5, 1 and 2×
 /// (docs/methods.md): criterion `force` (eq 11), level 3 free-motion maxima, distal share 0.3 —
@@ -41,8 +45,19 @@ const CRITERIA: &[&str] = &["force", "derivative", "controller"];
 const DEFAULT_LEVEL: f64 = 3.0;
 const DEFAULT_DISTAL_SHARE: f64 = 0.3;
 const DEFAULT_LAMBDA_PER_S: f64 = 20.0;
-const DEFAULT_MIN_SPEED_MM_S: f64 = 2.0;
+/// 0: a segment is watched whenever it is commanded to move. Chosen on calibration seeds
+/// 101..110 (single-seg1/2/3, localize-seg1 and free motion at 0.5, 1, 2×; kastner-wall-x/z at
+/// 0.5, 1×): against 2 mm/s, the same detections and no false alarm on the rod scenes, and
+/// every wall contact at 0.5× detected instead of none (a segment's end disk moves at about
+/// 1 mm/s there, docs/methods.md).
+const DEFAULT_MIN_SPEED_MM_S: f64 = 0.0;
+/// Eq 13 divides by the measured speed ‖ẋ‖: below this it is taken as this, m/s (the 2 mm/s
+/// its calibration was made with).
+const CONTROLLER_SPEED_FLOOR_M_S: f64 = 2e-3;
 const DEFAULT_WINDOW_S: f64 = 0.15;
+/// 1: the best fit itself. Of 1, 3, 10, 30, 100 on the calibration seeds (docs/methods.md),
+/// larger ratios trade the distal segments' right answers for segment 1's one for one.
+const DEFAULT_FIT_RATIO: f64 = 1.0;
 
 pub static KASTNER: MethodInfo = MethodInfo {
     name: "kastner",
@@ -73,9 +88,10 @@ pub static KASTNER: MethodInfo = MethodInfo {
         ParamSpec {
             name: "min_speed_mm_s",
             kind: ParamKind::Float(Bound::NonNegative),
-            default: "2",
-            help: "commanded end-disk speed below which the path tangent is undefined and the \
-                   segment is not watched, mm/s",
+            default: "0",
+            help: "commanded end-disk speed below which the segment is not watched, mm/s (0: \
+                   whenever it is commanded to move; eq 10's projection and eq 13 need a path \
+                   tangent)",
         },
         ParamSpec {
             name: "window_s",
@@ -90,6 +106,23 @@ pub static KASTNER: MethodInfo = MethodInfo {
             help: "when a segment is over the level, the most distal one over this share of it \
                    is blamed (a contact loads the proximal segments' lines too); 1: the most \
                    distal over the level",
+        },
+        ParamSpec {
+            name: "attribution",
+            kind: ParamKind::Choice(ATTRIBUTIONS),
+            default: "hybrid",
+            help: "which segment a detection blames: the most distal over distal_share of the \
+                   level (distal), the segment of the disk whose point force best explains the \
+                   whole robot's residual by virtual work (fit), or segment 1 where distal says \
+                   so and else the best fit beyond it (hybrid)",
+        },
+        ParamSpec {
+            name: "fit_ratio",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "1",
+            help: "attribution = fit: the most proximal segment whose best disk leaves at most \
+                   this many times the best hypothesis' unexplained residual is blamed (a distal \
+                   hypothesis has more freedom and fits a proximal contact's noise too)",
         },
         ParamSpec {
             name: "projected",
@@ -168,6 +201,12 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     };
     let config = Config {
         criterion,
+        attribution: match params.choice("attribution").unwrap_or("hybrid") {
+            "fit" => Attribution::Fit,
+            "distal" => Attribution::Distal,
+            _ => Attribution::Hybrid,
+        },
+        fit_ratio: params.f64("fit_ratio").unwrap_or(DEFAULT_FIT_RATIO),
         distal_share: params.f64("distal_share").unwrap_or(DEFAULT_DISTAL_SHARE),
         projected: params.bool("projected").unwrap_or(false),
         level: params.f64("level").unwrap_or(DEFAULT_LEVEL),
@@ -185,9 +224,25 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     })
 }
 
+/// How a detection picks its segment (`attribution`). Hybrid by default: on calibration seeds
+/// 101..110 (single-seg1/2/3, localize-seg1, kastner-wall-x/-z at 0.5, 1, 2×) the touched
+/// segment came first in 163 of 180 trials, against 122 for the distal rule and 131 for the fit
+/// alone, which blames a distal segment for most segment-1 contacts (docs/methods.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Attribution {
+    /// The most distal segment over `distal_share` of the level.
+    Distal,
+    /// The segment of the best-fitting point force.
+    Fit,
+    /// Segment 1 where the distal rule says segment 1, else the best fit among the others.
+    Hybrid,
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Config {
     criterion: Criterion,
+    attribution: Attribution,
+    fit_ratio: f64,
     distal_share: f64,
     projected: bool,
     level: f64,
@@ -218,6 +273,8 @@ struct Kastner {
     /// The first sample's instant, and whether any load-cell reading has come since.
     first_t_s: Option<f64>,
     readings_seen: bool,
+    /// The commanded ψ and the mean residual Q_C over the last sample's readings.
+    residual: Option<(Vec<Psi>, nalgebra::DVector<f64>)>,
 }
 
 /// How long a stream may go without a load-cell reading before the method says it cannot run:
@@ -265,6 +322,7 @@ impl Kastner {
             channels,
             first_t_s: None,
             readings_seen: false,
+            residual: None,
         }
     }
 
@@ -286,6 +344,7 @@ impl Kastner {
             .into());
         }
         let mut best: Vec<Option<f64>> = vec![None; n];
+        let mut q_sum: Option<nalgebra::DVector<f64>> = None;
         for reading in &sample.load_cells {
             // The commanded ψ at the reading, from the sample's ψ and ψ̇.
             let dt = reading.t_s - sample.t_s;
@@ -299,6 +358,7 @@ impl Kastner {
                 })
                 .collect();
             let q_c = contact_residual(&self.robot, &psi, &reading.tension_n, &[]);
+            q_sum = Some(q_sum.map_or_else(|| q_c.clone(), |s| s + &q_c));
             for (i, ch) in self.channels.iter_mut().enumerate() {
                 let (f_in_base, along, moving) = ch.end_force(
                     psi[i],
@@ -326,6 +386,10 @@ impl Kastner {
                     best[i] = Some(best[i].map_or(s, |b: f64| b.max(s)));
                 }
             }
+        }
+        if let Some(sum) = q_sum {
+            let mean = sum / sample.load_cells.len() as f64;
+            self.residual = Some((sample.psi.clone(), mean));
         }
         for (i, ch) in self.channels.iter_mut().enumerate() {
             ch.values.controller =
@@ -391,11 +455,12 @@ impl Channel {
             return 0.0;
         };
         let speed_d = v_d.norm();
-        if speed_d < min_speed_m_s.max(1e-12) {
+        let floor = min_speed_m_s.max(CONTROLLER_SPEED_FLOOR_M_S);
+        if speed_d < floor {
             return 0.0;
         }
         let t_d = v_d / speed_d;
-        let speed = v.norm().max(min_speed_m_s.max(1e-12));
+        let speed = v.norm().max(floor);
         self.values.derivative_n_s * ((a_d - a).dot(&t_d) / speed)
     }
 }
@@ -420,6 +485,36 @@ fn quadratic_rates(points: impl Iterator<Item = (f64, Vec3)>, t_now: f64) -> Opt
     let v = Vec3::new(coef[(1, 0)], coef[(1, 1)], coef[(1, 2)]);
     let a = Vec3::new(coef[(2, 0)], coef[(2, 1)], coef[(2, 2)]) * 2.0;
     Some((v, a))
+}
+
+/// The segment (1-based) to blame, among those `open` allows: each segment's best disk is the
+/// one whose point force leaves the least of the residual `q_c` unexplained
+/// (`kinematics::point_force_fit`), and the most proximal segment whose best leaves at most
+/// `ratio` times the least of all is blamed. `None` if none is open.
+fn best_fit_segment(
+    robot: &Robot,
+    psi: &[Psi],
+    q_c: &nalgebra::DVector<f64>,
+    ratio: f64,
+    open: impl Fn(usize) -> bool,
+) -> Option<usize> {
+    let per_segment: Vec<(usize, f64)> = (1..=robot.n_segments())
+        .filter(|&k| open(k))
+        .map(|k| {
+            let left = (1..=robot.segments[k - 1].disks)
+                .map(|j| point_force_fit(robot, psi, q_c, k, j).1)
+                .fold(f64::INFINITY, f64::min);
+            (k, left)
+        })
+        .collect();
+    let least = per_segment
+        .iter()
+        .map(|(_, l)| *l)
+        .fold(f64::INFINITY, f64::min);
+    per_segment
+        .iter()
+        .find(|(_, l)| *l <= ratio * least)
+        .map(|(k, _)| *k)
 }
 
 impl Detector for Kastner {
@@ -461,9 +556,22 @@ impl Detector for Kastner {
             .any(|c| undetected(c) && c.score > level)
         {
             let share = self.config.distal_share.min(1.0) * level;
-            let blamed = (0..self.channels.len())
+            let distal = (0..self.channels.len())
                 .rev()
                 .find(|&i| undetected(&self.channels[i]) && self.channels[i].score >= share);
+            let fit = |from: usize| {
+                let (psi, q_c) = self.residual.as_ref()?;
+                best_fit_segment(&self.robot, psi, q_c, self.config.fit_ratio, |k| {
+                    k >= from && undetected(&self.channels[k - 1])
+                })
+                .map(|k| k - 1)
+            };
+            let blamed = match self.config.attribution {
+                Attribution::Distal => distal,
+                Attribution::Fit => fit(1).or(distal),
+                Attribution::Hybrid if distal == Some(0) => distal,
+                Attribution::Hybrid => fit(2).or(distal),
+            };
             if let Some(i) = blamed {
                 let ch = &mut self.channels[i];
                 if let Some(WindowEvent::Detected(d)) =

@@ -4,6 +4,8 @@
 //! (`report.md`, SVG and PNG figures, `summary.json`, each run's results document).
 //!
 //! - `paper.rs`: the paper's numbers, transcribed.
+//! - `kastner_wall.rs`: Kastner et al.'s wall experiment (seed 004) with every method, beside
+//!   his figures.
 //! - `runs.rs`: which runs, and running them.
 //! - `figures/`, `tables.rs`, `a3a4.rs`: what is read off the runs.
 //! - `plot/`: the drawing (the only module that imports plotters).
@@ -12,6 +14,7 @@
 
 mod a3a4;
 mod figures;
+pub mod kastner_wall;
 pub mod paper;
 pub(crate) mod plot;
 mod report;
@@ -45,6 +48,11 @@ pub enum ReproduceError {
         name: String,
         trial: usize,
         source: Box<crate::run::RunError>,
+    },
+    #[error("{spec}: {source}")]
+    Sweep {
+        spec: String,
+        source: Box<crate::sweep::SweepError>,
     },
     #[error(transparent)]
     Plot(#[from] PlotError),

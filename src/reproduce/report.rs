@@ -41,6 +41,9 @@ pub struct Options {
     /// Also run Figs 7–11 and Tables III–V with the paper's tiered controller on (Section VII),
     /// beside the open-loop runs (the same trials and seeds).
     pub tiered: bool,
+    /// Also run Kastner et al.'s wall experiment (seed 004, `sweeps/kastner-wall.toml`) with
+    /// every method, `trials` seeds per cell (default its ten).
+    pub kastner_wall: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
 }
@@ -84,6 +87,9 @@ pub struct Summary {
     /// Figs 7–11 and Tables III–V with the tiered controller, when they were run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tiered: Option<TieredSummary>,
+    /// Kastner et al.'s wall experiment, when it was run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kastner_wall: Option<super::kastner_wall::WallSummary>,
 }
 
 /// Figs 7–11 and Tables III–V run with the tiered controller (Section VII).
@@ -102,6 +108,9 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> ReproduceError + '_ {
         source,
     }
 }
+
+/// The cells of Kastner's wall experiment, in the report directory.
+const WALL_CSV: &str = "kastner_wall.csv";
 
 /// The segment Fig 4 draws: segment 1 turns its bending plane (δ 0 → 45°) while it bends, so
 /// its axode is a surface rather than a sheet of parallel axes.
@@ -133,6 +142,13 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
     } else {
         None
     };
+    let wall = if options.kastner_wall {
+        let w = super::kastner_wall::run_wall(&options.scenes, options.trials, options.progress)?;
+        write_file(&out.join(WALL_CSV), &super::kastner_wall::cells_csv(&w))?;
+        Some(w)
+    } else {
+        None
+    };
     let groups = contact_scene_groups(&runs);
     let leaders: Vec<String> = groups.iter().map(|(n, _)| n.clone()).collect();
     let a3a4_rows = a3a4::measure_all(&runs, &leaders);
@@ -152,6 +168,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
             repeatability: r,
             ours: t,
         }),
+        kastner_wall: wall.as_ref(),
     });
     let report = out.join("report.md");
     write_file(&report, &render::render(&report_view))?;
@@ -171,6 +188,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
             repeatability,
             tables: table_comparisons(&ours),
         }),
+        kastner_wall: wall,
     };
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary).expect("plain data") + "\n";

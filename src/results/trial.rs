@@ -13,6 +13,9 @@ pub struct GroundTruth {
     pub first_contact_s: f64,
     pub disk: usize,
     pub sigma_m: f64,
+    /// Speed of the touching disk over the steps before it came into contact (50 ms at the
+    /// default step), mm/s: Kastner's tip speed at impact.
+    pub approach_speed_mm_s: f64,
 }
 
 /// Detection latency of a segment that detected and was truly touched: the instant the
@@ -22,6 +25,13 @@ pub struct GroundTruth {
 pub struct Latency {
     pub segment: usize,
     pub latency_s: f64,
+    /// The robot's total contact normal force when the detection was delivered (at the last
+    /// tracker sample instant before), N: what a force sensor under the obstacle would read
+    /// then (Kastner: below 20 N).
+    pub force_at_detection_n: f64,
+    /// The largest total contact normal force from the first true contact to the delivery, N
+    /// (the impact peak Kastner leaves out).
+    pub peak_force_n: f64,
 }
 
 /// One method's results document on a trial, with its detection latencies.
@@ -145,4 +155,89 @@ pub fn trials_json(results: &[TrialResult]) -> String {
     }
     .expect("results are plain data");
     text + "\n"
+}
+
+/// The robot's total contact normal force at `at_s`, N: at the last instant of `contacts` (the
+/// touching contacts at every tracker sample instant, in time order) at or before it; 0 before
+/// the first.
+pub fn contact_force_n(contacts: &[(f64, Vec<ContactTruth>)], at_s: f64) -> f64 {
+    let until = contacts.partition_point(|(t, _)| *t <= at_s + 1e-12);
+    until
+        .checked_sub(1)
+        .map_or(0.0, |i| total_force_n(&contacts[i].1))
+}
+
+/// The largest total contact normal force at the instants of `contacts` in [`from_s`,
+/// `until_s`], N (0 when there are none).
+pub fn peak_contact_force_n(
+    contacts: &[(f64, Vec<ContactTruth>)],
+    from_s: f64,
+    until_s: f64,
+) -> f64 {
+    let from = contacts.partition_point(|(t, _)| *t < from_s - 1e-12);
+    let until = contacts.partition_point(|(t, _)| *t <= until_s + 1e-12);
+    contacts[from.min(until)..until]
+        .iter()
+        .map(|(_, c)| total_force_n(c))
+        .fold(0.0, f64::max)
+}
+
+fn total_force_n(contacts: &[ContactTruth]) -> f64 {
+    contacts.iter().map(|c| c.normal_force_n).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+
+    fn touching(force_n: f64) -> ContactTruth {
+        ContactTruth {
+            segment: 3,
+            disk: 6,
+            obstacle: "wall".into(),
+            point_m: Vec3::zeros(),
+            normal: Vec3::z(),
+            distance_m: 0.0,
+            normal_force_n: force_n,
+            sigma_m: 0.0,
+        }
+    }
+
+    #[test]
+    fn forces_are_read_at_the_last_instant_before_and_peak_over_the_span() {
+        let contacts = vec![
+            (1.0, vec![]),
+            (2.0, vec![touching(0.5), touching(0.25)]),
+            (3.0, vec![touching(2.0)]),
+            (4.0, vec![touching(1.0)]),
+        ];
+        assert_eq!(
+            contact_force_n(&contacts, 0.5),
+            0.0,
+            "before the first instant"
+        );
+        assert_eq!(
+            contact_force_n(&contacts, 2.0),
+            0.75,
+            "at an instant, its contacts summed"
+        );
+        assert_eq!(
+            contact_force_n(&contacts, 3.9),
+            2.0,
+            "between: the last before"
+        );
+        assert_eq!(peak_contact_force_n(&contacts, 2.0, 4.0), 2.0);
+        assert_eq!(peak_contact_force_n(&contacts, 3.5, 9.0), 1.0);
+        assert_eq!(
+            peak_contact_force_n(&contacts, 5.0, 9.0),
+            0.0,
+            "no instant in the span"
+        );
+        assert_eq!(
+            peak_contact_force_n(&contacts, 4.0, 2.0),
+            0.0,
+            "an empty span"
+        );
+    }
 }

@@ -1,4 +1,4 @@
-//! The obstacles of one trial: explicit ones as written, hit rods placed in the order of their
+//! The obstacles of one trial: explicit ones as written, hit rods and walls placed in the order of their
 //! instants, each where its disk will be on the path the trial actually takes.
 //!
 //! The earliest hit goes where the disk's free path (the constant-curvature model along the
@@ -16,8 +16,10 @@ use crate::math::{Iso3, Vec3};
 use crate::method::MethodConfig;
 use crate::observe::RunObserver;
 use crate::robot::Robot;
-use crate::scenario::{ObstacleSpec, Scenario};
-use crate::sim::{hit_rod, rod_across_motion, Obstacle, ObstacleShape, Snapshot};
+use crate::scenario::{HitShape, ObstacleSpec, Scenario};
+use crate::sim::{
+    hit_rod, hit_wall, rod_across_motion, wall_across_motion, Obstacle, ObstacleShape, Snapshot,
+};
 
 /// Half the span over which a look-ahead run's disk velocity is measured, s: long enough to
 /// average the disk's vibration over several physics steps, short against the trajectory.
@@ -61,21 +63,34 @@ pub(super) fn place_obstacles(
             segment,
             disk,
             at_s,
-            radius_m,
-            length_m,
+            shape,
             friction,
             compliance,
         } = &scenario.obstacles[i]
         else {
             unreachable!("hits holds the indices of hit obstacles")
         };
-        let model_rod = || {
-            hit_rod(
-                robot, &free_path, *segment, *disk, *at_s, *radius_m, *length_m, name,
-            )
+        let seg = &robot.segments[segment - 1];
+        let model_obstacle = || match *shape {
+            HitShape::Rod { radius_m, length_m } => hit_rod(
+                robot, &free_path, *segment, *disk, *at_s, radius_m, length_m, name,
+            ),
+            HitShape::Wall {
+                side_m,
+                thickness_m,
+            } => hit_wall(
+                robot,
+                &free_path,
+                *segment,
+                *disk,
+                *at_s,
+                side_m,
+                thickness_m,
+                name,
+            ),
         };
-        let mut rod = if n == 0 {
-            model_rod()
+        let mut placed = if n == 0 {
+            model_obstacle()
         } else {
             let so_far: Vec<Obstacle> = slots.iter().flatten().cloned().collect();
             let mut probe = DiskProbe::new(*segment, *disk, *at_s);
@@ -90,9 +105,23 @@ pub(super) fn place_obstacles(
                 &mut probe,
                 at_s + 2.0 * MOTION_HALF_SPAN_S,
             )?;
-            match probe.pose_and_motion() {
-                Some((pose, motion)) => {
-                    let seg = &robot.segments[segment - 1];
+            match (probe.pose_and_motion(), *shape) {
+                (
+                    Some((pose, motion)),
+                    HitShape::Wall {
+                        side_m,
+                        thickness_m,
+                    },
+                ) => wall_across_motion(
+                    &pose,
+                    &motion,
+                    seg.disk_radius_m,
+                    seg.disk_height_m,
+                    side_m,
+                    thickness_m,
+                    name,
+                ),
+                (Some((pose, motion)), HitShape::Rod { radius_m, length_m }) => {
                     // Across the motion in the disk's plane is undefined only if the disk
                     // moves along its own axis; the disk's x axis is then as good as any.
                     let fallback = pose.rotation * Vec3::x();
@@ -102,7 +131,7 @@ pub(super) fn place_obstacles(
                             &motion,
                             &fallback,
                             seg.disk_radius_m,
-                            *radius_m,
+                            radius_m,
                             l,
                             name,
                         )
@@ -112,20 +141,20 @@ pub(super) fn place_obstacles(
                     // rods: segment 2's disk 4 rested on a full-length rod from t = 0):
                     // shorten it until nothing came near it before the hit.
                     let min_m = MIN_ROD_LENGTH_FACTOR * seg.disk_radius_m;
-                    let mut l = *length_m;
+                    let mut l = length_m;
                     let until_s = *at_s - CLEARANCE_GRACE_S;
                     while l > min_m && probe.touched_before(&rod_of_length(l), robot, until_s) {
                         l = (0.5 * l).max(min_m);
                     }
                     rod_of_length(l)
                 }
-                // The scenario ends before `at_s`: the rod is never reached either way.
-                None => model_rod(),
+                // The scenario ends before `at_s`: the obstacle is never reached either way.
+                (None, _) => model_obstacle(),
             }
         };
-        rod.friction = *friction;
-        rod.compliance = *compliance;
-        slots[i] = Some(rod);
+        placed.friction = *friction;
+        placed.compliance = *compliance;
+        slots[i] = Some(placed);
     }
     Ok(slots.into_iter().flatten().collect())
 }

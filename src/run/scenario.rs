@@ -5,10 +5,14 @@
 use super::methods::{build_pipelines, new_records};
 use super::stream::median_spacing_s;
 use crate::control::ControlLoop;
+use crate::math::Iso3;
 use crate::method::MethodConfig;
 use crate::observe::{NoObserver, RunObserver};
 use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SegmentSensors};
-use crate::results::{GroundTruth, Latency, MethodResults, Results, SourceInfo, TrialResult};
+use crate::results::{
+    contact_force_n, peak_contact_force_n, GroundTruth, Latency, MethodResults, Results,
+    SourceInfo, TrialResult,
+};
 use crate::sample::{LoadCellReading, Psi, PsiDot, Sample};
 use crate::scenario::{Reaction, Scenario};
 use crate::sensors::{LoadCellSample, LoadCellSystem, SensorError, TrackerSample, TrackerSystem};
@@ -194,6 +198,8 @@ pub(super) fn run_trial(
     let mut truth: Vec<Option<GroundTruth>> = vec![None; robot.n_segments()];
     let mut tally = Tally::default();
     let mut t = 0.0;
+    // The disks' poses over the last steps, for the approach speed of a first contact.
+    let mut recent: VecDeque<Vec<Vec<Iso3>>> = VecDeque::from([sim.snapshot().disks]);
     while t < until_s.min(scenario.duration_s) - 0.5 * dt_s {
         sim.set_command(&control.command(&command.at(t).0))
             .map_err(sim_err)?;
@@ -201,8 +207,12 @@ pub(super) fn run_trial(
         t = sim.t_s() - t0;
         let mut snap = sim.snapshot();
         snap.t_s = t;
-        record_first_contacts(&sim, &snap, t0, &mut truth, observer);
+        record_first_contacts(&sim, &snap, &recent, t0, &mut truth, observer);
         observer.physics_step(&snap);
+        if recent.len() > APPROACH_STEPS {
+            recent.pop_front();
+        }
+        recent.push_back(snap.disks.clone());
         for s in trackers.observe(&snap) {
             tally.contacts.push((s.t_s, snap.contacts.clone()));
             queue.push_back(s);
@@ -262,6 +272,10 @@ pub(super) fn run_trial(
     Ok(trial_result(plan, &pipelines, truth, tally))
 }
 
+/// Steps over which a first contact's approach speed is measured (ending the step before it):
+/// 50 ms at the default step, short against the motion, long against the disks' vibration.
+const APPROACH_STEPS: usize = 5;
+
 /// Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts; returns the
 /// simulator time at which scenario time 0 begins.
 fn preroll(sim: &mut Simulator, scenario: &Scenario, dt_s: f64) -> Result<f64, SimError> {
@@ -279,6 +293,7 @@ fn preroll(sim: &mut Simulator, scenario: &Scenario, dt_s: f64) -> Result<f64, S
 fn record_first_contacts(
     sim: &Simulator,
     snap: &Snapshot,
+    recent: &VecDeque<Vec<Vec<Iso3>>>,
     t0: f64,
     truth: &mut [Option<GroundTruth>],
     observer: &mut dyn RunObserver,
@@ -286,11 +301,30 @@ fn record_first_contacts(
     for (k, first) in sim.first_contact_s().iter().enumerate() {
         if let (Some(t_c), None) = (first, &truth[k]) {
             if let Some(c) = snap.contacts.iter().find(|c| c.segment == k + 1) {
+                let centre = |disks: &Vec<Vec<Iso3>>| {
+                    disks
+                        .get(k)
+                        .and_then(|d| d.get(c.disk))
+                        .map(|p| p.translation.vector)
+                };
+                // Over the steps before this one: speculative contacts already slow a disk in
+                // the step before it touches.
+                let span_s = sim.config().dt_s * (recent.len().saturating_sub(1)) as f64;
+                let approach_speed_mm_s = match (
+                    recent.front().and_then(centre),
+                    recent.back().and_then(centre),
+                ) {
+                    (Some(before), Some(now)) if span_s > 0.0 => {
+                        1e3 * (now - before).norm() / span_s
+                    }
+                    _ => 0.0,
+                };
                 let g = GroundTruth {
                     segment: k + 1,
                     first_contact_s: t_c - t0,
                     disk: c.disk,
                     sigma_m: c.sigma_m,
+                    approach_speed_mm_s,
                 };
                 observer.first_contact(&g);
                 truth[k] = Some(g);
@@ -383,7 +417,7 @@ fn trial_result(
         .iter()
         .map(|p| {
             let results = Results::of_pipeline(p, source.clone());
-            let latency_s = latencies(&results, &ground_truth, tracker_latency_s);
+            let latency_s = latencies(&results, &ground_truth, tracker_latency_s, &tally.contacts);
             MethodResults { results, latency_s }
         })
         .collect();
@@ -425,17 +459,26 @@ fn trial_result(
 }
 
 /// The latency of every segment that detected and was truly touched: the detection's delivery
-/// (its newest sample plus the tracker's latency) minus the first true contact.
-fn latencies(results: &Results, truth: &[GroundTruth], tracker_latency_s: f64) -> Vec<Latency> {
+/// (its newest sample plus the tracker's latency) minus the first true contact; with the
+/// contact forces then, from `contacts` (the touching contacts at every sample instant).
+fn latencies(
+    results: &Results,
+    truth: &[GroundTruth],
+    tracker_latency_s: f64,
+    contacts: &[(f64, Vec<ContactTruth>)],
+) -> Vec<Latency> {
     results
         .segments
         .iter()
         .filter_map(|s| {
             let d = s.detected_at_s?;
             let g = truth.iter().find(|g| g.segment == s.segment)?;
+            let delivered_s = d + tracker_latency_s;
             Some(Latency {
                 segment: s.segment,
-                latency_s: d + tracker_latency_s - g.first_contact_s,
+                latency_s: delivered_s - g.first_contact_s,
+                force_at_detection_n: contact_force_n(contacts, delivered_s),
+                peak_force_n: peak_contact_force_n(contacts, g.first_contact_s, delivered_s),
             })
         })
         .collect()

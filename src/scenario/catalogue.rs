@@ -26,6 +26,22 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/free-motion.toml"),
     ),
     (
+        "kastner-wall-x.toml",
+        include_str!("../../scenes/kastner-wall-x.toml"),
+    ),
+    (
+        "kastner-wall-xyz.toml",
+        include_str!("../../scenes/kastner-wall-xyz.toml"),
+    ),
+    (
+        "kastner-wall-y.toml",
+        include_str!("../../scenes/kastner-wall-y.toml"),
+    ),
+    (
+        "kastner-wall-z.toml",
+        include_str!("../../scenes/kastner-wall-z.toml"),
+    ),
+    (
         "localize-seg1-disk4.toml",
         include_str!("../../scenes/localize-seg1-disk4.toml"),
     ),

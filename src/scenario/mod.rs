@@ -37,6 +37,11 @@
 //! compliance = { stiffness_n_m = 200.0, damping_n_s_m = 0.5 }   # any obstacle: optional
 //!
 //! [[obstacle]]
+//! kind = "wall"                    # a hit wall: a square plate facing the disk's motion, its
+//! hit = { segment = 3, disk = 6, at_s = 4.0 }  # face where the disk's rim leads at at_s
+//! length_mm = 80.0                 # the face's side, default 80 mm (the plate is 10 mm thick)
+//!
+//! [[obstacle]]
 //! kind = "rod"
 //! a_mm = [20, -30, 60]
 //! b_mm = [20, 30, 60]
@@ -97,6 +102,8 @@
 //! actuation_yield = 0.3            # optional: compliant actuation lines, × k_len, > 0
 //! line_friction = "robot"         # optional: "off" (ideal lines, default) | "robot" (the robot
 //!                                  # file's line_friction, line_viscous_n_s_m) | μ in [0, 1]
+//! tip_payload_g = 20.0             # optional: a payload on the last disk, g, >= 0 (default 0;
+//!                                  # mass and inertia only: gravity is off, assumption A1)
 //!
 //! [controller]                     # optional: how ψ_d becomes the actuation unit's command
 //! kind = "tiered"                  # "open-loop" (default) | "tiered" (Section VII, eqs 29–31)
@@ -128,10 +135,12 @@
 //! psi_deg = [60, 0, 90, 0, 90, 0]
 //! ```
 //!
-//! An obstacle is either a *hit* (`hit = { segment, disk, at_s }`: a rod that the run loop
+//! An obstacle is either a *hit* (`hit = { segment, disk, at_s }`: a rod, or with
+//! `kind = "wall"` a plate, that the run loop
 //! places where that disk will be at `at_s`, so that the motion runs into it then: the first hit
 //! on the free, contact-free path, a later one on the path the trial takes after the earlier
-//! contacts and reactions) or an explicit shape (`kind = ...`, world frame {W} = {B_1}); giving both, or
+//! contacts and reactions) or an explicit shape (`kind = ...`, world frame {W} = {B_1}); giving both
+//! (other than a wall), or
 //! a key of another shape (`center_mm` on a rod), is an error at that key. Keys that belong to
 //! the other trajectory kind or estimator are errors the same way.
 //!
@@ -175,6 +184,6 @@ pub(crate) use validate::load_cells;
 pub use catalogue::{Catalogue, Entry, EMBEDDED, EMBEDDED_ROOT, SCENES_ENV};
 pub use error::ScenarioError;
 pub use model::{
-    inline_obstacles, Expect, MethodExpect, ObstacleSpec, PhysicsSpec, Reaction, Scenario,
-    SensorOverrides, SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET,
+    inline_obstacles, Expect, HitShape, MethodExpect, ObstacleSpec, PhysicsSpec, Reaction,
+    Scenario, SensorOverrides, SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET,
 };

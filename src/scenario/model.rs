@@ -112,9 +112,9 @@ pub enum ObstacleSpec {
     /// An obstacle with its shape given in the world frame (mesh paths already resolved
     /// against the scene file's directory).
     Explicit(Obstacle),
-    /// A rod to be placed where disk `disk` of segment `segment` will be at `at_s` on its free
-    /// (contact-free) path, so that the commanded motion runs into it then. The placement is
-    /// the run loop's job: it needs the kinematics of the robot.
+    /// A rod or a wall to be placed where disk `disk` of segment `segment` will be at `at_s` on
+    /// its free (contact-free) path, so that the commanded motion runs into it then. The
+    /// placement is the run loop's job: it needs the kinematics of the robot.
     Hit {
         name: String,
         /// 1-based segment, ≤ n.
@@ -123,13 +123,31 @@ pub enum ObstacleSpec {
         disk: usize,
         /// ≥ 0 and ≤ the scene's duration, s.
         at_s: f64,
-        /// Rod radius, m (> 0; default 3 mm).
-        radius_m: f64,
-        /// Rod length, m (> 0; default 60 mm).
-        length_m: f64,
+        shape: HitShape,
         /// Coulomb friction coefficient (≥ 0; default 0.5).
         friction: f64,
         compliance: Option<Compliance>,
+    },
+}
+
+/// What a hit obstacle is.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HitShape {
+    /// A rod across the disk's motion in the disk's plane (`hit = { .. }`).
+    Rod {
+        /// Radius, m (> 0; default 3 mm).
+        radius_m: f64,
+        /// Length, m (> 0; default 60 mm).
+        length_m: f64,
+    },
+    /// A square plate facing the disk's motion, its face where the disk's rim leads
+    /// (`kind = "wall"` with `hit = { .. }`): Kastner's workbench, struck head-on.
+    Wall {
+        /// Side of the square face, m (> 0; default 80 mm).
+        side_m: f64,
+        /// Thickness, m (10 mm: a stiff plate; the face is what is touched).
+        thickness_m: f64,
     },
 }
 
@@ -259,6 +277,8 @@ pub struct PhysicsSpec {
     pub actuation_yield: Option<f64>,
     /// Friction of the actuation lines; see [`SimConfig::line_friction`].
     pub line_friction: Option<LineFriction>,
+    /// A payload on the last disk, kg (≥ 0); see [`SimConfig::tip_payload_kg`].
+    pub tip_payload_kg: Option<f64>,
 }
 
 impl PhysicsSpec {
@@ -269,6 +289,7 @@ impl PhysicsSpec {
             solver_iterations: self.solver_iterations.unwrap_or(base.solver_iterations),
             actuation_yield: self.actuation_yield.or(base.actuation_yield),
             line_friction: self.line_friction.unwrap_or(base.line_friction),
+            tip_payload_kg: self.tip_payload_kg.unwrap_or(base.tip_payload_kg),
             ..base
         }
     }

@@ -136,7 +136,7 @@ pub(crate) struct RawHit {
     pub at_s: S<f64>,
 }
 
-/// `kind = "rod" | "box" | "sphere" | "half-space" | "mesh"`.
+/// `kind = "rod" | "box" | "sphere" | "half-space" | "mesh" | "wall"` (a wall only with `hit`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub(crate) enum RawShapeKind {
@@ -145,6 +145,7 @@ pub(crate) enum RawShapeKind {
     Sphere,
     HalfSpace,
     Mesh,
+    Wall,
 }
 
 impl RawShapeKind {
@@ -155,6 +156,7 @@ impl RawShapeKind {
             Self::Sphere => "sphere",
             Self::HalfSpace => "half-space",
             Self::Mesh => "mesh",
+            Self::Wall => "wall",
         }
     }
 }
@@ -239,6 +241,8 @@ pub(crate) struct RawPhysics {
     /// type gets the same message as a wrong value.
     #[serde(default)]
     pub line_friction: Option<S<toml::Value>>,
+    #[serde(default)]
+    pub tip_payload_g: Option<S<f64>>,
 }
 
 /// `[controller]`.

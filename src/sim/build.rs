@@ -92,12 +92,22 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
     let mut z = 0.0;
     for g in 0..layout.n_disks() {
         z += layout.pitch_m[g];
-        let body = if g == 0 {
+        let mut body = if g == 0 {
             RigidBodyBuilder::fixed()
         } else {
             RigidBodyBuilder::dynamic()
         }
         .translation(to_glam_vec(&Vec3::new(0.0, 0.0, z)));
+        if g + 1 == layout.n_disks() && config.tip_payload_kg > 0.0 {
+            // A solid sphere of the disk's radius at its centre: I = 2/5 m r².
+            let m = config.tip_payload_kg;
+            let r = layout.radius_m[g];
+            body = body.additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                m,
+                Vector::splat(0.4 * m * r * r),
+            ));
+        }
         // parry's cylinder axis is +Y: turn it onto the disk's z axis.
         let collider = ColliderBuilder::cylinder(0.5 * layout.height_m[g], layout.radius_m[g])
             .rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
@@ -152,4 +162,58 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
         bending_k,
         twist_k,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tip_payload_adds_its_mass_and_a_spheres_inertia_to_the_last_disk_only() {
+        let robot = Robot::load(std::path::Path::new("scenes/robots/bajo2012.toml")).unwrap();
+        let mut bare = build(&robot, &SimConfig::default()).unwrap();
+        let mut loaded = build(
+            &robot,
+            &SimConfig {
+                tip_payload_kg: 0.02,
+                ..SimConfig::default()
+            },
+        )
+        .unwrap();
+        // Rapier folds a body's mass properties together in its first step.
+        bare.world.step();
+        loaded.world.step();
+        let mass = |b: &Built, g: usize| b.world.bodies[b.bodies[g]].mass();
+        let last = bare.layout.n_disks() - 1;
+        let added_kg = mass(&loaded, last) - mass(&bare, last);
+        assert!((added_kg - 0.02).abs() < 1e-12, "{added_kg}");
+        for g in 1..last {
+            assert_eq!(mass(&loaded, g), mass(&bare, g), "disk {g} unchanged");
+        }
+        // The disk alone: a steel cylinder, ρ π r² h.
+        let seg = &robot.segments[2];
+        let cylinder =
+            7900.0 * std::f64::consts::PI * seg.disk_radius_m.powi(2) * seg.disk_height_m;
+        assert!((mass(&bare, last) - cylinder).abs() < 1e-9 * cylinder.max(1.0));
+        // A sphere's inertia is the same about every axis: it adds to each principal moment
+        // (in whatever order Rapier lists them).
+        let inertia = |b: &Built| {
+            let i = b.world.bodies[b.bodies[last]]
+                .mass_properties()
+                .local_mprops
+                .principal_inertia();
+            let mut v = [i[0], i[1], i[2]];
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let added = 0.4 * 0.02 * seg.disk_radius_m.powi(2);
+        let (i0, i1) = (inertia(&bare), inertia(&loaded));
+        for axis in 0..3 {
+            assert!(
+                (i1[axis] - i0[axis] - added).abs() < 1e-3 * added,
+                "moment {axis}: {} against {added}",
+                i1[axis] - i0[axis]
+            );
+        }
+    }
 }

@@ -56,6 +56,10 @@ pub struct SimConfig {
     /// of the sliding. 50 µm is 3 % of the 1.4 mm a line of segment 1 slides in the paper's
     /// quintic.
     pub line_presliding_m: f64,
+    /// A payload carried by the robot's last disk, kg: a solid sphere of the disk's radius at
+    /// its centre, so it adds mass and inertia (gravity stays off, assumption A1, so it has no
+    /// weight). 0 by default.
+    pub tip_payload_kg: f64,
 }
 
 /// Which friction coefficients the actuation lines get.
@@ -90,6 +94,7 @@ impl Default for SimConfig {
             contact_prediction_m: 2e-4,
             line_friction: LineFriction::Off,
             line_presliding_m: 5e-5,
+            tip_payload_kg: 0.0,
         }
     }
 }

@@ -1,13 +1,29 @@
-//! Obstacles placed by intent: a rod where a disk's free path will be at a given time.
+//! Obstacles placed by intent: a rod, or a wall, where a disk's free path will be at a given
+//! time.
 
 use super::obstacle::{Obstacle, ObstacleShape};
-use crate::math::{rot_z, Iso3, Vec3};
+use crate::math::{rot_z, Iso3, Quat, Vec3};
 use crate::robot::Robot;
 use crate::sample::Psi;
 
 /// World pose of disk `disk` of segment `segment` on the constant-curvature model at ψ: the
 /// kinematics' [`disk_in_world`], under the name the simulator's callers know.
 use crate::kinematics::disk_in_world;
+
+/// The free model's pose of disk `disk` of `segment` at `at_s` along `trajectory`, and its
+/// displacement over the next millisecond (a direction, not scaled).
+fn model_motion(
+    robot: &Robot,
+    trajectory: &dyn Fn(f64) -> Vec<Psi>,
+    segment: usize,
+    disk: usize,
+    at_s: f64,
+) -> (Iso3, Vec3) {
+    let dt = 1e-3;
+    let here = disk_in_world(robot, &trajectory(at_s), segment, disk);
+    let ahead = disk_in_world(robot, &trajectory(at_s + dt), segment, disk);
+    (here, ahead.translation.vector - here.translation.vector)
+}
 
 /// A rod placed so that disk `disk` of `segment` reaches it at `at_s` while following
 /// `trajectory` on the free model: its axis in the disk's plane and across the disk's motion
@@ -23,10 +39,7 @@ pub fn hit_rod(
     length_m: f64,
     name: &str,
 ) -> Obstacle {
-    let dt = 1e-3;
-    let here = disk_in_world(robot, &trajectory(at_s), segment, disk);
-    let ahead = disk_in_world(robot, &trajectory(at_s + dt), segment, disk);
-    let motion = ahead.translation.vector - here.translation.vector;
+    let (here, motion) = model_motion(robot, trajectory, segment, disk, at_s);
     let base = disk_in_world(robot, &trajectory(at_s), segment, 0);
     let psi = trajectory(at_s)[segment - 1];
     let bending_normal = base.rotation * (rot_z(-psi.delta) * Vec3::y());
@@ -79,6 +92,77 @@ pub fn rod_across_motion(
     }
 }
 
+/// A wall placed so that disk `disk` of `segment` reaches it at `at_s` while following
+/// `trajectory` on the free model: a square plate (side `side_m`, thickness `thickness_m`)
+/// facing the disk's motion at that instant, its face through the point of the disk that
+/// leads.
+#[allow(clippy::too_many_arguments)] // the scene's `hit` fields, one by one
+pub fn hit_wall(
+    robot: &Robot,
+    trajectory: &dyn Fn(f64) -> Vec<Psi>,
+    segment: usize,
+    disk: usize,
+    at_s: f64,
+    side_m: f64,
+    thickness_m: f64,
+    name: &str,
+) -> Obstacle {
+    let (here, motion) = model_motion(robot, trajectory, segment, disk, at_s);
+    let seg = &robot.segments[segment - 1];
+    wall_across_motion(
+        &here,
+        &motion,
+        seg.disk_radius_m,
+        seg.disk_height_m,
+        side_m,
+        thickness_m,
+        name,
+    )
+}
+
+/// The point of a disk (a cylinder of radius `rim_m` and height `height_m` at `disk_pose`,
+/// its axis the pose's z) farthest along the unit direction `u`.
+pub fn disk_support_point(disk_pose: &Iso3, u: &Vec3, rim_m: f64, height_m: f64) -> Vec3 {
+    let axis = disk_pose.rotation * Vec3::z();
+    let along = axis.dot(u);
+    let radial = (u - axis * along)
+        .try_normalize(1e-12)
+        .unwrap_or_else(Vec3::zeros);
+    disk_pose.translation.vector + radial * rim_m + axis * (0.5 * height_m * along.signum())
+}
+
+/// A wall that a disk at world pose `disk_pose`, moving along `motion`, meets head-on: a box
+/// plate whose face (normal −motion) passes through the disk's leading point, centred on it.
+/// A disk at rest (nil motion) faces the wall along its own axis.
+pub fn wall_across_motion(
+    disk_pose: &Iso3,
+    motion: &Vec3,
+    rim_m: f64,
+    height_m: f64,
+    side_m: f64,
+    thickness_m: f64,
+    name: &str,
+) -> Obstacle {
+    let u = motion
+        .try_normalize(1e-12)
+        .unwrap_or_else(|| disk_pose.rotation * Vec3::z());
+    let face = disk_support_point(disk_pose, &u, rim_m, height_m);
+    // The box's local z onto u; a half turn about x where u is −z (rotation_between is
+    // undefined there).
+    let rotation = Quat::rotation_between(&Vec3::z(), &u)
+        .unwrap_or_else(|| Quat::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI));
+    Obstacle {
+        name: name.to_string(),
+        shape: ObstacleShape::Box {
+            center_m: face + u * (0.5 * thickness_m),
+            half_extents_m: Vec3::new(0.5 * side_m, 0.5 * side_m, 0.5 * thickness_m),
+            rotation_rad: rotation.scaled_axis(),
+        },
+        friction: 0.5,
+        compliance: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,6 +196,56 @@ mod tests {
             "surface at the rim"
         );
         assert!(to_axis.dot(&motion) > 0.0, "on the side the disk moves to");
+    }
+
+    #[test]
+    fn the_wall_faces_the_motion_through_the_disks_leading_point() {
+        let rot = UnitQuaternion::from_euler_angles(0.3, -0.7, 1.1);
+        let pose = Iso3::from_parts(Translation3::new(0.01, -0.02, 0.05), rot);
+        let (rim, h, side, thick) = (0.004, 0.0035, 0.08, 0.01);
+        for motion in [
+            rot * Vec3::new(0.3, 0.4, 0.5),
+            -Vec3::z(),
+            Vec3::z(),
+            Vec3::x(),
+        ] {
+            let wall = wall_across_motion(&pose, &motion, rim, h, side, thick, "wall");
+            let ObstacleShape::Box {
+                center_m,
+                half_extents_m,
+                rotation_rad,
+            } = wall.shape
+            else {
+                panic!("a box")
+            };
+            let u = motion.normalize();
+            let r = Quat::from_scaled_axis(rotation_rad);
+            assert!(
+                (r * Vec3::z() - u).norm() < 1e-12,
+                "the plate's normal is the motion"
+            );
+            assert_eq!(half_extents_m, Vec3::new(0.04, 0.04, 0.005));
+            // The face plane is the disk's extent along u: every rim point and face corner of
+            // the cylinder is behind it, one touches it.
+            let face = center_m - u * 0.005;
+            let axis = rot * Vec3::z();
+            let e1 = axis.cross(&Vec3::x()).normalize();
+            let e2 = axis.cross(&e1);
+            let mut lead = f64::NEG_INFINITY;
+            for i in 0..360 {
+                let a = f64::from(i).to_radians();
+                for s in [-0.5, 0.5] {
+                    let p = pose.translation.vector
+                        + (e1 * a.cos() + e2 * a.sin()) * rim
+                        + axis * (s * h);
+                    lead = lead.max((p - face).dot(&u));
+                }
+            }
+            assert!(
+                lead <= 1e-12 && lead > -1e-4,
+                "touching, not crossing: {lead}"
+            );
+        }
     }
 
     #[test]

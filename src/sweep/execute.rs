@@ -19,9 +19,12 @@ use super::{
 };
 use crate::method;
 use crate::observe::NoObserver;
-use crate::results::{write_atomic, GroundTruth, MethodResults};
+use crate::results::{
+    contact_force_n, peak_contact_force_n, write_atomic, GroundTruth, MethodResults,
+};
 use crate::run::{par_map_progress, run_methods, Progress};
 use crate::scenario::{Catalogue, Reaction, Scenario};
+use crate::sim::ContactTruth;
 
 const SPEC: &str = "spec.toml";
 const JOURNAL: &str = "journal.csv";
@@ -110,6 +113,17 @@ pub fn run_sweep(
         summary,
         files,
     })
+}
+
+/// Every row of `plan`'s trials, in plan order, in memory: what [`run_sweep`] writes, for
+/// callers that read the rows themselves (`axode reproduce`).
+///
+/// # Errors
+/// The first trial that fails.
+pub fn plan_rows(plan: &Plan, progress: Option<Progress>) -> Result<Vec<TrialRow>, SweepError> {
+    let trials: Vec<&PlannedTrial> = plan.trials.iter().collect();
+    let rows = par_map_progress(&trials, progress, |t| trial_rows(plan, t));
+    Ok(rows.into_iter().collect::<Result<Vec<_>, _>>()?.concat())
 }
 
 /// Combines the directories of a sweep's shards (or any parts of one sweep) into `out`: the
@@ -338,7 +352,7 @@ fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError
         seed: t.seed,
         source: Box::new(source),
     };
-    let mut scored: Vec<(MethodResults, Vec<GroundTruth>, Vec<f64>)> = Vec::new();
+    let mut scored: Vec<(MethodResults, Vec<GroundTruth>, Vec<f64>, Contacts)> = Vec::new();
     if scenario.reaction == Reaction::None {
         let trial =
             run_methods(&scenario, &plan.methods, 0, t.seed, &mut NoObserver).map_err(run_err)?;
@@ -347,6 +361,7 @@ fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError
                 m,
                 trial.ground_truth.clone(),
                 trial.monitored_motion_s.clone(),
+                trial.contacts.clone(),
             ));
         }
     } else {
@@ -363,41 +378,68 @@ fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError
                 trial.methods.remove(0),
                 trial.ground_truth,
                 trial.monitored_motion_s,
+                trial.contacts,
             ));
         }
     }
     let cells = t.point.cells(&plan.grid_keys);
     let mut rows = Vec::new();
-    for (config, (m, truth, motion)) in plan.methods.iter().zip(scored) {
+    for (config, (m, truth, motion, contacts)) in plan.methods.iter().zip(scored) {
+        let scored = Scored {
+            m: &m,
+            truth: &truth,
+            motion: &motion,
+            contacts: &contacts,
+        };
         for s in &m.results.segments {
-            rows.push(row(t, &scenario, &cells, config, &m, s, &truth, &motion));
+            rows.push(row(t, &scenario, &cells, config, &scored, s));
         }
     }
     Ok(rows)
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The touching contacts at every tracker sample instant of a trial.
+type Contacts = Vec<(f64, Vec<ContactTruth>)>;
+
+/// One method's document on a trial, with what the trial knew that the method did not.
+struct Scored<'a> {
+    m: &'a MethodResults,
+    truth: &'a [GroundTruth],
+    motion: &'a [f64],
+    contacts: &'a Contacts,
+}
+
 fn row(
     t: &PlannedTrial,
     scenario: &Scenario,
     cells: &[Option<String>],
     config: &method::MethodConfig,
-    m: &MethodResults,
+    scored: &Scored<'_>,
     s: &crate::results::SegmentResult,
-    truth: &[GroundTruth],
-    motion: &[f64],
 ) -> TrialRow {
+    let Scored {
+        m,
+        truth,
+        motion,
+        contacts,
+    } = *scored;
     let k = s.segment;
     let g = truth.iter().find(|g| g.segment == k);
-    let raw_latency = m
+    let scored = m
         .latency_s
         .iter()
         .find(|l| l.segment == k)
-        .map(|l| l.latency_s);
+        .filter(|l| l.latency_s >= 0.0);
     // A detection delivered before the segment's first true contact knew of no contact of its
     // own: a false alarm, unless the paper's reading explains it as the effect of a distal
     // contact detected before it (A3) — as `[expect] no_false_detections` counts it.
-    let latency_s = raw_latency.filter(|l| *l >= 0.0);
+    let latency_s = scored.map(|l| l.latency_s);
+    // Forces for any detection, the touched segment's or not: Kastner's force when the robot
+    // is first told to stop.
+    let delivered_s = s
+        .detected_at_s
+        .map(|d| d + scenario.sensors.tracker.latency_s);
+    let first_contact_s = truth.iter().map(|g| g.first_contact_s).reduce(f64::min);
     let explained = m.results.reading.affected.iter().any(|a| a.segment == k);
     let loc = s.localization.as_ref();
     TrialRow {
@@ -420,5 +462,11 @@ fn row(
         error_disks: g.zip(loc).map(|(g, l)| g.disk.abs_diff(l.disk)),
         error_mm: g.zip(loc).map(|(g, l)| (g.sigma_m - l.sigma_m).abs() * 1e3),
         monitored_motion_s: motion.get(k - 1).copied().unwrap_or(0.0),
+        approach_speed_mm_s: g.map(|g| g.approach_speed_mm_s),
+        force_at_detection_n: delivered_s.map(|d| contact_force_n(contacts, d)),
+        peak_force_n: delivered_s
+            .zip(first_contact_s)
+            .filter(|(d, c)| d >= c)
+            .map(|(d, c)| peak_contact_force_n(contacts, c, d)),
     }
 }

@@ -37,6 +37,9 @@ pub enum GridKey {
     /// `controller`: `"open-loop"` or `"tiered"` (the scene's own gains if it names the tiered
     /// controller, else the defaults).
     Controller,
+    /// `tip_payload_g`: a payload on the robot's last disk, g (the scene's `[physics]
+    /// tip_payload_g`).
+    TipPayloadG,
 }
 
 /// One value of a grid axis.
@@ -61,7 +64,7 @@ pub struct GridPoint(pub Vec<(GridKey, GridValue)>);
 
 impl GridKey {
     /// Every key, in the order columns are written.
-    pub const ALL: [GridKey; 12] = [
+    pub const ALL: [GridKey; 13] = [
         GridKey::HitSegment,
         GridKey::HitDisk,
         GridKey::HitAtS,
@@ -74,6 +77,7 @@ impl GridKey {
         GridKey::LoadCells,
         GridKey::LineFriction,
         GridKey::Controller,
+        GridKey::TipPayloadG,
     ];
 
     /// The key as a spec writes it (`hit_disk`).
@@ -91,6 +95,7 @@ impl GridKey {
             GridKey::LoadCells => "load_cells",
             GridKey::LineFriction => "line_friction",
             GridKey::Controller => "controller",
+            GridKey::TipPayloadG => "tip_payload_g",
         }
     }
 
@@ -112,7 +117,8 @@ impl GridKey {
             | GridKey::JitterDeg
             | GridKey::LoadCells
             | GridKey::LineFriction
-            | GridKey::Controller => true,
+            | GridKey::Controller
+            | GridKey::TipPayloadG => true,
             GridKey::Friction | GridKey::Compliance => !scenario.obstacles.is_empty(),
         }
     }
@@ -122,9 +128,11 @@ impl GridKey {
         match self {
             GridKey::HitSegment | GridKey::HitDisk => ValueKind::PositiveInt,
             GridKey::Speed => ValueKind::Positive,
-            GridKey::HitAtS | GridKey::JitterMm | GridKey::JitterDeg | GridKey::Friction => {
-                ValueKind::NonNegative
-            }
+            GridKey::HitAtS
+            | GridKey::JitterMm
+            | GridKey::JitterDeg
+            | GridKey::Friction
+            | GridKey::TipPayloadG => ValueKind::NonNegative,
             GridKey::Preset => ValueKind::Preset,
             GridKey::Compliance => ValueKind::Compliance,
             GridKey::LoadCells => ValueKind::LoadCells,
@@ -485,6 +493,9 @@ impl GridPoint {
                         }
                     });
                 }
+                GridKey::TipPayloadG => {
+                    s.physics.tip_payload_kg = Some(float(key, value).map_err(err)? * 1e-3);
+                }
                 GridKey::Controller => {
                     let GridValue::Text(name) = value else {
                         return Err(err(format!("must be {}", key.kind().expected())));
@@ -775,7 +786,8 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
                 "compliance",
                 "load_cells",
                 "line_friction",
-                "controller"
+                "controller",
+                "tip_payload_g"
             ]
         );
         for k in GridKey::ALL {
@@ -1103,6 +1115,7 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
             "load_cells=HX711-tal220",
             "line_friction=0.15",
             "controller= tiered",
+            "tip_payload_g=20",
         ];
         let p = point(&items);
         // In GridKey::ALL order, the preset in its canonical spelling.
@@ -1125,7 +1138,8 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
                 "k=50;c=0.5",
                 "hx711-tal220",
                 "0.15",
-                "tiered"
+                "tiered",
+                "20"
             ]
         );
         let again: Vec<String> = GridKey::ALL

@@ -13,12 +13,13 @@ mod spec;
 mod summary;
 
 pub use error::SweepError;
-pub use execute::{merge, run_sweep, SweepOptions, SweepOutcome};
+pub use execute::{merge, plan_rows, run_sweep, SweepOptions, SweepOutcome};
 pub use grid::{points_for, GridAxis, GridKey, GridPoint, GridValue};
 pub use plan::{Plan, PlannedTrial, Shard};
 pub use plot::{write_plots, PlotFiles};
 pub use rows::{append_rows, header, read_rows, record, write_rows, TrialRow};
 pub use spec::{SpecPosition, SweepSpec};
 pub use summary::{
-    ConfigSummary, FalseAlarmStats, Figures, LatencyStats, LocalizationStats, SceneSummary, Summary,
+    latency_stats, ConfigSummary, FalseAlarmStats, Figures, LatencyStats, LocalizationStats,
+    SceneSummary, Summary,
 };

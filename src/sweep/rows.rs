@@ -36,6 +36,14 @@ pub struct TrialRow {
     /// Time the robot was commanded to move while the segment was monitored and not yet
     /// touched, s: the exposure of false alarms per hour.
     pub monitored_motion_s: f64,
+    /// The touching disk's speed as it came into contact, mm/s (touched only).
+    pub approach_speed_mm_s: Option<f64>,
+    /// The robot's total contact normal force when this segment's detection was delivered, N
+    /// (detected only, touched or not: Kastner's force when the robot is told to stop).
+    pub force_at_detection_n: Option<f64>,
+    /// Its peak from the trial's first true contact to that delivery, N (detected at or after
+    /// a contact only).
+    pub peak_force_n: Option<f64>,
 }
 
 use std::path::Path;
@@ -45,7 +53,7 @@ use super::SweepError;
 /// The columns before the grid's.
 const LEADING: [&str; 3] = ["trial", "scene", "seed"];
 /// The columns after the grid's.
-const TRAILING: [&str; 15] = [
+const TRAILING: [&str; 18] = [
     "method",
     "params",
     "segment",
@@ -61,12 +69,16 @@ const TRAILING: [&str; 15] = [
     "error_disks",
     "error_mm",
     "monitored_motion_s",
+    "approach_speed_mm_s",
+    "force_at_detection_n",
+    "peak_force_n",
 ];
 
 /// The header of a rows file whose spec has the grid columns `grid_columns`: `trial, scene,
 /// seed`, the grid columns in order, then `method, params, segment, length_mm, touched,
 /// first_contact_s, true_disk, detected, detected_at_s, latency_s, false_alarm,
-/// localized_disk, error_disks, error_mm, monitored_motion_s`.
+/// localized_disk, error_disks, error_mm, monitored_motion_s, approach_speed_mm_s,
+/// force_at_detection_n, peak_force_n`.
 pub fn header(grid_columns: &[&str]) -> Vec<String> {
     LEADING
         .iter()
@@ -104,6 +116,9 @@ pub fn record(row: &TrialRow) -> Vec<String> {
     cells.push(opt(row.error_disks));
     cells.push(opt(row.error_mm));
     cells.push(row.monitored_motion_s.to_string());
+    cells.push(opt(row.approach_speed_mm_s));
+    cells.push(opt(row.force_at_detection_n));
+    cells.push(opt(row.peak_force_n));
     cells
 }
 
@@ -338,6 +353,9 @@ fn parse_row(rec: &csv::StringRecord, names: &[String], n_grid: usize) -> Result
         error_disks: c.opt(INT)?,
         error_mm: c.opt(FLOAT)?,
         monitored_motion_s: c.parse(FLOAT)?,
+        approach_speed_mm_s: c.opt(FLOAT)?,
+        force_at_detection_n: c.opt(FLOAT)?,
+        peak_force_n: c.opt(FLOAT)?,
     })
 }
 
@@ -363,6 +381,9 @@ pub(super) fn test_row(trial: usize, method: &str, params: &str) -> TrialRow {
         error_disks: None,
         error_mm: None,
         monitored_motion_s: 0.0,
+        approach_speed_mm_s: None,
+        force_at_detection_n: None,
+        peak_force_n: None,
     }
 }
 
@@ -433,13 +454,13 @@ mod tests {
     #[test]
     fn the_header_puts_the_grid_columns_between_seed_and_method() {
         let h = header(&GRID);
-        assert_eq!(h.len(), 3 + 2 + 15);
+        assert_eq!(h.len(), 3 + 2 + 18);
         assert_eq!(
             &h[..6],
             ["trial", "scene", "seed", "hit_disk", "speed", "method"]
         );
-        assert_eq!(h.last().unwrap(), "monitored_motion_s");
-        assert_eq!(header(&[]).len(), 18);
+        assert_eq!(h.last().unwrap(), "peak_force_n");
+        assert_eq!(header(&[]).len(), 21);
     }
 
     #[test]
@@ -559,7 +580,7 @@ mod tests {
         assert!(msg.contains("row 2:") && msg.contains("3 cells"), "{msg}");
 
         // A complete last line (with its line break) whose cell is bad is not a crash's cut.
-        let bad_last = text.replace(",0.3333333333333333\n", ",0.3x\n");
+        let bad_last = text.replace(",0.3333333333333333,,,\n", ",0.3x,,,\n");
         assert_ne!(bad_last, text);
         let (_d, path) = file_with(bad_last.as_bytes());
         let msg = read_rows(&path, &GRID).unwrap_err().to_string();

@@ -113,7 +113,7 @@ fn distinct_trials<'a>(rows: impl Iterator<Item = &'a TrialRow>) -> usize {
 }
 
 /// Upper-median, nearest-rank p95 and max of `v` (sorted here).
-pub(super) fn latency_stats(mut v: Vec<f64>) -> LatencyStats {
+pub fn latency_stats(mut v: Vec<f64>) -> LatencyStats {
     v.sort_by(f64::total_cmp);
     let n = v.len();
     let at = |i: usize| (n > 0).then(|| v[i]);

@@ -89,6 +89,10 @@ pub struct ReproduceArgs {
     /// loop only, in half the time.
     #[arg(long)]
     pub open_loop_only: bool,
+    /// Skip Kastner et al.'s wall experiment (seed 004; `sweeps/kastner-wall.toml`, every method,
+    /// `--trials` seeds per cell, default ten: 320 trials, about 2½ minutes on 2 cores).
+    #[arg(long)]
+    pub no_kastner_wall: bool,
     #[command(flatten)]
     pub scenes: ScenesArg,
 }
@@ -188,7 +192,7 @@ pub struct RunArgs {
     pub out: Option<PathBuf>,
     /// Change the scene as a sweep's grid would, KEY=VALUE (repeatable): hit_segment,
     /// hit_disk, hit_at_s, speed, preset, jitter_mm, jitter_deg, friction, compliance,
-    /// load_cells, line_friction, controller (open-loop | tiered).
+    /// load_cells, line_friction, controller (open-loop | tiered), tip_payload_g.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     #[command(flatten)]

@@ -17,7 +17,7 @@ use super::view::{ReportView, SensorView};
 use minijinja::{AutoEscape, Environment, UndefinedBehavior, Value};
 
 /// Every template, by the name the others include or import it by.
-const TEMPLATES: [(&str, &str); 14] = [
+const TEMPLATES: [(&str, &str); 15] = [
     ("report.md", include_str!("../templates/report.md")),
     ("macros.md", include_str!("../templates/macros.md")),
     ("header.md", include_str!("../templates/header.md")),
@@ -30,6 +30,10 @@ const TEMPLATES: [(&str, &str); 14] = [
     ("table.md", include_str!("../templates/table.md")),
     ("a3a4.md", include_str!("../templates/a3a4.md")),
     ("tiered.md", include_str!("../templates/tiered.md")),
+    (
+        "kastner_wall.md",
+        include_str!("../templates/kastner_wall.md"),
+    ),
     (
         "differences.md",
         include_str!("../templates/differences.md"),

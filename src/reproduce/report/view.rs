@@ -13,6 +13,7 @@ use super::figure_views::{self, Fig11View, Fig4View, FigureView, OrderView};
 use super::notes::{self, TableNote};
 use super::tiered::{self, TieredView};
 use super::{FigureSummary, Options};
+use crate::reproduce::kastner_wall::WallSummary;
 use crate::scenario::{ObstacleSpec, Scenario, Trajectory};
 use crate::sim::SimConfig;
 use serde::Serialize;
@@ -30,6 +31,8 @@ pub struct ReportView {
     pub assumptions: AssumptionsView,
     /// Figs 7–11 and Tables III–V with the tiered controller, when they were run.
     pub tiered: Option<TieredView>,
+    /// Kastner et al.'s wall experiment, when it was run.
+    pub kastner_wall: Option<WallSummary>,
     /// Every image written, relative to the output directory.
     pub images: Vec<String>,
     pub runs: usize,
@@ -190,6 +193,7 @@ pub struct Inputs<'a> {
     pub groups: &'a [(String, Vec<String>)],
     pub images: &'a [String],
     pub tiered: Option<TieredInputs<'a>>,
+    pub kastner_wall: Option<&'a WallSummary>,
 }
 
 /// What was read off the tiered runs.
@@ -223,6 +227,7 @@ impl ReportView {
                 .tiered
                 .as_ref()
                 .map(|t| tiered::view(i.runs, i.figures, i.repeatability, i.ours, t)),
+            kastner_wall: i.kastner_wall.cloned(),
             images: i.images.to_vec(),
             runs: i.runs.runs.len(),
         }

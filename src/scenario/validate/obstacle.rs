@@ -1,4 +1,4 @@
-//! `[[obstacle]]`: a hit rod placed on the robot's path, or an explicit shape (rod, box, sphere,
+//! `[[obstacle]]`: a hit rod or wall placed on the robot's path, or an explicit shape (rod, box, sphere,
 //! half-space, mesh); also the inline tables of `axode shape --obstacle`.
 
 use std::ops::Range;
@@ -12,7 +12,7 @@ use crate::sim::{Compliance, Obstacle, ObstacleShape};
 
 use super::ctx::{Ctx, MM};
 use crate::scenario::error::ScenarioError;
-use crate::scenario::model::ObstacleSpec;
+use crate::scenario::model::{HitShape, ObstacleSpec};
 use crate::scenario::schema::{RawCompliance, RawHit, RawObstacle, RawShapeKind};
 use crate::text_pos::SpannedChecks;
 
@@ -20,6 +20,13 @@ use crate::text_pos::SpannedChecks;
 const DEFAULT_ROD_RADIUS_MM: f64 = 3.0;
 /// Default length of a hit rod, mm: long enough to cross the robot's whole workspace width.
 const DEFAULT_HIT_LENGTH_MM: f64 = 60.0;
+/// Default side of a hit wall's square face, mm: wider than the robot's reach across its
+/// motion (two 8 mm disks and their spread along a bent segment), narrow enough to stay clear
+/// of the robot's earlier path (checked by the scenes' tests).
+const DEFAULT_WALL_SIDE_MM: f64 = 80.0;
+/// Thickness of a hit wall, mm: only its face is ever touched; thick enough that no disk can
+/// tunnel through it in a step.
+const WALL_THICKNESS_MM: f64 = 10.0;
 /// Default Coulomb friction of an obstacle.
 const DEFAULT_FRICTION: f64 = 0.5;
 /// Default mesh scale: mesh files are in millimetres.
@@ -123,11 +130,28 @@ pub(super) fn obstacle(
     };
 
     match (&raw.hit, &raw.kind) {
+        (Some(h), Some(k)) if *k.get_ref() == RawShapeKind::Wall => hit(
+            &t,
+            h.get_ref(),
+            robot,
+            duration_s,
+            name,
+            friction,
+            compliance,
+            true,
+        ),
+        (None, Some(k)) if *k.get_ref() == RawShapeKind::Wall => Err(cx.err(
+            k.span(),
+            &t.f("kind"),
+            "a wall is placed on the robot's path: give hit = { segment, disk, at_s } with it \
+             (for a wall at a place of your own, use kind = \"box\" or \"half-space\")"
+                .into(),
+        )),
         (Some(_), Some(k)) => Err(cx.err(
             k.span(),
             &t.f("kind"),
-            "give either hit = { .. } (a rod placed on the robot's path) or kind = \"..\" \
-             (an explicit shape), not both"
+            "give either hit = { .. } (a rod placed on the robot's path, or a wall with \
+             kind = \"wall\") or kind = \"..\" (an explicit shape), not both"
                 .into(),
         )),
         (None, None) => Err(cx.err(
@@ -145,6 +169,7 @@ pub(super) fn obstacle(
             name,
             friction,
             compliance,
+            false,
         ),
         (None, Some(kind)) => {
             let context = format!("kind = \"{}\"", kind.get_ref().as_str());
@@ -154,6 +179,7 @@ pub(super) fn obstacle(
                 RawShapeKind::Sphere => sphere(&t, &context)?,
                 RawShapeKind::HalfSpace => half_space(&t, &context)?,
                 RawShapeKind::Mesh => mesh(&t, &context, base_dir)?,
+                RawShapeKind::Wall => unreachable!("a wall without hit is refused above"),
             };
             Ok(ObstacleSpec::Explicit(Obstacle {
                 name,
@@ -250,8 +276,10 @@ impl Table<'_, '_> {
     }
 }
 
-/// `hit = { segment, disk, at_s }`: a rod to be placed on the robot's free path, its disk a
-/// disk of `robot` and its instant within the scene's `duration_s`.
+/// `hit = { segment, disk, at_s }`: a rod (or, for `wall`, a wall) to be placed on the
+/// robot's free path, its disk a disk of `robot` and its instant within the scene's
+/// `duration_s`.
+#[allow(clippy::too_many_arguments)] // the table's checked keys, one by one
 fn hit(
     t: &Table<'_, '_>,
     h: &RawHit,
@@ -260,9 +288,14 @@ fn hit(
     name: String,
     friction: f64,
     compliance: Option<Compliance>,
+    wall: bool,
 ) -> Result<ObstacleSpec, ScenarioError> {
     let cx = t.cx;
-    t.check_keys(&["radius_mm", "length_mm"], "a hit rod (hit = { .. })")?;
+    if wall {
+        t.check_keys(&["length_mm"], "a hit wall (kind = \"wall\")")?;
+    } else {
+        t.check_keys(&["radius_mm", "length_mm"], "a hit rod (hit = { .. })")?;
+    }
     let n = robot.n_segments();
     let segment = cx.int_in(
         &h.segment,
@@ -287,18 +320,28 @@ fn hit(
             format!("must be within the scene's duration_s = {duration_s} s, got {at_s}"),
         ));
     }
-    let radius_m = t.rod_radius_m()?;
     let length_mm = match &t.raw.length_mm {
         Some(v) => cx.positive(v, &t.f("length_mm"))?,
+        None if wall => DEFAULT_WALL_SIDE_MM,
         None => DEFAULT_HIT_LENGTH_MM,
+    };
+    let shape = if wall {
+        HitShape::Wall {
+            side_m: length_mm * MM,
+            thickness_m: WALL_THICKNESS_MM * MM,
+        }
+    } else {
+        HitShape::Rod {
+            radius_m: t.rod_radius_m()?,
+            length_m: length_mm * MM,
+        }
     };
     Ok(ObstacleSpec::Hit {
         name,
         segment,
         disk,
         at_s,
-        radius_m,
-        length_m: length_mm * MM,
+        shape,
         friction,
         compliance,
     })

@@ -127,6 +127,10 @@ pub(super) fn physics(cx: &Ctx<'_>, raw: &RawPhysics) -> Result<PhysicsSpec, Sce
             Some(v) => Some(line_friction(cx, v)?),
             None => None,
         },
+        tip_payload_kg: match &raw.tip_payload_g {
+            Some(v) => Some(1e-3 * cx.non_negative(v, "physics.tip_payload_g")?),
+            None => None,
+        },
     })
 }
 

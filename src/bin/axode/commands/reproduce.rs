@@ -11,6 +11,7 @@ pub fn reproduce(args: ReproduceArgs) -> Result<()> {
         scenes: args.scenes.catalogue(),
         trials: args.trials.map(|t| t as usize),
         tiered: !args.open_loop_only,
+        kastner_wall: !args.no_kastner_wall,
         progress: true,
     };
     let summary = axode::reproduce::reproduce(&options)?;
