@@ -408,6 +408,9 @@ mod tests {
         a.error_disks = Some(1);
         a.error_mm = Some(-0.0);
         a.monitored_motion_s = 5e-324;
+        a.approach_speed_mm_s = Some(19.999999999999996);
+        a.force_at_detection_n = Some(0.1 + 0.7);
+        a.peak_force_n = Some(1e-17);
         let mut b = test_row(1, "norm", "");
         b.grid = vec![Some("a\nb".into()), Some("1.5".into())];
         b.segment = 2;
@@ -431,6 +434,9 @@ mod tests {
                     .chain(r.detected_at_s)
                     .chain(r.latency_s)
                     .chain(r.error_mm)
+                    .chain(r.approach_speed_mm_s)
+                    .chain(r.force_at_detection_n)
+                    .chain(r.peak_force_n)
                     .map(f64::to_bits)
                     .collect()
             })
