@@ -4,7 +4,7 @@
 //! `fused` detecting a rod and staying quiet in free motion, and a clear refusal where there are
 //! no load cells.
 
-use axode::kinematics::{contact_residual, ConstrainedSegment};
+use axode::kinematics::{contact_residual, disk_in_world, ConstrainedSegment};
 use axode::math::Vec3;
 use axode::method::MethodConfig;
 use axode::observe::NoObserver;
@@ -175,9 +175,10 @@ fn the_load_cells_change_no_other_method_s_results() {
 #[test]
 fn the_wall_scenes_meet_the_tip_disk_head_on_at_their_speed_and_instant() {
     // Kastner's wall on the continuum robot: in each direction the first contact is the tip
-    // disk's, at the planned instant (the simulated robot lags its free model by a few
-    // hundredths of a second), at about the scenes' 20 mm/s (speed 2.5 runs 2.5 times faster),
-    // with nothing touched before; a heavier payload leaves the contact where it was.
+    // disk's, at the planned instant (the simulated robot lags its free model by about a tenth
+    // of a second), at the speed the free model's tip has there (the simulated tip arrives a
+    // little slower: speculative contacts brake it in its last steps), with nothing touched
+    // before; a heavier payload leaves the contact where it was.
     for (name, speed, payload_g) in [
         ("kastner-wall-x", 1.0, 2.0),
         ("kastner-wall-y", 1.0, 2.0),
@@ -201,10 +202,15 @@ fn the_wall_scenes_meet_the_tip_disk_head_on_at_their_speed_and_instant() {
             "{name}: first contact at {} s, planned {planned_s} s",
             g.first_contact_s
         );
-        let expected = 20.0 * speed;
+        let tip = |t: f64| {
+            disk_in_world(&robot(), &s.trajectory.at(t).0, 3, 6)
+                .translation
+                .vector
+        };
+        let model_mm_s = 1e3 * (tip(planned_s + 1e-4) - tip(planned_s - 1e-4)).norm() / 2e-4;
         assert!(
-            (g.approach_speed_mm_s / expected - 1.0).abs() < 0.3,
-            "{name}: {} mm/s against about {expected}",
+            (g.approach_speed_mm_s / model_mm_s - 1.0).abs() < 0.15,
+            "{name}: {} mm/s against the model's {model_mm_s}",
             g.approach_speed_mm_s
         );
     }

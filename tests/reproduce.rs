@@ -184,11 +184,8 @@ fn check_wall(summary: &Summary, dir: &Path, md: &str) {
     }
     let kastner = wall.methods.iter().find(|m| m.method == "kastner").unwrap();
     assert_eq!(kastner.all.false_positives, 0, "kastner: false positives");
-    assert!(
-        kastner.all.misses <= 6,
-        "kastner missed {}",
-        kastner.all.misses
-    );
+    // None of seeds 1..10's 320 trials was missed (docs/scenarios.md); these are two of them.
+    assert_eq!(kastner.all.misses, 0, "kastner missed");
     for c in &wall.cells {
         assert_eq!(c.counts.trials, 2);
         if let Some(f) = c.counts.force_max_n {

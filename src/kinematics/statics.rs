@@ -195,21 +195,15 @@ mod tests {
         };
         let seg = &robot().segments[0];
         let h = 1e-7;
-        let pos = |p: Psi| end_disk_in_base(seg, p).translation.vector;
-        let d_theta = (pos(Psi {
-            theta_l: p.theta_l + h,
-            ..p
-        }) - pos(Psi {
-            theta_l: p.theta_l - h,
-            ..p
-        })) / (2.0 * h);
-        let d_delta = (pos(Psi {
-            delta: p.delta + h,
-            ..p
-        }) - pos(Psi {
-            delta: p.delta - h,
-            ..p
-        })) / (2.0 * h);
+        let rate = |i: usize| {
+            let pos = |d: f64| {
+                end_disk_in_base(seg, bumped(&[p], i, d)[0])
+                    .translation
+                    .vector
+            };
+            (pos(h) - pos(-h)) / (2.0 * h)
+        };
+        let (d_theta, d_delta) = (rate(0), rate(1));
         let f_in_range = d_theta * 0.3 - d_delta * 1.7;
         let q = Vector2::new(d_theta.dot(&f_in_range), d_delta.dot(&f_in_range));
         let f = end_force_in_base(length_m, p, q, 0.0).unwrap();

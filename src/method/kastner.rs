@@ -358,7 +358,9 @@ impl Kastner {
                 })
                 .collect();
             let q_c = contact_residual(&self.robot, &psi, &reading.tension_n, &[]);
-            q_sum = Some(q_sum.map_or_else(|| q_c.clone(), |s| s + &q_c));
+            if self.config.attribution != Attribution::Distal {
+                q_sum = Some(q_sum.map_or_else(|| q_c.clone(), |s| s + &q_c));
+            }
             for (i, ch) in self.channels.iter_mut().enumerate() {
                 let (f_in_base, along, moving) = ch.end_force(
                     psi[i],

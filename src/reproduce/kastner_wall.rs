@@ -186,11 +186,13 @@ fn summarise(plan: &Plan, spec: &SweepSpec, rows: &[TrialRow]) -> WallSummary {
     }
     // Methods in the spec's order.
     order.sort_by_key(|l| spec.methods.iter().position(|m| m == l));
+    let speeds = cell_values(plan, "speed", 1.0);
+    let payloads = cell_values(plan, "tip_payload_g", 0.0);
     let mut cells: Vec<WallCell> = Vec::new();
     for label in &order {
         for scene in &spec.scenes {
-            for speed in cell_values(plan, "speed") {
-                for payload in cell_values(plan, "tip_payload_g") {
+            for &speed in &speeds {
+                for &payload in &payloads {
                     let key = (
                         label.clone(),
                         scene.clone(),
@@ -210,7 +212,6 @@ fn summarise(plan: &Plan, spec: &SweepSpec, rows: &[TrialRow]) -> WallSummary {
             }
         }
     }
-    let speeds = cell_values(plan, "speed");
     let methods = order
         .iter()
         .map(|label| {
@@ -236,15 +237,15 @@ fn summarise(plan: &Plan, spec: &SweepSpec, rows: &[TrialRow]) -> WallSummary {
         scenes: spec.scenes.clone(),
         seeds: spec.seeds.clone(),
         speeds,
-        tip_payloads_g: cell_values(plan, "tip_payload_g"),
+        tip_payloads_g: payloads,
         methods,
         cells,
         kastner: KASTNER,
     }
 }
 
-/// The values of grid axis `name`, in the spec's order (`[1.0]` without that axis).
-fn cell_values(plan: &Plan, name: &str) -> Vec<f64> {
+/// The values of grid axis `name`, in the spec's order (`[absent]` without that axis).
+fn cell_values(plan: &Plan, name: &str, absent: f64) -> Vec<f64> {
     let mut v: Vec<f64> = Vec::new();
     for t in &plan.trials {
         for (k, value) in &t.point.0 {
@@ -258,7 +259,7 @@ fn cell_values(plan: &Plan, name: &str) -> Vec<f64> {
         }
     }
     if v.is_empty() {
-        v.push(if name == "speed" { 1.0 } else { 0.0 });
+        v.push(absent);
     }
     v
 }

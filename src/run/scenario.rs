@@ -209,10 +209,6 @@ pub(super) fn run_trial(
         snap.t_s = t;
         record_first_contacts(&sim, &snap, &recent, t0, &mut truth, observer);
         observer.physics_step(&snap);
-        if recent.len() > APPROACH_STEPS {
-            recent.pop_front();
-        }
-        recent.push_back(snap.disks.clone());
         for s in trackers.observe(&snap) {
             tally.contacts.push((s.t_s, snap.contacts.clone()));
             queue.push_back(s);
@@ -220,6 +216,11 @@ pub(super) fn run_trial(
         if let Some(cells) = &mut load_cells {
             force_queue.extend(cells.observe(&snap));
         }
+        // The snapshot's last use: its poses move into the window (no copy per step).
+        if recent.len() > APPROACH_STEPS {
+            recent.pop_front();
+        }
+        recent.push_back(std::mem::take(&mut snap.disks));
         while queue.front().is_some_and(|s| s.delivered_s <= t + 1e-12) {
             let s = queue.pop_front().expect("checked");
             let (psi, psi_dot) = command.at(s.t_s);

@@ -20,7 +20,7 @@ use super::{
 use crate::method;
 use crate::observe::NoObserver;
 use crate::results::{
-    contact_force_n, peak_contact_force_n, write_atomic, GroundTruth, MethodResults,
+    contact_force_n, peak_contact_force_n, write_atomic, GroundTruth, MethodResults, TrialResult,
 };
 use crate::run::{par_map_progress, run_methods, Progress};
 use crate::scenario::{Catalogue, Reaction, Scenario};
@@ -352,61 +352,50 @@ fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError
         seed: t.seed,
         source: Box::new(source),
     };
-    let mut scored: Vec<(MethodResults, Vec<GroundTruth>, Vec<f64>, Contacts)> = Vec::new();
-    if scenario.reaction == Reaction::None {
-        let trial =
-            run_methods(&scenario, &plan.methods, 0, t.seed, &mut NoObserver).map_err(run_err)?;
-        for m in trial.methods {
-            scored.push((
-                m,
-                trial.ground_truth.clone(),
-                trial.monitored_motion_s.clone(),
-                trial.contacts.clone(),
-            ));
-        }
+    // One simulation for every method, or one per method: each holds its methods' documents,
+    // in the plan's order.
+    let trials: Vec<TrialResult> = if scenario.reaction == Reaction::None {
+        vec![run_methods(&scenario, &plan.methods, 0, t.seed, &mut NoObserver).map_err(run_err)?]
     } else {
-        for m in &plan.methods {
-            let mut trial = run_methods(
-                &scenario,
-                std::slice::from_ref(m),
-                0,
-                t.seed,
-                &mut NoObserver,
-            )
-            .map_err(run_err)?;
-            scored.push((
-                trial.methods.remove(0),
-                trial.ground_truth,
-                trial.monitored_motion_s,
-                trial.contacts,
-            ));
-        }
-    }
+        plan.methods
+            .iter()
+            .map(|m| {
+                run_methods(
+                    &scenario,
+                    std::slice::from_ref(m),
+                    0,
+                    t.seed,
+                    &mut NoObserver,
+                )
+                .map_err(run_err)
+            })
+            .collect::<Result<_, _>>()?
+    };
+    let scored = trials.iter().flat_map(|trial| {
+        trial.methods.iter().map(move |m| Scored {
+            m,
+            truth: &trial.ground_truth,
+            motion: &trial.monitored_motion_s,
+            contacts: &trial.contacts,
+        })
+    });
     let cells = t.point.cells(&plan.grid_keys);
     let mut rows = Vec::new();
-    for (config, (m, truth, motion, contacts)) in plan.methods.iter().zip(scored) {
-        let scored = Scored {
-            m: &m,
-            truth: &truth,
-            motion: &motion,
-            contacts: &contacts,
-        };
-        for s in &m.results.segments {
+    for (config, scored) in plan.methods.iter().zip(scored) {
+        for s in &scored.m.results.segments {
             rows.push(row(t, &scenario, &cells, config, &scored, s));
         }
     }
     Ok(rows)
 }
 
-/// The touching contacts at every tracker sample instant of a trial.
-type Contacts = Vec<(f64, Vec<ContactTruth>)>;
-
 /// One method's document on a trial, with what the trial knew that the method did not.
 struct Scored<'a> {
     m: &'a MethodResults,
     truth: &'a [GroundTruth],
     motion: &'a [f64],
-    contacts: &'a Contacts,
+    /// The touching contacts at every tracker sample instant of the trial.
+    contacts: &'a [(f64, Vec<ContactTruth>)],
 }
 
 fn row(
