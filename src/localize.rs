@@ -110,6 +110,13 @@ pub struct Localization {
     /// The contact force, N, in the segment's base frame.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub force_n: Option<[f64; 3]>,
+    /// The probability of every disk d_1 … d_N (a localizer that keeps a posterior).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub posterior: Vec<f64>,
+    /// When the answer was known (the newest sample behind it), s; the pipeline fills it for a
+    /// localizer that answers after its detection.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub available_s: Option<f64>,
 }
 
 impl Localization {
@@ -122,6 +129,8 @@ impl Localization {
             candidates: Vec::new(),
             probability: None,
             force_n: None,
+            posterior: Vec::new(),
+            available_s: None,
         }
     }
 }

@@ -125,6 +125,15 @@ fn check_figures_and_tables(
             t.table
         );
         if let Some(o) = &t.ours {
+            // Every localizer watched the same trials, the paper's first (the table's rows).
+            let labels: Vec<&str> = t.localizers.iter().map(|l| l.label.as_str()).collect();
+            assert_eq!(labels, ["paper", "paper:contact_anchor=world", "beam"]);
+            assert_eq!(&t.localizers[0].summary, o, "Table {}", t.table);
+            for l in &t.localizers {
+                let s = &l.summary;
+                assert_eq!(s.rows, o.rows, "{}", l.label);
+                assert!(s.exact <= s.within_one && s.within_one <= s.detected);
+            }
             assert!(o.exact <= o.within_one && o.within_one <= o.detected && o.detected <= o.rows);
             assert!(o.rows >= 2, "two trials of at least one scene");
             if let Some(m) = o.mean_abs_error_disks {

@@ -10,6 +10,7 @@ mod params;
 mod registry;
 mod traits;
 
+pub mod beam;
 pub mod fused;
 pub mod kastner;
 pub mod paper;

@@ -14,6 +14,7 @@ pub static METHODS: &[&MethodInfo] = &[
     &super::smd_cusum::SMD_GLR,
     &super::kastner::KASTNER,
     &super::fused::FUSED,
+    &super::beam::BEAM,
 ];
 
 /// A method as the registry knows it: its name, its parameters and how to build it.

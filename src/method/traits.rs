@@ -59,10 +59,17 @@ pub trait Localizer: Send {
     /// Takes the next sample (in time order), before the detector's verdict on it.
     fn push(&mut self, sample: &Sample) -> Result<(), PipelineError>;
 
-    /// Where segment `k`'s contact is, given its detection; `Ok(None)` when it cannot say.
+    /// Where segment `k`'s contact is, given its detection; `Ok(None)` when it cannot say yet
+    /// (a localizer that gathers evidence after the detection answers from [`Self::poll`]).
     fn localize(
         &mut self,
         k: usize,
         detection: &Detection,
     ) -> Result<Option<Localization>, PipelineError>;
+
+    /// Asked after every sample while segment `k` has detected and has no answer: the answer,
+    /// once there is one. By default there is none (the answer comes from `localize` or never).
+    fn poll(&mut self, _k: usize) -> Result<Option<Localization>, PipelineError> {
+        Ok(None)
+    }
 }

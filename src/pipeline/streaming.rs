@@ -58,6 +58,9 @@ pub struct Pipeline {
     detector: Box<dyn Detector>,
     localizer: Option<Box<dyn Localizer>>,
     localizations: Vec<Option<Localization>>,
+    /// Segments that detected and whose localizer has not answered yet: asked again after
+    /// every sample ([`Localizer::poll`]).
+    pending: Vec<bool>,
 }
 
 impl Pipeline {
@@ -91,6 +94,7 @@ impl Pipeline {
             detector: built.detector,
             localizer: built.localizer,
             localizations: vec![None; robot.n_segments()],
+            pending: vec![false; robot.n_segments()],
         })
     }
 
@@ -115,12 +119,26 @@ impl Pipeline {
                 expected: n,
             });
         }
+        let mut events = Vec::new();
         if let Some(loc) = &mut self.localizer {
             loc.push(sample)?;
+            for slot in 0..n {
+                if !self.pending[slot] {
+                    continue;
+                }
+                if let Some(mut localization) = loc.poll(slot + 1)? {
+                    localization.available_s.get_or_insert(sample.t_s);
+                    self.pending[slot] = false;
+                    self.localizations[slot] = Some(localization.clone());
+                    events.push(PipelineEvent::Localized {
+                        segment: slot + 1,
+                        localization,
+                    });
+                }
+            }
         }
         let mut found = Vec::new();
         self.detector.push(sample, &mut found)?;
-        let mut events = Vec::with_capacity(found.len());
         for event in found {
             let detected = match &event {
                 PipelineEvent::Detected { segment, detection } => Some((*segment, *detection)),
@@ -132,15 +150,18 @@ impl Pipeline {
                 continue;
             };
             let slot = segment.wrapping_sub(1);
-            if slot >= n || self.localizations[slot].is_some() {
+            if slot >= n || self.localizations[slot].is_some() || self.pending[slot] {
                 continue;
             }
-            if let Some(localization) = loc.localize(segment, &detection)? {
-                self.localizations[slot] = Some(localization.clone());
-                events.push(PipelineEvent::Localized {
-                    segment,
-                    localization,
-                });
+            match loc.localize(segment, &detection)? {
+                Some(localization) => {
+                    self.localizations[slot] = Some(localization.clone());
+                    events.push(PipelineEvent::Localized {
+                        segment,
+                        localization,
+                    });
+                }
+                None => self.pending[slot] = true,
             }
         }
         Ok(events)

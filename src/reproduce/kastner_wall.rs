@@ -384,6 +384,8 @@ mod tests {
             approach_speed_mm_s: touched.then_some(20.0),
             force_at_detection_n: detected_at_s.map(|d| d - 4.0),
             peak_force_n: None,
+            localized_force_n: None,
+            force_at_localization_n: None,
         }
     }
 

@@ -68,6 +68,8 @@ pub struct TableComparison {
     pub segment: usize,
     pub ours: Option<TableSummary>,
     pub paper: TableSummary,
+    /// Every localizer on our trials (the paper's Algorithm 2 first: `ours`).
+    pub localizers: Vec<tables::LocalizerSummary>,
 }
 
 /// Everything the report states, for machines (`summary.json`).
@@ -208,6 +210,10 @@ fn table_comparisons(ours: &[tables::OurTable]) -> Vec<TableComparison> {
                 .find(|t| t.segment == pt.segment)
                 .map(|t| t.summary.clone()),
             paper: tables::paper_summary(pt),
+            localizers: ours
+                .iter()
+                .find(|t| t.segment == pt.segment)
+                .map_or(Vec::new(), |t| t.localizers.clone()),
         })
         .collect()
 }

@@ -5,10 +5,9 @@
 
 use super::ReproduceError;
 use crate::control::{ControllerConfig, TieredGains};
-use crate::run::{
-    par_map_progress, run_scenario, run_scenario_observed, trial_seed, Progress, RunObserver,
-    TrialResult,
-};
+use crate::method::MethodConfig;
+use crate::observe::NoObserver;
+use crate::run::{par_map_progress, run_methods, trial_seed, Progress, RunObserver, TrialResult};
 use crate::scenario::{Catalogue, Reaction, Scenario, SensorOverrides, SensorSpec};
 use crate::sim::Snapshot;
 use std::collections::BTreeMap;
@@ -156,6 +155,19 @@ struct Job {
     trial: usize,
     seed: u64,
     record: bool,
+    /// The methods that watch (none: the scene's paper method alone).
+    methods: Vec<MethodConfig>,
+}
+
+/// The localizers Tables III–V compare on the same trials: the paper's Algorithm 2 (the scene's
+/// configuration, first, so the tables' rows are its), world-anchored, and `beam`.
+pub const LOCALIZERS: [&str; 3] = ["paper", "paper:contact_anchor=world", "beam"];
+
+fn localizers() -> Vec<MethodConfig> {
+    LOCALIZERS
+        .iter()
+        .map(|m| MethodConfig::parse(m).expect("a registered method"))
+        .collect()
 }
 
 /// The free counterfactual of a scene: no obstacles, no reaction, same robot, trajectory,
@@ -258,6 +270,11 @@ fn plan(
     let mut jobs = Vec::new();
     let mut trials = BTreeMap::new();
     let push_scene = |jobs: &mut Vec<Job>, name: &str, s: &Scenario, n: usize| {
+        let methods = if localize_scenes.iter().any(|l| l == name) {
+            localizers()
+        } else {
+            Vec::new()
+        };
         for i in 0..n {
             jobs.push(Job {
                 scene: name.to_string(),
@@ -266,6 +283,7 @@ fn plan(
                 trial: i,
                 seed: trial_seed(s.seed, i),
                 record: i == 0,
+                methods: methods.clone(),
             });
         }
     };
@@ -301,6 +319,7 @@ fn plan(
         trial: 0,
         seed: axode.seed,
         record: true,
+        methods: Vec::new(),
     });
     let free_of = push_free_counterfactuals(&mut jobs, scenes);
     if tiered {
@@ -313,6 +332,11 @@ fn plan(
             });
         for (name, n) in figure_scenes.chain(repeating) {
             let s = with_tiered(&scenes[&name]);
+            let methods = if localize_scenes.contains(&name) {
+                localizers()
+            } else {
+                Vec::new()
+            };
             for i in 0..n {
                 jobs.push(Job {
                     scene: name.clone(),
@@ -321,6 +345,7 @@ fn plan(
                     variant: Variant::Tiered,
                     trial: i,
                     record: false,
+                    methods: methods.clone(),
                 });
             }
         }
@@ -350,6 +375,7 @@ fn push_free_counterfactuals(
                 trial: 0,
                 seed: s.seed,
                 record: true,
+                methods: Vec::new(),
             });
             jobs.len() - 1
         });
@@ -362,10 +388,17 @@ fn push_free_counterfactuals(
 fn run_job(job: &Job) -> Result<Run, ReproduceError> {
     let outcome = if job.record {
         let mut trace = PoseTrace::default();
-        run_scenario_observed(&job.scenario, job.trial, job.seed, &mut trace)
+        run_methods(&job.scenario, &job.methods, job.trial, job.seed, &mut trace)
             .map(|t| (t, Some(trace)))
     } else {
-        run_scenario(&job.scenario, job.trial, job.seed).map(|t| (t, None))
+        run_methods(
+            &job.scenario,
+            &job.methods,
+            job.trial,
+            job.seed,
+            &mut NoObserver,
+        )
+        .map(|t| (t, None))
     };
     let (trial, trace) = outcome.map_err(|source| ReproduceError::Run {
         name: job.scene.clone(),

@@ -58,6 +58,19 @@ pub struct OurTable {
     pub length_mm: f64,
     pub rows: Vec<OurRow>,
     pub summary: TableSummary,
+    /// Every localizer that watched the same trials (`runs::LOCALIZERS`), summarised the same
+    /// way: the paper's Algorithm 2 first (its rows are the table's), then the others.
+    pub localizers: Vec<LocalizerSummary>,
+}
+
+/// A trial's (true, localized) disk; `None` localized = not detected or not localized.
+type Pair = (Option<usize>, Option<usize>);
+
+/// One localizer's hits on one table's trials.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LocalizerSummary {
+    pub label: String,
+    pub summary: TableSummary,
 }
 
 fn summarize(
@@ -99,6 +112,9 @@ pub fn paper_summary(t: &PaperTable) -> TableSummary {
 /// controller), one per segment that a localize scene constrains, segment order.
 pub fn our_tables(runs: &Runs, variant: Variant) -> Vec<OurTable> {
     let mut by_segment: std::collections::BTreeMap<usize, Vec<OurRow>> = Default::default();
+    // Per segment, per localizer label (in the runs' order): (truth, localized) per trial.
+    let mut by_localizer: std::collections::BTreeMap<usize, Vec<(String, Vec<Pair>)>> =
+        Default::default();
     let mut dims: std::collections::BTreeMap<usize, (usize, f64)> = Default::default();
     for name in &runs.localize_scenes {
         let scenario = &runs.scenes[name];
@@ -144,14 +160,31 @@ pub fn our_tables(runs: &Runs, variant: Variant) -> Vec<OurTable> {
                 })
                 .map(|o| o.segment)
                 .collect();
+            let touched_disk = t
+                .ground_truth
+                .iter()
+                .find(|g| g.segment == k)
+                .map(|g| g.disk);
+            let truth = touched_disk.or(hit.map(|h| h.1));
+            let per_method = by_localizer.entry(k).or_default();
+            for m in &t.methods {
+                let label = m.results.method.label.clone();
+                let localized = m
+                    .results
+                    .segments
+                    .iter()
+                    .find(|s| s.segment == k)
+                    .and_then(|s| s.localization.as_ref())
+                    .map(|l| l.disk);
+                match per_method.iter_mut().find(|(l, _)| *l == label) {
+                    Some((_, pairs)) => pairs.push((truth, localized)),
+                    None => per_method.push((label, vec![(truth, localized)])),
+                }
+            }
             by_segment.entry(k).or_default().push(OurRow {
                 scene: name.clone(),
                 planned_disk: hit.map(|h| h.1),
-                touched_disk: t
-                    .ground_truth
-                    .iter()
-                    .find(|g| g.segment == k)
-                    .map(|g| g.disk),
+                touched_disk,
                 trial: t.trial,
                 seed: t.seed,
                 detected: seg.detected,
@@ -170,12 +203,22 @@ pub fn our_tables(runs: &Runs, variant: Variant) -> Vec<OurTable> {
             rows.sort_by_key(|r| (r.planned_disk.or(r.touched_disk), r.trial, r.scene.clone()));
             let (disks, length_mm) = dims[&k];
             let pairs: Vec<_> = rows.iter().map(|r| (r.truth(), r.localized_disk)).collect();
+            let localizers = by_localizer
+                .remove(&k)
+                .unwrap_or_default()
+                .into_iter()
+                .map(|(label, pairs)| LocalizerSummary {
+                    label,
+                    summary: summarize(k, disks, &pairs),
+                })
+                .collect();
             OurTable {
                 segment: k,
                 disks,
                 length_mm,
                 summary: summarize(k, disks, &pairs),
                 rows,
+                localizers,
             }
         })
         .collect()

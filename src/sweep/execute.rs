@@ -457,5 +457,16 @@ fn row(
             .zip(first_contact_s)
             .filter(|(d, c)| d >= c)
             .map(|(d, c)| peak_contact_force_n(contacts, c, d)),
+        localized_force_n: loc
+            .and_then(|l| l.force_n)
+            .map(|f| f.iter().map(|x| x * x).sum::<f64>().sqrt()),
+        force_at_localization_n: loc
+            .filter(|l| l.force_n.is_some())
+            .and_then(|l| {
+                l.available_s
+                    .map(|t| t + scenario.sensors.tracker.latency_s)
+                    .or(delivered_s)
+            })
+            .map(|t| contact_force_n(contacts, t)),
     }
 }

@@ -44,6 +44,10 @@ pub struct TrialRow {
     /// Its peak from the trial's first true contact to that delivery, N (detected at or after
     /// a contact only).
     pub peak_force_n: Option<f64>,
+    /// The magnitude of the localizer's contact force estimate, N (where it gives one).
+    pub localized_force_n: Option<f64>,
+    /// The robot's total contact normal force when that estimate was delivered, N.
+    pub force_at_localization_n: Option<f64>,
 }
 
 use std::path::Path;
@@ -53,7 +57,7 @@ use super::SweepError;
 /// The columns before the grid's.
 const LEADING: [&str; 3] = ["trial", "scene", "seed"];
 /// The columns after the grid's.
-const TRAILING: [&str; 18] = [
+const TRAILING: [&str; 20] = [
     "method",
     "params",
     "segment",
@@ -72,13 +76,15 @@ const TRAILING: [&str; 18] = [
     "approach_speed_mm_s",
     "force_at_detection_n",
     "peak_force_n",
+    "localized_force_n",
+    "force_at_localization_n",
 ];
 
 /// The header of a rows file whose spec has the grid columns `grid_columns`: `trial, scene,
 /// seed`, the grid columns in order, then `method, params, segment, length_mm, touched,
 /// first_contact_s, true_disk, detected, detected_at_s, latency_s, false_alarm,
 /// localized_disk, error_disks, error_mm, monitored_motion_s, approach_speed_mm_s,
-/// force_at_detection_n, peak_force_n`.
+/// force_at_detection_n, peak_force_n, localized_force_n, force_at_localization_n`.
 pub fn header(grid_columns: &[&str]) -> Vec<String> {
     LEADING
         .iter()
@@ -119,6 +125,8 @@ pub fn record(row: &TrialRow) -> Vec<String> {
     cells.push(opt(row.approach_speed_mm_s));
     cells.push(opt(row.force_at_detection_n));
     cells.push(opt(row.peak_force_n));
+    cells.push(opt(row.localized_force_n));
+    cells.push(opt(row.force_at_localization_n));
     cells
 }
 
@@ -356,6 +364,8 @@ fn parse_row(rec: &csv::StringRecord, names: &[String], n_grid: usize) -> Result
         approach_speed_mm_s: c.opt(FLOAT)?,
         force_at_detection_n: c.opt(FLOAT)?,
         peak_force_n: c.opt(FLOAT)?,
+        localized_force_n: c.opt(FLOAT)?,
+        force_at_localization_n: c.opt(FLOAT)?,
     })
 }
 
@@ -384,6 +394,8 @@ pub(super) fn test_row(trial: usize, method: &str, params: &str) -> TrialRow {
         approach_speed_mm_s: None,
         force_at_detection_n: None,
         peak_force_n: None,
+        localized_force_n: None,
+        force_at_localization_n: None,
     }
 }
 
@@ -411,6 +423,8 @@ mod tests {
         a.approach_speed_mm_s = Some(19.999999999999996);
         a.force_at_detection_n = Some(0.1 + 0.7);
         a.peak_force_n = Some(1e-17);
+        a.localized_force_n = Some(0.3 - 0.1);
+        a.force_at_localization_n = Some(2.0 / 3.0);
         let mut b = test_row(1, "norm", "");
         b.grid = vec![Some("a\nb".into()), Some("1.5".into())];
         b.segment = 2;
@@ -437,6 +451,8 @@ mod tests {
                     .chain(r.approach_speed_mm_s)
                     .chain(r.force_at_detection_n)
                     .chain(r.peak_force_n)
+                    .chain(r.localized_force_n)
+                    .chain(r.force_at_localization_n)
                     .map(f64::to_bits)
                     .collect()
             })
@@ -460,13 +476,13 @@ mod tests {
     #[test]
     fn the_header_puts_the_grid_columns_between_seed_and_method() {
         let h = header(&GRID);
-        assert_eq!(h.len(), 3 + 2 + 18);
+        assert_eq!(h.len(), 3 + 2 + 20);
         assert_eq!(
             &h[..6],
             ["trial", "scene", "seed", "hit_disk", "speed", "method"]
         );
-        assert_eq!(h.last().unwrap(), "peak_force_n");
-        assert_eq!(header(&[]).len(), 21);
+        assert_eq!(h.last().unwrap(), "force_at_localization_n");
+        assert_eq!(header(&[]).len(), 23);
     }
 
     #[test]
@@ -586,7 +602,7 @@ mod tests {
         assert!(msg.contains("row 2:") && msg.contains("3 cells"), "{msg}");
 
         // A complete last line (with its line break) whose cell is bad is not a crash's cut.
-        let bad_last = text.replace(",0.3333333333333333,,,\n", ",0.3x,,,\n");
+        let bad_last = text.replace(",0.3333333333333333,,,,,\n", ",0.3x,,,,,\n");
         assert_ne!(bad_last, text);
         let (_d, path) = file_with(bad_last.as_bytes());
         let msg = read_rows(&path, &GRID).unwrap_err().to_string();

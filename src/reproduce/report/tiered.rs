@@ -7,7 +7,7 @@ use super::super::paper;
 use super::super::runs::{Runs, Variant};
 use super::super::tables::{self, OurTable, TableSummary};
 use super::figure_views::{detections, DetectionView};
-use super::view::TieredInputs;
+use super::view::{LocalizerLine, TieredInputs};
 use super::{fig11_stem, FigureSummary};
 use crate::control::ControllerConfig;
 use serde::Serialize;
@@ -62,6 +62,8 @@ pub struct TieredTable {
     /// The tiered runs' table and summary line.
     pub markdown: Option<String>,
     pub summary_line: Option<String>,
+    /// Every localizer on the same tiered trials.
+    pub localizers: Vec<LocalizerLine>,
 }
 
 /// The controller the tiered runs had (the first one's: `runs::with_tiered` gives every scene
@@ -122,6 +124,7 @@ pub fn view(
                 tiered: tiered.as_ref().map(|o| o.summary.clone()),
                 markdown: tiered.as_ref().map(tables::our_markdown),
                 summary_line: tiered.as_ref().map(|o| tables::summary_line(&o.summary)),
+                localizers: tiered.as_ref().map_or(Vec::new(), LocalizerLine::of),
             }
         })
         .collect();

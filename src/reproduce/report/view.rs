@@ -179,6 +179,27 @@ pub struct OurTableView {
     pub disks: usize,
     pub markdown: String,
     pub summary_line: String,
+    /// Every localizer on the same trials, each with its summary line.
+    pub localizers: Vec<LocalizerLine>,
+}
+
+/// One localizer's summary line under a table.
+#[derive(Debug, Clone, Serialize)]
+pub struct LocalizerLine {
+    pub label: String,
+    pub line: String,
+}
+
+impl LocalizerLine {
+    pub fn of(t: &OurTable) -> Vec<Self> {
+        t.localizers
+            .iter()
+            .map(|l| LocalizerLine {
+                label: l.label.clone(),
+                line: tables::summary_line(&l.summary),
+            })
+            .collect()
+    }
 }
 
 /// What the report is made of: the runs, what was read off them, and the options.
@@ -436,6 +457,7 @@ fn table_view(pt: &paper::PaperTable, mine: Option<&OurTable>, i: &Inputs) -> Ta
                 disks: t.disks,
                 markdown: tables::our_markdown(t),
                 summary_line: tables::summary_line(&t.summary),
+                localizers: LocalizerLine::of(t),
             }
         }),
         localize_prefix: runs::LOCALIZE_PREFIX,

@@ -18,8 +18,8 @@ use super::style::TIMELINE;
 use super::RerunError;
 use crate::robot::Robot;
 use ::rerun::blueprint::{
-    Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, TextLogView,
-    TimeSeriesView, Vertical,
+    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView,
+    TextLogView, TimeSeriesView, Vertical,
 };
 use ::rerun::external::re_log_types::{BlueprintActivationCommand, EntityPath};
 use ::rerun::external::re_sdk_types::blueprint::archetypes::{
@@ -127,6 +127,12 @@ pub fn send(
         TextLogView::new("events")
             .with_origin(EVENTS)
             .with_contents(["+ $origin/**", "- $origin/windows"])
+            .into(),
+    );
+    // A localizer's posterior over the disks (`beam`); empty for the paper's.
+    right.push(
+        BarChartView::new("localization: posterior over the disks d_1 … d_N")
+            .with_origin(layout::LOCALIZATION)
             .into(),
     );
     let world: ContainerLike = Spatial3DView::new("world").with_origin(WORLD).into();

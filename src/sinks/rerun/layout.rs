@@ -11,6 +11,11 @@ pub const BACKBONE: &str = "world/robot/backbone";
 pub const CONTACTS_TRUTH: &str = "world/contacts/truth";
 pub const ESTIMATE: &str = "world/contacts/estimate";
 pub const EVENTS: &str = "events";
+/// A localizer's posterior over segment k's disks d_1 … d_N, as a bar chart.
+pub fn posterior_path(k: usize) -> String {
+    format!("localization/seg{k}/posterior")
+}
+pub const LOCALIZATION: &str = "localization";
 /// Every detection-window start and reset (many, with noise); not in the default view.
 pub const WINDOW_EVENTS: &str = "events/windows";
 

@@ -202,17 +202,17 @@ impl Track {
                 segment,
                 localization,
             } => {
-                // A localization answers the detection, at its instant.
-                let t_s = self
-                    .last_detection_s
-                    .get(segment.wrapping_sub(1))
-                    .copied()
-                    .flatten()
-                    .unwrap_or(self.last_t_s);
+                // A localization answers the detection, at its instant, or when it was known.
+                let t_s = localization.available_s.unwrap_or_else(|| {
+                    self.last_detection_s
+                        .get(segment.wrapping_sub(1))
+                        .copied()
+                        .flatten()
+                        .unwrap_or(self.last_t_s)
+                });
                 let text = format!(
-                    "{label}: segment {segment}: localized at disk {} (σ = {:.1} mm)",
-                    localization.disk,
-                    localization.sigma_m * 1e3
+                    "{label}: segment {segment}: {}",
+                    super::pipeline::describe_localization(localization)
                 );
                 (events, t_s, "INFO", text)
             }

@@ -86,17 +86,24 @@ impl RerunSink {
                 segment,
                 localization,
             } => {
-                let t_s = self.last_detection_s;
+                let t_s = localization.available_s.unwrap_or(self.last_detection_s);
                 self.log_text(
                     layout::EVENTS,
                     t_s,
                     "WARN",
-                    format!(
-                        "segment {segment}: localized at disk {} (σ = {:.1} mm)",
-                        localization.disk,
-                        localization.sigma_m * 1e3
-                    ),
+                    format!("segment {segment}: {}", describe_localization(localization)),
                 );
+                if !localization.posterior.is_empty() {
+                    self.set_time(t_s);
+                    let r = self
+                        .rec
+                        .log(
+                            layout::posterior_path(*segment),
+                            &::rerun::BarChart::new(localization.posterior.clone()),
+                        )
+                        .map_err(RerunError::log);
+                    self.keep(r);
+                }
                 self.localized.push(Localized {
                     segment: *segment,
                     disk: localization.disk,
@@ -143,4 +150,26 @@ impl RerunSink {
         }
         Ok(())
     }
+}
+
+/// A localization for the event log: the disk and σ, and where the localizer gives them its
+/// probability, its posterior over d_1 … d_N and its force.
+pub(super) fn describe_localization(l: &crate::localize::Localization) -> String {
+    let mut text = format!(
+        "localized at disk {} (σ = {:.1} mm)",
+        l.disk,
+        l.sigma_m * 1e3
+    );
+    if let Some(p) = l.probability {
+        text += &format!(", probability {p:.2}");
+    }
+    if !l.posterior.is_empty() {
+        let cells: Vec<String> = l.posterior.iter().map(|p| format!("{p:.2}")).collect();
+        text += &format!(", posterior d_1 … d_N [{}]", cells.join(" "));
+    }
+    if let Some(f) = l.force_n {
+        let norm = f.iter().map(|x| x * x).sum::<f64>().sqrt();
+        text += &format!(", force {norm:.3} N");
+    }
+    text
 }

@@ -1,0 +1,196 @@
+//! One segment as an elastic beam bent by its actuation lines and, optionally, pushed by a point
+//! force at one disk (docs/methods.md "`beam`"): the model behind the `beam` localizer.
+//!
+//! The backbone between consecutive disks is a short arc of length h = L/N with a constant
+//! bending vector β_m (a rotation vector in the frame of the disk below the gap, no twist). A
+//! line at a fixed offset r_i in every disk changes length by −r_i·(Σ_m β_m × ẑ) (exact for
+//! arcs), so the lines, held at their commanded lengths, fix only the sum Σ_m β_m = B, the
+//! segment's total bending: B = (θ0 − θ_L)·Rz(−δ)ŷ for the commanded ψ, the same sum the
+//! actuation unit is calibrated on (docs/physics.md). How the sum is shared among the gaps is
+//! set by equilibrium. Cut the beam in gap m: the part beyond the cut feels the lines' moment,
+//! which is the same vector m_L in every gap's frame (the lines run parallel to the backbone at
+//! fixed offsets), the moment of the contact force F about the cut if the contact disk j lies
+//! beyond it (m ≤ j), and the gap's elastic moment −(EI/h)·β_m. So
+//!
+//!   β_m = (m_L + g_m)/k,  g_m = [R_mᵀ((p_c − c_m) × F)]_xy for m ≤ j, 0 beyond,  k = EI/h,
+//!
+//! with c_m, R_m the point and frame in the middle of gap m and p_c the contact point on disk j's
+//! rim. Summing over the gaps fixes m_L by the lines: β_m = B/N + (g_m − ḡ)/k, ḡ = Σ_m g_m / N.
+//! Without a force every gap bends B/N: the constant-curvature arc of eqs (4)–(5). The lever arms
+//! depend on the bent shape, so the shape is found by a fixed-point iteration from that arc.
+
+use super::Bend;
+use crate::math::{sinc, Iso3, Rot3, Vec3};
+use crate::robot::Segment;
+use nalgebra::{Translation3, UnitQuaternion, Vector2};
+
+/// A gap's rotation vector in the frame of the disk below it (x and y; no twist), rad.
+pub type GapRotation = Vector2<f64>;
+
+/// Iterations of the lever arms before the shape is taken as it is.
+const MAX_ITERATIONS: usize = 200;
+/// The largest change of any gap's bend, rad, below which the shape has converged.
+const TOLERANCE_RAD: f64 = 1e-13;
+/// Below this in-plane force, N, the contact point slides from the rim to the disk's centre, so
+/// that the model is smooth through F = 0 (the rim point's side is the force's direction).
+const RIM_FORCE_SCALE_N: f64 = 1e-3;
+
+/// A point force on one disk: the disk (1..=N) and the force on it, N, in the segment's base
+/// frame {B_k}. It acts on the disk's rim, on the side it pushes from (a rod or wall touching
+/// the disk's edge pushes it towards its centre).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointLoad {
+    pub disk: usize,
+    pub force_in_b: Vec3,
+}
+
+/// A segment's geometry and stiffness, as the beam model needs them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeamSegment {
+    /// Number of gaps N (= disks above the base).
+    pub gaps: usize,
+    /// Arc length of one gap, h = L/N, m.
+    pub pitch_m: f64,
+    /// Bending stiffness of one gap, k = EI/h, N·m/rad.
+    pub k_gap_n_m: f64,
+    /// The disks' radius, m: where on a disk a contact force acts.
+    pub disk_radius_m: f64,
+}
+
+/// The bent segment: every disk's pose in {B_k} (index 0 is {B_k} itself, N the end disk) and
+/// every gap's rotation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeamShape {
+    pub disks_in_b: Vec<Iso3>,
+    pub gap_rotations: Vec<GapRotation>,
+    /// Whether the lever arms' iteration converged (a force far beyond what the beam carries
+    /// in small steps may not).
+    pub converged: bool,
+}
+
+impl BeamSegment {
+    pub fn of(seg: &Segment) -> Self {
+        let pitch_m = seg.disk_pitch_m();
+        Self {
+            gaps: seg.disks,
+            pitch_m,
+            k_gap_n_m: seg.bending_stiffness_n_m2 / pitch_m,
+            disk_radius_m: seg.disk_radius_m,
+        }
+    }
+
+    /// The beam with its stiffness scaled by `factor` (what a model with a wrong EI uses).
+    pub fn with_stiffness_scaled(self, factor: f64) -> Self {
+        Self {
+            k_gap_n_m: self.k_gap_n_m * factor,
+            ..self
+        }
+    }
+
+    /// The segment's shape for total bending `bend` (the end disk's, [`Bend`]) and an optional
+    /// point load.
+    ///
+    /// # Examples
+    /// Without a load the shape is the constant-curvature arc:
+    /// ```
+    /// # use axode::robot::Robot;
+    /// use axode::kinematics::{end_disk_in_base, BeamSegment, Bend};
+    /// use axode::sample::Psi;
+    /// # let robot = Robot::load("scenes/robots/bajo2012.toml".as_ref()).unwrap();
+    /// let seg = &robot.segments[1];
+    /// let psi = Psi { theta_l: 1.0, delta: 0.4 };
+    /// let shape = BeamSegment::of(seg).shape(Bend::of_psi(psi), None);
+    /// let arc = end_disk_in_base(seg, psi);
+    /// let end = shape.disks_in_b.last().unwrap();
+    /// assert!((end.translation.vector - arc.translation.vector).norm() < 1e-12);
+    /// ```
+    pub fn shape(&self, bend: Bend, load: Option<&PointLoad>) -> BeamShape {
+        let n = self.gaps;
+        // The end disk's rotation vector is Θ·Rz(−δ)ŷ = (b_y, b_x, 0) (the Bend chart).
+        let even = GapRotation::new(bend.y, bend.x) / n as f64;
+        let mut bends = vec![even; n];
+        let Some(load) =
+            load.filter(|l| (1..=n).contains(&l.disk) && l.force_in_b != Vec3::zeros())
+        else {
+            return self.compose(bends, true);
+        };
+        let mut converged = false;
+        for _ in 0..MAX_ITERATIONS {
+            let (disks, mids) = self.frames(&bends);
+            let p_c = self.contact_point(&disks[load.disk], &load.force_in_b);
+            let g: Vec<GapRotation> = (1..=n)
+                .map(|m| {
+                    if m > load.disk {
+                        return GapRotation::zeros();
+                    }
+                    let (c_m, r_m) = (&mids[m - 1].translation.vector, &mids[m - 1].rotation);
+                    let local = r_m.inverse() * (p_c - c_m).cross(&load.force_in_b);
+                    GapRotation::new(local.x, local.y)
+                })
+                .collect();
+            let mean = g.iter().sum::<GapRotation>() / n as f64;
+            let next: Vec<GapRotation> = g
+                .iter()
+                .map(|g_m| even + (g_m - mean) / self.k_gap_n_m)
+                .collect();
+            let change = next
+                .iter()
+                .zip(&bends)
+                .map(|(a, b)| (a - b).amax())
+                .fold(0.0, f64::max);
+            bends = next;
+            if change < TOLERANCE_RAD {
+                converged = true;
+                break;
+            }
+        }
+        self.compose(bends, converged)
+    }
+
+    /// Where a force acts on a disk: its rim on the side it pushes from, sliding to the centre
+    /// as the in-plane force vanishes.
+    fn contact_point(&self, disk: &Iso3, force_in_b: &Vec3) -> Vec3 {
+        let local = disk.rotation.inverse() * force_in_b;
+        let in_plane = Vec3::new(local.x, local.y, 0.0);
+        let scale = (in_plane.norm_squared() + RIM_FORCE_SCALE_N * RIM_FORCE_SCALE_N).sqrt();
+        disk.transform_point(&(-self.disk_radius_m * in_plane / scale).into())
+            .coords
+    }
+
+    fn compose(&self, gap_rotations: Vec<GapRotation>, converged: bool) -> BeamShape {
+        let (disks_in_b, _) = self.frames(&gap_rotations);
+        BeamShape {
+            disks_in_b,
+            gap_rotations,
+            converged,
+        }
+    }
+
+    /// Every disk's pose and every gap's middle frame for the gaps' bends.
+    fn frames(&self, bends: &[GapRotation]) -> (Vec<Iso3>, Vec<Iso3>) {
+        let mut disks = Vec::with_capacity(bends.len() + 1);
+        let mut mids = Vec::with_capacity(bends.len());
+        let mut pose = Iso3::identity();
+        disks.push(pose);
+        for b in bends {
+            mids.push(pose * gap_arc(self.pitch_m / 2.0, &(b / 2.0)));
+            pose *= gap_arc(self.pitch_m, b);
+            disks.push(pose);
+        }
+        (disks, mids)
+    }
+}
+
+/// The end of an arc of length `length_m` whose frame turns by the rotation vector `bend` (in
+/// its start frame, no twist): it bends towards `bend` × ẑ.
+fn gap_arc(length_m: f64, bend: &GapRotation) -> Iso3 {
+    let axis = Vec3::new(bend.x, bend.y, 0.0);
+    let alpha = axis.norm();
+    // (1 − cos α)/α² = sinc²(α/2)/2, finite at α = 0.
+    let half = sinc(alpha / 2.0);
+    let p = length_m * (0.5 * half * half * axis.cross(&Vec3::z()) + sinc(alpha) * Vec3::z());
+    Iso3::from_parts(
+        Translation3::from(p),
+        UnitQuaternion::from_rotation_matrix(&Rot3::from_scaled_axis(axis)),
+    )
+}

@@ -1,0 +1,473 @@
+//! `beam`: a localizer that models the touched segment as an elastic beam pushed at one disk
+//! (docs/methods.md "`beam`", `kinematics::BeamSegment`), with a detector borrowed from another
+//! method (`kastner` by default).
+//!
+//! When a segment detects, every disk j of it is a hypothesis. For each tracker sample of the
+//! next `evidence_s`, each hypothesis fits the force on disk j and the total bending that put
+//! the sensed end disk where it is, relative to the sensed base (so the proximal segments move
+//! as their sensors say), and places disk j in the tracker frame with the fit's uncertainty. A
+//! contact holds its disk against the obstacle, which does not move: the hypothesis whose disk
+//! stays on one plane across the way it was moving is the likely one. Each hypothesis's log
+//! posterior falls by its fit cost and by its disk's stationarity cost (both halves of sums of
+//! squares, `kinematics::stationarity_cost`), scaled by the samples' correlation time; the
+//! answer is the most probable disk, its probability, the posterior, and the mean fitted force.
+
+use std::collections::VecDeque;
+
+use super::{Bound, BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params};
+use crate::detect::Detection;
+use crate::kinematics::{
+    contact_residual, disk_in_base, disk_in_world, point_force_fit, stationarity_cost, BeamSegment,
+    Bend, FitScales,
+};
+use crate::localize::Localization;
+use crate::math::{Iso3, Mat3, Rot3, Vec3};
+use crate::method::Localizer;
+use crate::pipeline::{PipelineError, SegmentSensors};
+use crate::robot::{Robot, Segment};
+use crate::sample::{Psi, Sample};
+use nalgebra::DVector;
+
+pub static BEAM: MethodInfo = MethodInfo {
+    name: "beam",
+    summary: "a detector's detections localized by an elastic-beam model of the segment pushed \
+              at each disk: the disk that stays still against the obstacle, a posterior over \
+              the disks and the fitted force",
+    params: PARAMS,
+    threshold: None,
+    needs_load_cells: true,
+    build,
+};
+
+const DETECTORS: &[&str] = &["kastner", "smd-cusum", "paper"];
+const FORCES: &[&str] = &["load-cells", "beam"];
+
+static PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "detector",
+        kind: ParamKind::Choice(DETECTORS),
+        default: "kastner",
+        help: "the method whose detections are localized (with its default parameters)",
+    },
+    ParamSpec {
+        name: "evidence_s",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "0.6",
+        help: "how long after a detection the posterior gathers samples before it answers, s",
+    },
+    ParamSpec {
+        name: "position_mm",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "0.2",
+        help: "scale of the end disk's sensed position relative to its base, mm",
+    },
+    ParamSpec {
+        name: "angle_deg",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "0.2",
+        help: "scale of the end disk's sensed tilt relative to its base, °",
+    },
+    ParamSpec {
+        name: "bend_deg",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "1",
+        help: "prior on the segment's total bending away from the commanded, °",
+    },
+    ParamSpec {
+        name: "force_n",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "1",
+        help: "prior on each component of the contact force, N",
+    },
+    ParamSpec {
+        name: "normal",
+        kind: ParamKind::Choice(&["commanded", "sensed-base"]),
+        default: "commanded",
+        help: "each disk's normal: its motion on the commanded robot, or on the segment's sensed \
+               base carrying its commanded arc",
+    },
+    ParamSpec {
+        name: "normal_span_s",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "0.5",
+        help: "the span before the detection the normals' motion is taken over, s",
+    },
+    ParamSpec {
+        name: "slack_mm",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "0.1",
+        help: "how far the touching disk may roll or sink across the obstacle's plane, mm",
+    },
+    ParamSpec {
+        name: "correlation_s",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "0.05",
+        help: "samples closer than this count as one piece of evidence, s",
+    },
+    ParamSpec {
+        name: "fit_weight",
+        kind: ParamKind::Float(Bound::NonNegative),
+        default: "0",
+        help: "weight of the fits' own cost in the posterior beside the disk's stationarity",
+    },
+    ParamSpec {
+        name: "reference_s",
+        kind: ParamKind::Float(Bound::NonNegative),
+        default: "0",
+        help: "how long before a detection the sensed end pose is taken as contact-free, to \
+               remove the trackers' slowly varying bias (0: not removed), s",
+    },
+    ParamSpec {
+        name: "force",
+        kind: ParamKind::Choice(FORCES),
+        default: "load-cells",
+        help: "the contact force reported: from the load cells through the statics (the beam's \
+               fit where none are mounted) or the beam's fit",
+    },
+    ParamSpec {
+        name: "stiffness_scale",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "1",
+        help: "the model's EI over the robot file's (to measure a wrong stiffness)",
+    },
+];
+
+fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
+    let detector_name = params.choice("detector").unwrap_or("kastner");
+    let detector = (MethodConfig::parse(detector_name)?.info.build)(ctx, &Params::default())?;
+    let mm = 1e-3;
+    let config = Config {
+        evidence_s: params.f64("evidence_s").unwrap_or(0.6),
+        scales: FitScales {
+            position_m: params.f64("position_mm").unwrap_or(0.2) * mm,
+            angle_rad: params.f64("angle_deg").unwrap_or(0.2).to_radians(),
+            bend_rad: params.f64("bend_deg").unwrap_or(1.0).to_radians(),
+            force_n: params.f64("force_n").unwrap_or(1.0),
+        },
+        slack_m: params.f64("slack_mm").unwrap_or(0.1) * mm,
+        correlation_s: params.f64("correlation_s").unwrap_or(0.05),
+        reference_s: params.f64("reference_s").unwrap_or(0.0),
+        fit_weight: params.f64("fit_weight").unwrap_or(0.0),
+        stiffness_scale: params.f64("stiffness_scale").unwrap_or(1.0),
+        force_from_load_cells: params.choice("force").unwrap_or("load-cells") == "load-cells",
+        normal_span_s: params.f64("normal_span_s").unwrap_or(0.5),
+        normal_from_sensed_base: params.choice("normal").unwrap_or("commanded") == "sensed-base",
+    };
+    Ok(Built {
+        detector: detector.detector,
+        localizer: Some(Box::new(BeamLocalizer::new(ctx.robot, config))),
+        pipeline: None,
+    })
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Config {
+    evidence_s: f64,
+    scales: FitScales,
+    slack_m: f64,
+    correlation_s: f64,
+    reference_s: f64,
+    fit_weight: f64,
+    stiffness_scale: f64,
+    force_from_load_cells: bool,
+    normal_span_s: f64,
+    normal_from_sensed_base: bool,
+}
+
+/// The beam localizer on every segment of a robot.
+pub struct BeamLocalizer {
+    config: Config,
+    robot: Robot,
+    channels: Vec<Channel>,
+}
+
+struct Channel {
+    sensors: SegmentSensors,
+    segment: Segment,
+    beam: BeamSegment,
+    /// (t, base pose, end disk in the base, commanded ψ) over the last [`NORMAL_SPAN_S`] and
+    /// the reference time.
+    recent: VecDeque<Recent>,
+    evidence: Option<Evidence>,
+}
+
+#[derive(Debug, Clone)]
+struct Recent {
+    t_s: f64,
+    base: Iso3,
+    end_in_b: Iso3,
+    psi: Psi,
+    /// Every segment's commanded ψ and the robot's base in the tracker frame.
+    psi_all: Vec<Psi>,
+    robot_base: Iso3,
+}
+
+/// What a detection's hypotheses have gathered so far.
+struct Evidence {
+    /// What the sensed end pose in {B_k} is multiplied by on the right to remove the trackers'
+    /// bias: the contact-free model's pose at the reference over the sensed one there.
+    bias_removal: Iso3,
+    started_s: f64,
+    /// Disk j's normal (index j − 1), in the tracker frame.
+    normals: Vec<Vec3>,
+    /// Per disk: fit cost so far, and (position, covariance) in the tracker frame per sample.
+    fit_cost: Vec<f64>,
+    positions: Vec<Vec<(Vec3, Mat3)>>,
+    /// Per disk, the newest sample's fitted force, N, in {B_k}.
+    forces_in_b: Vec<Vec3>,
+    /// The load cells' residual Q_C (eq 5) over the last `correlation_s`: (t, Q_C).
+    residuals: VecDeque<(f64, DVector<f64>)>,
+    /// {B_k} in the robot's base at the newest sample, from the trackers.
+    r_bk_in_b1: Rot3,
+    /// The newest sample's commanded ψ of every segment.
+    psi: Vec<Psi>,
+    samples: usize,
+    /// The newest gathered sample's time, and the newest sample's.
+    last_t_s: f64,
+    now_s: f64,
+}
+
+impl BeamLocalizer {
+    fn new(robot: &Robot, config: Config) -> Self {
+        let channels = (1..=robot.n_segments())
+            .map(|k| {
+                let segment = robot.segments[k - 1].clone();
+                Channel {
+                    sensors: SegmentSensors::of(robot, k),
+                    beam: BeamSegment::of(&segment).with_stiffness_scaled(config.stiffness_scale),
+                    segment,
+                    recent: VecDeque::new(),
+                    evidence: None,
+                }
+            })
+            .collect();
+        Self {
+            config,
+            robot: robot.clone(),
+            channels,
+        }
+    }
+}
+
+impl Channel {
+    /// Each disk's direction of motion on the free model over the last `span_s`, in the
+    /// tracker frame: the whole robot's commanded arcs on the sensed robot base, or the sensed
+    /// base of the segment carrying its commanded arc.
+    fn normals(
+        &self,
+        robot: &Robot,
+        k: usize,
+        span_s: f64,
+        sensed_base: bool,
+    ) -> Option<Vec<Vec3>> {
+        let now = self.recent.back()?;
+        let then = self.before(now.t_s - span_s)?;
+        let at = |r: &Recent, j: usize| {
+            let pose = if sensed_base {
+                r.base * disk_in_base(&self.segment, r.psi, j)
+            } else {
+                r.robot_base * disk_in_world(robot, &r.psi_all, k, j)
+            };
+            pose.translation.vector
+        };
+        Some(
+            (1..=self.segment.disks)
+                .map(|j| {
+                    (at(now, j) - at(then, j))
+                        .try_normalize(1e-12)
+                        .unwrap_or_else(Vec3::z)
+                })
+                .collect(),
+        )
+    }
+}
+
+impl Channel {
+    /// The newest kept sample at or before `t_s`, or the oldest kept.
+    fn before(&self, t_s: f64) -> Option<&Recent> {
+        self.recent
+            .iter()
+            .rev()
+            .find(|r| r.t_s <= t_s)
+            .or(self.recent.front())
+    }
+
+    /// The right factor that takes the sensed end pose at `reference_s` before `t_s` to the
+    /// contact-free beam's best fit there (identity without a reference).
+    fn bias_removal(&self, t_s: f64, reference_s: f64, scales: &FitScales) -> Iso3 {
+        if reference_s <= 0.0 {
+            return Iso3::identity();
+        }
+        let Some(r) = self.before(t_s - reference_s) else {
+            return Iso3::identity();
+        };
+        let free = self
+            .beam
+            .fit_point_load(&r.end_in_b, Bend::of_psi(r.psi), None, scales);
+        let model = self.beam.shape(free.bend, None).disks_in_b[self.segment.disks];
+        r.end_in_b.inverse() * model
+    }
+}
+
+impl Localizer for BeamLocalizer {
+    fn push(&mut self, sample: &Sample) -> Result<(), PipelineError> {
+        let config = self.config;
+        for (i, ch) in self.channels.iter_mut().enumerate() {
+            let (Some(base), Some(end)) =
+                (ch.sensors.base_pose(sample), ch.sensors.end_pose(sample))
+            else {
+                continue;
+            };
+            let psi = sample.psi[i];
+            let end_in_b = base.inverse() * end;
+            ch.recent.push_back(Recent {
+                t_s: sample.t_s,
+                base,
+                end_in_b,
+                psi,
+                psi_all: sample.psi.clone(),
+                robot_base: ch
+                    .sensors
+                    .robot_base_pose(sample)
+                    .unwrap_or(Iso3::identity()),
+            });
+            let keep_s = config.reference_s.max(config.normal_span_s) + 0.05;
+            while ch
+                .recent
+                .front()
+                .is_some_and(|r| r.t_s < sample.t_s - keep_s)
+            {
+                ch.recent.pop_front();
+            }
+            let Some(ev) = ch.evidence.as_mut() else {
+                continue;
+            };
+            ev.now_s = sample.t_s;
+            if sample.t_s > ev.started_s + config.evidence_s {
+                continue;
+            }
+            let end_in_b = end_in_b * ev.bias_removal;
+            let rot = base.rotation.to_rotation_matrix();
+            for j in 1..=ch.segment.disks {
+                let fit =
+                    ch.beam
+                        .fit_point_load(&end_in_b, Bend::of_psi(psi), Some(j), &config.scales);
+                ev.fit_cost[j - 1] += fit.cost;
+                let y = base * nalgebra::Point3::from(fit.disk_in_b);
+                ev.positions[j - 1].push((y.coords, rot * fit.disk_cov_in_b * rot.transpose()));
+                ev.forces_in_b[j - 1] = fit.force_in_b;
+            }
+            if config.force_from_load_cells {
+                for reading in &sample.load_cells {
+                    let q_c = contact_residual(&self.robot, &sample.psi, &reading.tension_n, &[]);
+                    ev.residuals.push_back((reading.t_s, q_c));
+                }
+                while ev
+                    .residuals
+                    .front()
+                    .is_some_and(|(t, _)| *t < sample.t_s - config.correlation_s)
+                {
+                    ev.residuals.pop_front();
+                }
+            }
+            if let Some(robot_base) = ch.sensors.robot_base_pose(sample) {
+                ev.r_bk_in_b1 = (robot_base.inverse() * base).rotation.to_rotation_matrix();
+            }
+            ev.psi.clone_from(&sample.psi);
+            ev.samples += 1;
+            ev.last_t_s = sample.t_s;
+        }
+        Ok(())
+    }
+
+    fn localize(
+        &mut self,
+        k: usize,
+        detection: &Detection,
+    ) -> Result<Option<Localization>, PipelineError> {
+        let Some(ch) = self.channels.get_mut(k.wrapping_sub(1)) else {
+            return Ok(None);
+        };
+        let normals = ch.normals(
+            &self.robot,
+            k,
+            self.config.normal_span_s,
+            self.config.normal_from_sensed_base,
+        );
+        let Some(normals) = normals else {
+            return Ok(None);
+        };
+        let n = ch.segment.disks;
+        let t_s = detection.detected_available_s;
+        let bias_removal = ch.bias_removal(t_s, self.config.reference_s, &self.config.scales);
+        ch.evidence = Some(Evidence {
+            bias_removal,
+            started_s: detection.detected_available_s,
+            normals,
+            fit_cost: vec![0.0; n],
+            positions: vec![Vec::new(); n],
+            forces_in_b: vec![Vec3::zeros(); n],
+            residuals: VecDeque::new(),
+            r_bk_in_b1: Rot3::identity(),
+            psi: Vec::new(),
+            samples: 0,
+            last_t_s: detection.detected_available_s,
+            now_s: detection.detected_available_s,
+        });
+        Ok(None)
+    }
+
+    fn poll(&mut self, k: usize) -> Result<Option<Localization>, PipelineError> {
+        let config = self.config;
+        let Some(ch) = self.channels.get_mut(k.wrapping_sub(1)) else {
+            return Ok(None);
+        };
+        let Some(ev) = ch.evidence.as_ref() else {
+            return Ok(None);
+        };
+        if ev.now_s < ev.started_s + config.evidence_s || ev.samples < 2 {
+            return Ok(None);
+        }
+        // Samples closer than the correlation time say the same thing: weigh each by dt/τ.
+        let span_s = (ev.last_t_s - ev.started_s).max(f64::EPSILON);
+        let per_sample = (span_s / ev.samples as f64 / config.correlation_s).min(1.0);
+        let log_post: Vec<f64> = (0..ch.segment.disks)
+            .map(|i| {
+                let cost = config.fit_weight * ev.fit_cost[i]
+                    + stationarity_cost(&ev.positions[i], &ev.normals[i], config.slack_m);
+                -cost * per_sample
+            })
+            .collect();
+        let best = (0..log_post.len())
+            .max_by(|a, b| log_post[*a].total_cmp(&log_post[*b]))
+            .expect("a segment has disks");
+        let top = log_post[best];
+        let weights: Vec<f64> = log_post.iter().map(|l| (l - top).exp()).collect();
+        let total: f64 = weights.iter().sum();
+        let posterior: Vec<f64> = weights.iter().map(|w| w / total).collect();
+        let disk = best + 1;
+        let force = match ev.residuals.len() {
+            0 => ev.forces_in_b[best],
+            n_readings => {
+                // The point force at the disk whose virtual work explains the lines' residual
+                // (`kinematics::point_force_fit`, in {B_1}), averaged over the last readings.
+                let mean = ev
+                    .residuals
+                    .iter()
+                    .fold(DVector::zeros(ev.residuals[0].1.len()), |acc, (_, q)| {
+                        acc + q
+                    })
+                    / n_readings as f64;
+                let (f_in_b1, _) = point_force_fit(&self.robot, &ev.psi, &mean, k, best + 1);
+                ev.r_bk_in_b1.inverse() * f_in_b1
+            }
+        };
+        ch.evidence = None;
+        Ok(Some(Localization {
+            probability: Some(posterior[best]),
+            force_n: Some([force.x, force.y, force.z]),
+            posterior,
+            ..Localization::at_disk(disk, ch.segment.sigma_of_disk_m(disk))
+        }))
+    }
+}

@@ -1,0 +1,188 @@
+//! The `beam` localizer's model and its use: the beam without a force is the
+//! constant-curvature arc (eqs 4–5); a small tip force bends it as the closed form of a beam
+//! whose total bending the lines hold (F·L³/12EI in the continuum limit); its compliance is
+//! symmetric (Maxwell–Betti); the fit recovers a force it was given; and, on a simulated rod, the
+//! method answers with a posterior within a disk of the touched one.
+
+use axode::kinematics::{disk_in_base, BeamSegment, Bend, FitScales, PointLoad};
+use axode::math::Vec3;
+use axode::method::MethodConfig;
+use axode::observe::NoObserver;
+use axode::robot::{Robot, Segment};
+use axode::run::run_methods;
+use axode::sample::Psi;
+use axode::scenario::Catalogue;
+use std::path::Path;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn robot() -> Robot {
+    Robot::load(Path::new(ROOT).join("scenes/robots/bajo2012.toml").as_ref()).unwrap()
+}
+
+fn load(disk: usize, f: Vec3) -> PointLoad {
+    PointLoad {
+        disk,
+        force_in_b: f,
+    }
+}
+
+#[test]
+fn without_a_force_every_disk_is_on_the_constant_curvature_arc() {
+    let robot = robot();
+    for seg in &robot.segments {
+        let beam = BeamSegment::of(seg);
+        for psi in [
+            Psi {
+                theta_l: 1.2,
+                delta: 0.0,
+            },
+            Psi {
+                theta_l: 0.9,
+                delta: -2.1,
+            },
+            Psi {
+                theta_l: 1.5,
+                delta: 1.0,
+            },
+        ] {
+            let shape = beam.shape(Bend::of_psi(psi), None);
+            for j in 0..=seg.disks {
+                let arc = disk_in_base(seg, psi, j);
+                let d = (shape.disks_in_b[j].translation.vector - arc.translation.vector).norm();
+                let a = shape.disks_in_b[j].rotation.angle_to(&arc.rotation);
+                assert!(
+                    d < 1e-12 && a < 1e-12,
+                    "disk {j} at {psi:?}: {d} m, {a} rad"
+                );
+            }
+        }
+    }
+}
+
+/// A straight segment of many gaps with a small lateral force at its end disk: with the total
+/// bending held, gap m turns by F(a_m − ā)/k (a_m its lever arm), and the tip moves by
+/// Σ a_m·β_m, which tends to F·L³/(12·EI) as the gaps shrink (a clamped–guided beam).
+#[test]
+fn a_small_tip_force_bends_it_as_a_beam_whose_total_bending_is_held() {
+    let mut seg: Segment = robot().segments[1].clone();
+    let f = 1e-5;
+    let tip = |seg: &Segment| {
+        let shape =
+            BeamSegment::of(seg).shape(Bend::default(), Some(&load(seg.disks, Vec3::x() * f)));
+        assert!(shape.converged);
+        shape.disks_in_b[seg.disks].translation.vector.x
+    };
+    // Discrete closed form.
+    let (l, n) = (seg.length_m, seg.disks);
+    let h = l / n as f64;
+    let k = seg.bending_stiffness_n_m2 / h;
+    let arms: Vec<f64> = (1..=n).map(|m| l - (m as f64 - 0.5) * h).collect();
+    let mean = arms.iter().sum::<f64>() / n as f64;
+    let closed: f64 = arms.iter().map(|a| a * f * (a - mean) / k).sum();
+    let got = tip(&seg);
+    assert!(
+        (got - closed).abs() < 1e-3 * closed.abs(),
+        "{got} vs {closed}"
+    );
+    // Continuum limit.
+    seg.disks = 400;
+    let beam_limit = f * l.powi(3) / (12.0 * seg.bending_stiffness_n_m2);
+    let got = tip(&seg);
+    assert!(
+        (got - beam_limit).abs() < 1e-3 * beam_limit,
+        "{got} vs {beam_limit}"
+    );
+}
+
+/// Small forces on a bent segment: the displacement of disk a along u under a force along v at
+/// disk b equals that of b along v under the same force along u at a (the compliance of an
+/// elastic structure is symmetric).
+#[test]
+fn its_compliance_is_symmetric() {
+    let robot = robot();
+    let seg = &robot.segments[2];
+    let beam = BeamSegment::of(seg);
+    let bend = Bend::of_psi(Psi {
+        theta_l: 0.9,
+        delta: 0.7,
+    });
+    let rest = beam.shape(bend, None);
+    let f = 1e-6;
+    let (u, v) = (
+        Vec3::new(1.0, 0.3, -0.2).normalize(),
+        Vec3::new(-0.4, 1.0, 0.5).normalize(),
+    );
+    for (a, b) in [(2, 5), (3, 6), (1, 4)] {
+        let moved = |at: usize, dir: &Vec3, watch: usize, along: &Vec3| {
+            let shape = beam.shape(bend, Some(&load(at, dir * f)));
+            (shape.disks_in_b[watch].translation.vector - rest.disks_in_b[watch].translation.vector)
+                .dot(along)
+        };
+        let ab = moved(b, &v, a, &u);
+        let ba = moved(a, &u, b, &v);
+        assert!(
+            (ab - ba).abs() < 0.02 * ab.abs().max(ba.abs()),
+            "disks {a},{b}: {ab} vs {ba}"
+        );
+    }
+}
+
+#[test]
+fn the_fit_recovers_a_force_it_was_given() {
+    let robot = robot();
+    let seg = &robot.segments[1];
+    let beam = BeamSegment::of(seg);
+    let commanded = Bend::of_psi(Psi {
+        theta_l: 1.1,
+        delta: 0.4,
+    });
+    let force = Vec3::new(0.02, -0.01, 0.0);
+    let truth = beam.shape(commanded, Some(&load(4, force)));
+    let scales = FitScales {
+        position_m: 1e-6,
+        angle_rad: 1e-5,
+        bend_rad: 1e-2,
+        force_n: 10.0,
+    };
+    let fit = beam.fit_point_load(&truth.disks_in_b[seg.disks], commanded, Some(4), &scales);
+    let lateral = |f: Vec3| Vec3::new(f.x, f.y, 0.0);
+    assert!(
+        (lateral(fit.force_in_b) - lateral(force)).norm() < 0.05 * force.norm(),
+        "{:?} vs {force:?}",
+        fit.force_in_b
+    );
+    let on_truth = (fit.disk_in_b - truth.disks_in_b[4].translation.vector).norm();
+    assert!(on_truth < 1e-4, "disk 4 {on_truth} m off");
+    assert!(fit.cost < 1.0, "cost {}", fit.cost);
+}
+
+#[test]
+fn on_a_rod_at_segment_3_it_answers_within_a_disk_with_a_posterior() {
+    let scene = Catalogue::Embedded.load("single-seg3").unwrap();
+    let t = run_methods(
+        &scene,
+        &[MethodConfig::parse("beam").unwrap()],
+        0,
+        1,
+        &mut NoObserver,
+    )
+    .unwrap();
+    let truth = t
+        .ground_truth
+        .iter()
+        .find(|g| g.segment == 3)
+        .expect("segment 3 touched");
+    let seg3 = &t.results.segments[2];
+    let loc = seg3.localization.as_ref().expect("segment 3 localized");
+    assert!(
+        loc.disk.abs_diff(truth.disk) <= 1,
+        "disk {} for {}",
+        loc.disk,
+        truth.disk
+    );
+    let total: f64 = loc.posterior.iter().sum();
+    assert!((total - 1.0).abs() < 1e-9 && loc.posterior.len() == 6);
+    assert_eq!(loc.probability, Some(loc.posterior[loc.disk - 1]));
+    assert!(loc.force_n.is_some());
+}
