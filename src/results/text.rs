@@ -90,9 +90,31 @@ impl Results {
     }
 }
 
-/// The candidates d_0 … d_N as two aligned rows, the minimum in brackets.
+/// The candidates d_0 … d_N as two aligned rows, the minimum in brackets (Algorithm 2's); or
+/// a posterior over d_1 … d_N, the answer in brackets, and the force (a localizer that keeps
+/// them); nothing for a localizer that gives neither.
 pub fn candidate_table(loc: &Localization) -> String {
     let mut head = String::from("  disk     ");
+    if loc.candidates.is_empty() {
+        if loc.posterior.is_empty() {
+            return String::new();
+        }
+        let mut row = String::from("  P        ");
+        for (i, p) in loc.posterior.iter().enumerate() {
+            let cell = if i + 1 == loc.disk {
+                format!("[{p:.2}]")
+            } else {
+                format!("{p:.2}")
+            };
+            let _ = write!(head, "{:>8}", format!("d{}", i + 1));
+            let _ = write!(row, "{cell:>8}");
+        }
+        let force = loc.force_n.map_or(String::new(), |f| {
+            let norm = f.iter().map(|x| x * x).sum::<f64>().sqrt();
+            format!("  force {norm:.3} N\n")
+        });
+        return format!("{head}\n{row}\n{force}");
+    }
     let mut row = String::from("  SMD [mm] ");
     for c in &loc.candidates {
         let cell = match c.score(loc.aggregate.unwrap_or_default()) {
@@ -104,4 +126,29 @@ pub fn candidate_table(loc: &Localization) -> String {
         let _ = write!(row, "{cell:>8}");
     }
     format!("{head}\n{row}\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_posterior_is_printed_with_its_answer_in_brackets_and_the_force() {
+        let loc = Localization {
+            posterior: vec![0.1, 0.7, 0.2],
+            probability: Some(0.7),
+            force_n: Some([0.3, 0.0, 0.4]),
+            ..Localization::at_disk(2, 0.01)
+        };
+        let text = candidate_table(&loc);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        assert!(lines[0].contains("d1") && lines[0].contains("d3"), "{text}");
+        assert!(
+            lines[1].contains("[0.70]") && lines[1].contains("0.10"),
+            "{text}"
+        );
+        assert!(lines[2].contains("force 0.500 N"), "{text}");
+        assert_eq!(candidate_table(&Localization::at_disk(2, 0.01)), "");
+    }
 }

@@ -129,12 +129,16 @@ pub fn send(
             .with_contents(["+ $origin/**", "- $origin/windows"])
             .into(),
     );
-    // A localizer's posterior over the disks (`beam`); empty for the paper's.
-    right.push(
-        BarChartView::new("localization: posterior over the disks d_1 … d_N")
-            .with_origin(layout::LOCALIZATION)
-            .into(),
-    );
+    // A localizer's posterior over each segment's disks (`beam`), side by side; empty for the
+    // paper's.
+    let posteriors: Vec<ContainerLike> = (1..=n)
+        .map(|k| {
+            BarChartView::new(format!("segment {k}: posterior over d_1 … d_N"))
+                .with_origin(layout::posterior_path(k))
+                .into()
+        })
+        .collect();
+    right.push(Horizontal::new(posteriors).into());
     let world: ContainerLike = Spatial3DView::new("world").with_origin(WORLD).into();
     let world_id = view_id(&world)?;
     let (root, legends) = if methods.is_empty() {

@@ -15,7 +15,6 @@ pub const EVENTS: &str = "events";
 pub fn posterior_path(k: usize) -> String {
     format!("localization/seg{k}/posterior")
 }
-pub const LOCALIZATION: &str = "localization";
 /// Every detection-window start and reset (many, with noise); not in the default view.
 pub const WINDOW_EVENTS: &str = "events/windows";
 
