@@ -196,7 +196,6 @@ struct Recent {
     t_s: f64,
     base: Iso3,
     end_in_b: Iso3,
-    psi: Psi,
     /// Every segment's commanded ψ and the robot's base in the tracker frame.
     psi_all: Vec<Psi>,
     robot_base: Iso3,
@@ -264,7 +263,7 @@ impl Channel {
         let then = self.before(now.t_s - span_s)?;
         let at = |r: &Recent, j: usize| {
             let pose = if sensed_base {
-                r.base * disk_in_base(&self.segment, r.psi, j)
+                r.base * disk_in_base(&self.segment, self.own_psi(r), j)
             } else {
                 r.robot_base * disk_in_world(robot, &r.psi_all, k, j)
             };
@@ -283,6 +282,11 @@ impl Channel {
 }
 
 impl Channel {
+    /// This segment's commanded ψ at a kept sample.
+    fn own_psi(&self, r: &Recent) -> Psi {
+        r.psi_all[self.sensors.segment - 1]
+    }
+
     /// The newest kept sample at or before `t_s`, or the oldest kept.
     fn before(&self, t_s: f64) -> Option<&Recent> {
         self.recent
@@ -301,9 +305,9 @@ impl Channel {
         let Some(r) = self.before(t_s - reference_s) else {
             return Iso3::identity();
         };
-        let free = self
-            .beam
-            .fit_point_load(&r.end_in_b, Bend::of_psi(r.psi), None, scales);
+        let free =
+            self.beam
+                .fit_point_load(&r.end_in_b, Bend::of_psi(self.own_psi(r)), None, scales);
         let model = self.beam.shape(free.bend, None).disks_in_b[self.segment.disks];
         r.end_in_b.inverse() * model
     }
@@ -324,7 +328,6 @@ impl Localizer for BeamLocalizer {
                 t_s: sample.t_s,
                 base,
                 end_in_b,
-                psi,
                 psi_all: sample.psi.clone(),
                 robot_base: ch
                     .sensors
