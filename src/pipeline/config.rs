@@ -1,6 +1,6 @@
 //! How the pipeline is run, beyond what the robot file fixes.
 
-use super::PipelineError;
+use super::{GuardConfig, PipelineError};
 use crate::estimate::EstimatorConfig;
 use crate::localize::{Aggregate, ContactAnchor};
 use crate::robot::Robot;
@@ -27,6 +27,9 @@ pub struct PipelineConfig {
     pub zeta_rad_s: Option<Vec<f64>>,
     /// Where Algorithm 2's candidates hold the contact frame: {B_k} (the paper) or {B_1}.
     pub contact_anchor: ContactAnchor,
+    /// The sensor guard's bounds in front of every method (a run sets the tracker's jitter).
+    #[serde(skip)]
+    pub guard: GuardConfig,
 }
 
 /// The default window of the twists Algorithm 2 scores, s (see
@@ -104,6 +107,7 @@ impl Default for PipelineConfig {
             epsilon_m: None,
             zeta_rad_s: None,
             contact_anchor: ContactAnchor::Base,
+            guard: GuardConfig::default(),
         }
     }
 }

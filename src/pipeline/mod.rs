@@ -8,6 +8,7 @@
 
 mod config;
 mod error;
+mod guard;
 mod paper_detector;
 mod paper_localizer;
 mod poses;
@@ -17,6 +18,7 @@ mod streaming;
 
 pub use config::{PipelineConfig, DEFAULT_LOCALIZATION_WINDOW_S};
 pub use error::PipelineError;
+pub use guard::{GuardConfig, SensorFault, SensorGuard};
 pub use paper_detector::PaperDetector;
 pub use paper_localizer::PaperLocalizer;
 pub use poses::{nearest_instant, CommandHistory, SegmentSensors};

@@ -1,6 +1,7 @@
 //! The streaming pipeline: one method's detector and localizer driven over a stream of samples,
 //! its events and per-segment outcomes out.
 
+use super::guard::{SensorFault, SensorGuard};
 use super::{PipelineConfig, PipelineError};
 use crate::detect::{Detection, DetectorStep};
 use crate::localize::Localization;
@@ -27,6 +28,14 @@ pub enum PipelineEvent {
         segment: usize,
         localization: Localization,
     },
+    /// The sensor guard found a fault: its sensors are masked from now on.
+    SensorFault {
+        fault: SensorFault,
+    },
+    /// A fault ended: its sensors are trusted again from this sample on.
+    SensorResumed {
+        fault: SensorFault,
+    },
 }
 
 /// One detector step with the commanded values it used: one row of a detector's score over
@@ -48,6 +57,8 @@ pub struct SegmentOutcome {
     pub localization: Option<Localization>,
     /// The detector's threshold on this segment, in its score's units.
     pub threshold: Option<f64>,
+    /// When a sensor fault kept the segment unwatched, s ([start, end] each).
+    pub unmonitored_s: Vec<[f64; 2]>,
 }
 
 /// One method run over a stream: its detector on every sample, its localizer told of every
@@ -61,6 +72,10 @@ pub struct Pipeline {
     /// Segments that detected and whose localizer has not answered yet: asked again after
     /// every sample ([`Localizer::poll`]).
     pending: Vec<bool>,
+    /// In front of the method: what it sees is the guard's masked sample.
+    guard: SensorGuard,
+    /// The last sample as the guard passed it on.
+    guarded: Option<Sample>,
 }
 
 impl Pipeline {
@@ -95,6 +110,8 @@ impl Pipeline {
             localizer: built.localizer,
             localizations: vec![None; robot.n_segments()],
             pending: vec![false; robot.n_segments()],
+            guard: SensorGuard::new(robot, base.guard),
+            guarded: None,
         })
     }
 
@@ -119,7 +136,19 @@ impl Pipeline {
                 expected: n,
             });
         }
-        let mut events = Vec::new();
+        let (guarded, changes) = self.guard.check(sample);
+        let mut events: Vec<PipelineEvent> = changes
+            .into_iter()
+            .map(|(i, opened)| {
+                let fault = self.guard.faults()[i].clone();
+                if opened {
+                    PipelineEvent::SensorFault { fault }
+                } else {
+                    PipelineEvent::SensorResumed { fault }
+                }
+            })
+            .collect();
+        let sample = &*self.guarded.insert(guarded);
         if let Some(loc) = &mut self.localizer {
             loc.push(sample)?;
             for slot in 0..n {
@@ -173,6 +202,7 @@ impl Pipeline {
     }
 
     pub fn outcomes(&self) -> Vec<SegmentOutcome> {
+        let end_s = self.guarded.as_ref().map_or(0.0, |s| s.t_s);
         (1..=self.localizations.len())
             .map(|k| SegmentOutcome {
                 segment: k,
@@ -180,8 +210,20 @@ impl Pipeline {
                 detection: self.detector.detection(k),
                 localization: self.localizations[k - 1].clone(),
                 threshold: self.detector.threshold(k),
+                unmonitored_s: self.guard.unmonitored(k, end_s),
             })
             .collect()
+    }
+
+    /// The sensor faults the guard found, in order.
+    pub fn sensor_faults(&self) -> &[SensorFault] {
+        self.guard.faults()
+    }
+
+    /// The last sample as the method saw it (faulty sensors masked): what a controller on the
+    /// same computer should read.
+    pub fn guarded(&self) -> Option<&Sample> {
+        self.guarded.as_ref()
     }
 
     /// The detector's estimates' look-ahead at sample period `dt_s`.

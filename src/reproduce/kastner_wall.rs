@@ -386,6 +386,8 @@ mod tests {
             peak_force_n: None,
             localized_force_n: None,
             force_at_localization_n: None,
+            unmonitored_s: 0.0,
+            contact_unmonitored: false,
         }
     }
 

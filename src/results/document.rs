@@ -2,7 +2,7 @@
 
 use crate::localize::Localization;
 use crate::method::MethodId;
-use crate::pipeline::{read_detection_order, Pipeline, PipelineConfig, Reading};
+use crate::pipeline::{read_detection_order, Pipeline, PipelineConfig, Reading, SensorFault};
 use serde::Serialize;
 
 /// One segment's row of the results document.
@@ -26,6 +26,9 @@ pub struct SegmentResult {
     /// The detector's threshold, in the score's units (the paper's ε_k, m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub epsilon_m: Option<f64>,
+    /// When a sensor fault kept the segment unwatched, s ([start, end] each).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub unmonitored_s: Vec<[f64; 2]>,
 }
 
 /// How the pipeline ran, so a result can be reproduced.
@@ -62,6 +65,9 @@ pub struct Results {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pipeline: Option<PipelineInfo>,
     pub source: SourceInfo,
+    /// The sensor faults the guard found (and masked) instead of contacts.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sensor_faults: Vec<SensorFault>,
 }
 
 impl Results {
@@ -84,6 +90,7 @@ impl Results {
                     .filter_map(|r| r.step.score)
                     .max_by(f64::total_cmp),
                 epsilon_m: o.threshold,
+                unmonitored_s: o.unmonitored_s.clone(),
             })
             .collect();
         let reading = read_detection_order(&outcomes);
@@ -99,6 +106,7 @@ impl Results {
             method: pipeline.method().clone(),
             pipeline: info,
             source,
+            sensor_faults: pipeline.sensor_faults().to_vec(),
         }
     }
 

@@ -97,6 +97,7 @@ mod tests {
                 dropouts: 0,
                 sample_period_s: 0.0,
             },
+            sensor_faults: Vec::new(),
         };
         TrialResult {
             scenario: "s".into(),
@@ -109,6 +110,7 @@ mod tests {
             controller: None,
             methods: Vec::new(),
             monitored_motion_s: Vec::new(),
+            injected_faults: Vec::new(),
             mu: Vec::new(),
             contacts: vec![(
                 0.5,

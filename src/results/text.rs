@@ -75,6 +75,18 @@ impl Results {
                     let _ = writeln!(out, "segment {}: no detection ({eps}, {peak})", s.segment);
                 }
             }
+            if !s.unmonitored_s.is_empty() {
+                let spans: Vec<String> = s
+                    .unmonitored_s
+                    .iter()
+                    .map(|[a, b]| format!("{a:.3}–{b:.3} s"))
+                    .collect();
+                let _ = writeln!(
+                    out,
+                    "  not monitored during {} (a sensor fault)",
+                    spans.join(", ")
+                );
+            }
             if let Some(loc) = &s.localization {
                 let _ = writeln!(
                     out,
@@ -84,6 +96,17 @@ impl Results {
                 );
                 out.push_str(&candidate_table(loc));
             }
+        }
+        for f in &self.sensor_faults {
+            let _ = writeln!(
+                out,
+                "sensor fault at {:.3} s (not a contact): {}; sensor(s) {:?} masked {}",
+                f.detected_s,
+                f.cause,
+                f.sensors,
+                f.resumed_s
+                    .map_or("to the end".to_string(), |r| format!("until {r:.3} s"))
+            );
         }
         let _ = writeln!(out, "reading: {}", self.reading.text);
         out

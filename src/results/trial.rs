@@ -72,6 +72,10 @@ pub struct TrialResult {
     /// was monitored and not yet touched, s: the exposure over which false alarms are counted.
     #[serde(skip)]
     pub monitored_motion_s: Vec<f64>,
+    /// The faults the scene injected into the tracker's samples (ground truth: the methods
+    /// never see it), as resolved for this trial.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub injected_faults: Vec<crate::sensors::InjectedFault>,
 }
 
 /// Per segment over trials: detections, and the spread of the detection instants and latencies

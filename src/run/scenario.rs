@@ -8,14 +8,17 @@ use crate::control::ControlLoop;
 use crate::math::Iso3;
 use crate::method::MethodConfig;
 use crate::observe::{NoObserver, RunObserver};
-use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SegmentSensors};
+use crate::pipeline::{GuardConfig, Pipeline, PipelineError, PipelineEvent, SegmentSensors};
 use crate::results::{
     contact_force_n, peak_contact_force_n, GroundTruth, Latency, MethodResults, Results,
     SourceInfo, TrialResult,
 };
 use crate::sample::{LoadCellReading, Psi, PsiDot, Sample};
 use crate::scenario::{Reaction, Scenario};
-use crate::sensors::{LoadCellSample, LoadCellSystem, SensorError, TrackerSample, TrackerSystem};
+use crate::sensors::{
+    FaultInjector, InjectedFault, LoadCellSample, LoadCellSystem, SensorError, TrackerSample,
+    TrackerSystem,
+};
 use crate::sim::{ContactTruth, Obstacle, ObstacleError, SimConfig, SimError, Simulator, Snapshot};
 use std::collections::VecDeque;
 
@@ -182,8 +185,17 @@ pub(super) fn run_trial(
         scenario: name.clone(),
         source,
     };
-    let mut pipelines =
-        build_pipelines(robot, plan.methods, &scenario.pipeline).map_err(pipe_err)?;
+    // The guard knows the tracker's datasheet jitter, as the robot's computer would.
+    let mut base = scenario.pipeline.clone();
+    base.guard = GuardConfig::for_tracker(preset.jitter_position_m, preset.jitter_rotation_rad);
+    let mut pipelines = build_pipelines(robot, plan.methods, &base).map_err(pipe_err)?;
+    let mounted: Vec<usize> = robot.sensors.iter().map(|m| m.id).collect();
+    let mut faults = FaultInjector::new(
+        &scenario.sensors.faults,
+        seed,
+        scenario.duration_s,
+        &mounted,
+    );
 
     let sensors: Vec<SegmentSensors> = (1..=robot.n_segments())
         .map(|k| SegmentSensors::of(robot, k))
@@ -209,7 +221,8 @@ pub(super) fn run_trial(
         snap.t_s = t;
         record_first_contacts(&sim, &snap, &recent, t0, &mut truth, observer);
         observer.physics_step(&snap);
-        for s in trackers.observe(&snap) {
+        for mut s in trackers.observe(&snap) {
+            faults.apply(&mut s);
             tally.contacts.push((s.t_s, snap.contacts.clone()));
             queue.push_back(s);
         }
@@ -244,8 +257,6 @@ pub(super) fn run_trial(
                 sensors: s.poses,
                 load_cells: readings,
             };
-            control.observe(&sample);
-            tally.count_motion(&sample, &sensors);
             for (i, pipeline) in pipelines.iter_mut().enumerate() {
                 let before: Vec<usize> = (1..=robot.n_segments())
                     .map(|k| pipeline.records(k).len())
@@ -268,9 +279,20 @@ pub(super) fn run_trial(
                     }
                 }
             }
+            // The controller and the exposure read what the first method saw: faulty sensors
+            // masked.
+            let seen = pipelines[0].guarded().unwrap_or(&sample);
+            control.observe(seen);
+            tally.count_motion(seen, &sensors);
         }
     }
-    Ok(trial_result(plan, &pipelines, truth, tally))
+    Ok(trial_result(
+        plan,
+        &pipelines,
+        truth,
+        tally,
+        faults.faults(),
+    ))
 }
 
 /// Steps over which a first contact's approach speed is measured (ending the step before it):
@@ -401,6 +423,7 @@ fn trial_result(
     pipelines: &[Pipeline],
     truth: Vec<Option<GroundTruth>>,
     tally: Tally,
+    injected: &[InjectedFault],
 ) -> TrialResult {
     let scenario = plan.scenario;
     let robot = &scenario.robot;
@@ -456,6 +479,7 @@ fn trial_result(
             .collect(),
         contacts: tally.contacts,
         monitored_motion_s,
+        injected_faults: injected.to_vec(),
     }
 }
 

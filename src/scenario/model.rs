@@ -6,7 +6,7 @@ use crate::control::ControllerConfig;
 use crate::pipeline::PipelineConfig;
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot};
-use crate::sensors::{LoadCellPreset, TrackerPreset};
+use crate::sensors::{FaultSpec, LoadCellPreset, TrackerPreset};
 use crate::sim::{Compliance, LineFriction, Obstacle, SimConfig};
 use crate::synth::{quintic_blend, QuinticTrajectory};
 
@@ -180,6 +180,8 @@ pub struct SensorSpec {
     /// `"none"`. Methods that do not read tensions are unaffected by them: their generators are
     /// their own.
     pub load_cells: Option<LoadCellPreset>,
+    /// Faults injected into the tracker's samples (`[[sensors.fault]]`), in the scene's order.
+    pub faults: Vec<FaultSpec>,
 }
 
 impl SensorSpec {
@@ -202,6 +204,7 @@ impl SensorSpec {
             add_mounts,
             tracker,
             load_cells: LoadCellPreset::named(DEFAULT_LOAD_CELL_PRESET),
+            faults: Vec::new(),
         })
     }
 }

@@ -199,6 +199,26 @@ pub(crate) struct RawSensors {
     /// A load-cell preset's name, or `"none"`.
     #[serde(default)]
     pub load_cells: Option<S<String>>,
+    /// `[[sensors.fault]]`: faults injected into the tracker's samples.
+    #[serde(default)]
+    pub fault: Option<S<Vec<S<RawFault>>>>,
+}
+
+/// One `[[sensors.fault]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawFault {
+    pub kind: S<String>,
+    #[serde(default)]
+    pub sensor: Option<S<i64>>,
+    #[serde(default)]
+    pub start_s: Option<S<f64>>,
+    #[serde(default)]
+    pub duration_s: Option<S<f64>>,
+    #[serde(default)]
+    pub magnitude_mm: Option<S<f64>>,
+    #[serde(default)]
+    pub magnitude_deg: Option<S<f64>>,
 }
 
 /// `[pipeline]`.

@@ -7,12 +7,14 @@
 
 mod distortion;
 mod error;
+mod faults;
 mod load_cell;
 mod preset;
 mod tracker;
 
 pub use distortion::{DistortionField, Workspace, DISTORTION_FEATURES};
 pub use error::SensorError;
+pub use faults::{fault_seed, FaultInjector, FaultKind, FaultSpec, InjectedFault};
 pub use load_cell::{LoadCellPreset, LoadCellSample, LoadCellSystem};
 pub use preset::{MetalSource, TrackerPreset};
 pub use tracker::{sensor_seed, TrackerSample, TrackerSystem};

@@ -468,5 +468,14 @@ fn row(
                     .or(delivered_s)
             })
             .map(|t| contact_force_n(contacts, t)),
+        unmonitored_s: s.unmonitored_s.iter().map(|[a, b]| b - a).sum(),
+        // Unwatched at any time from the contact to its detection (or the run's end): the
+        // fault may have delayed the detection or hidden the contact.
+        contact_unmonitored: g.is_some_and(|g| {
+            let until = s.detected_at_s.unwrap_or(f64::INFINITY);
+            s.unmonitored_s
+                .iter()
+                .any(|[a, b]| *a <= until && *b >= g.first_contact_s)
+        }),
     }
 }

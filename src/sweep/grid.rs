@@ -3,7 +3,7 @@
 
 use crate::control::{ControllerConfig, TieredGains};
 use crate::scenario::{ObstacleSpec, Scenario, SensorSpec, Trajectory};
-use crate::sensors::TrackerPreset;
+use crate::sensors::{FaultKind, FaultSpec, TrackerPreset};
 use crate::sim::{Compliance, LineFriction};
 
 use super::SweepError;
@@ -40,6 +40,9 @@ pub enum GridKey {
     /// `tip_payload_g`: a payload on the robot's last disk, g (the scene's `[physics]
     /// tip_payload_g`).
     TipPayloadG,
+    /// `fault`: a tracker fault of one class with everything else drawn (`"none"` keeps the
+    /// scene's own faults; any other replaces them).
+    Fault,
 }
 
 /// One value of a grid axis.
@@ -64,7 +67,7 @@ pub struct GridPoint(pub Vec<(GridKey, GridValue)>);
 
 impl GridKey {
     /// Every key, in the order columns are written.
-    pub const ALL: [GridKey; 13] = [
+    pub const ALL: [GridKey; 14] = [
         GridKey::HitSegment,
         GridKey::HitDisk,
         GridKey::HitAtS,
@@ -78,6 +81,7 @@ impl GridKey {
         GridKey::LineFriction,
         GridKey::Controller,
         GridKey::TipPayloadG,
+        GridKey::Fault,
     ];
 
     /// The key as a spec writes it (`hit_disk`).
@@ -96,6 +100,7 @@ impl GridKey {
             GridKey::LineFriction => "line_friction",
             GridKey::Controller => "controller",
             GridKey::TipPayloadG => "tip_payload_g",
+            GridKey::Fault => "fault",
         }
     }
 
@@ -118,7 +123,8 @@ impl GridKey {
             | GridKey::LoadCells
             | GridKey::LineFriction
             | GridKey::Controller
-            | GridKey::TipPayloadG => true,
+            | GridKey::TipPayloadG
+            | GridKey::Fault => true,
             GridKey::Friction | GridKey::Compliance => !scenario.obstacles.is_empty(),
         }
     }
@@ -138,6 +144,7 @@ impl GridKey {
             GridKey::LoadCells => ValueKind::LoadCells,
             GridKey::LineFriction => ValueKind::LineFriction,
             GridKey::Controller => ValueKind::Controller,
+            GridKey::Fault => ValueKind::Fault,
         }
     }
 
@@ -167,6 +174,8 @@ pub(super) enum ValueKind {
     LineFriction,
     /// A controller's kind, `open-loop` or `tiered` ([`GridValue::Text`]).
     Controller,
+    /// A tracker fault's class or `none` ([`GridValue::Text`]).
+    Fault,
 }
 
 impl ValueKind {
@@ -183,6 +192,7 @@ impl ValueKind {
             }
             ValueKind::LineFriction => "\"off\", \"robot\" or a Coulomb coefficient in [0, 1]",
             ValueKind::Controller => "\"open-loop\" or \"tiered\"",
+            ValueKind::Fault => "\"none\" or a fault class (dropout-burst, metal, jump, nan, out-of-range, non-unit)",
         }
     }
 }
@@ -272,6 +282,18 @@ pub(super) fn check_controller(name: &str) -> Result<String, String> {
         })
 }
 
+/// A fault class's name, or `none` (surrounding blanks ignored).
+pub(super) fn check_fault(name: &str) -> Result<String, String> {
+    let name = name.trim();
+    if name == "none" || FaultKind::parse(name).is_some() {
+        return Ok(name.to_owned());
+    }
+    Err(format!(
+        "unknown fault {name:?}: expected \"none\" or one of {}",
+        FaultKind::ALL.map(FaultKind::name).join(", ")
+    ))
+}
+
 /// The controllers a grid can choose.
 const CONTROLLER_KINDS: [&str; 2] = ["open-loop", "tiered"];
 
@@ -342,6 +364,7 @@ impl GridValue {
                 Err(_) => check_line_friction_name(text),
             },
             ValueKind::Controller => check_controller(text).map(GridValue::Text),
+            ValueKind::Fault => check_fault(text).map(GridValue::Text),
         }
     }
 }
@@ -448,6 +471,7 @@ impl GridPoint {
                     };
                     let name = check_preset(name).map_err(err)?;
                     let sensors = &s.sensors;
+                    let faults = sensors.faults.clone();
                     s.sensors = SensorSpec::resolve(
                         &name,
                         sensors.overrides,
@@ -455,6 +479,7 @@ impl GridPoint {
                         &s.robot,
                     )
                     .ok_or_else(|| err(format!("unknown tracker preset {name:?}")))?;
+                    s.sensors.faults = faults;
                 }
                 GridKey::LoadCells => {
                     let GridValue::Text(name) = value else {
@@ -495,6 +520,15 @@ impl GridPoint {
                 }
                 GridKey::TipPayloadG => {
                     s.physics.tip_payload_kg = Some(float(key, value).map_err(err)? * 1e-3);
+                }
+                GridKey::Fault => {
+                    let GridValue::Text(name) = value else {
+                        return Err(err(format!("must be {}", key.kind().expected())));
+                    };
+                    let name = check_fault(name).map_err(err)?;
+                    if let Some(kind) = FaultKind::parse(&name) {
+                        s.sensors.faults = vec![FaultSpec::drawn(kind)];
+                    }
                 }
                 GridKey::Controller => {
                     let GridValue::Text(name) = value else {

@@ -48,6 +48,12 @@ pub struct TrialRow {
     pub localized_force_n: Option<f64>,
     /// The robot's total contact normal force when that estimate was delivered, N.
     pub force_at_localization_n: Option<f64>,
+    /// Time a sensor fault kept the segment unwatched, s (the guard's masked intervals).
+    pub unmonitored_s: f64,
+    /// The segment was unwatched at some time between its first true contact and its
+    /// detection (or the run's end): a contact the fault may have delayed or hidden, reported
+    /// as such rather than silently missed.
+    pub contact_unmonitored: bool,
 }
 
 use std::path::Path;
@@ -57,7 +63,7 @@ use super::SweepError;
 /// The columns before the grid's.
 const LEADING: [&str; 3] = ["trial", "scene", "seed"];
 /// The columns after the grid's.
-const TRAILING: [&str; 20] = [
+const TRAILING: [&str; 22] = [
     "method",
     "params",
     "segment",
@@ -78,13 +84,16 @@ const TRAILING: [&str; 20] = [
     "peak_force_n",
     "localized_force_n",
     "force_at_localization_n",
+    "unmonitored_s",
+    "contact_unmonitored",
 ];
 
 /// The header of a rows file whose spec has the grid columns `grid_columns`: `trial, scene,
 /// seed`, the grid columns in order, then `method, params, segment, length_mm, touched,
 /// first_contact_s, true_disk, detected, detected_at_s, latency_s, false_alarm,
 /// localized_disk, error_disks, error_mm, monitored_motion_s, approach_speed_mm_s,
-/// force_at_detection_n, peak_force_n, localized_force_n, force_at_localization_n`.
+/// force_at_detection_n, peak_force_n, localized_force_n, force_at_localization_n,
+/// unmonitored_s, contact_unmonitored`.
 pub fn header(grid_columns: &[&str]) -> Vec<String> {
     LEADING
         .iter()
@@ -127,6 +136,8 @@ pub fn record(row: &TrialRow) -> Vec<String> {
     cells.push(opt(row.peak_force_n));
     cells.push(opt(row.localized_force_n));
     cells.push(opt(row.force_at_localization_n));
+    cells.push(row.unmonitored_s.to_string());
+    cells.push(row.contact_unmonitored.to_string());
     cells
 }
 
@@ -366,6 +377,8 @@ fn parse_row(rec: &csv::StringRecord, names: &[String], n_grid: usize) -> Result
         peak_force_n: c.opt(FLOAT)?,
         localized_force_n: c.opt(FLOAT)?,
         force_at_localization_n: c.opt(FLOAT)?,
+        unmonitored_s: c.parse(FLOAT)?,
+        contact_unmonitored: c.flag()?,
     })
 }
 
@@ -396,6 +409,8 @@ pub(super) fn test_row(trial: usize, method: &str, params: &str) -> TrialRow {
         peak_force_n: None,
         localized_force_n: None,
         force_at_localization_n: None,
+        unmonitored_s: 0.0,
+        contact_unmonitored: false,
     }
 }
 
@@ -425,6 +440,8 @@ mod tests {
         a.peak_force_n = Some(1e-17);
         a.localized_force_n = Some(0.3 - 0.1);
         a.force_at_localization_n = Some(2.0 / 3.0);
+        a.unmonitored_s = 0.1 + 0.2;
+        a.contact_unmonitored = true;
         let mut b = test_row(1, "norm", "");
         b.grid = vec![Some("a\nb".into()), Some("1.5".into())];
         b.segment = 2;
@@ -442,7 +459,7 @@ mod tests {
     fn bits(rows: &[TrialRow]) -> Vec<Vec<u64>> {
         rows.iter()
             .map(|r| {
-                [r.length_mm, r.monitored_motion_s]
+                [r.length_mm, r.monitored_motion_s, r.unmonitored_s]
                     .into_iter()
                     .chain(r.first_contact_s)
                     .chain(r.detected_at_s)
@@ -476,13 +493,13 @@ mod tests {
     #[test]
     fn the_header_puts_the_grid_columns_between_seed_and_method() {
         let h = header(&GRID);
-        assert_eq!(h.len(), 3 + 2 + 20);
+        assert_eq!(h.len(), 3 + 2 + 22);
         assert_eq!(
             &h[..6],
             ["trial", "scene", "seed", "hit_disk", "speed", "method"]
         );
-        assert_eq!(h.last().unwrap(), "force_at_localization_n");
-        assert_eq!(header(&[]).len(), 23);
+        assert_eq!(h.last().unwrap(), "contact_unmonitored");
+        assert_eq!(header(&[]).len(), 25);
     }
 
     #[test]

@@ -9,7 +9,7 @@ use toml::de::{DeArray, DeString, DeTable, DeValue};
 use toml::Spanned;
 
 use super::grid::{
-    check_compliance, check_controller, check_line_friction, check_line_friction_name,
+    check_compliance, check_controller, check_fault, check_line_friction, check_line_friction_name,
     check_load_cells, check_number, check_positive_int, check_preset, ValueKind,
 };
 use super::{GridAxis, GridKey, GridValue, SweepError};
@@ -581,6 +581,10 @@ impl Cx<'_> {
             ValueKind::Controller => {
                 let name = self.string(v, f, kind.expected())?;
                 check_controller(name).map(GridValue::Text).map_err(invalid)
+            }
+            ValueKind::Fault => {
+                let name = self.string(v, f, kind.expected())?;
+                check_fault(name).map(GridValue::Text).map_err(invalid)
             }
             ValueKind::Compliance => match v.get_ref() {
                 DeValue::String(s) if s == "rigid" => Ok(GridValue::Compliance(None)),

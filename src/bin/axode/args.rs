@@ -192,7 +192,8 @@ pub struct RunArgs {
     pub out: Option<PathBuf>,
     /// Change the scene as a sweep's grid would, KEY=VALUE (repeatable): hit_segment,
     /// hit_disk, hit_at_s, speed, preset, jitter_mm, jitter_deg, friction, compliance,
-    /// load_cells, line_friction, controller (open-loop | tiered), tip_payload_g.
+    /// load_cells, line_friction, controller (open-loop | tiered), tip_payload_g, fault (none |
+    /// dropout-burst | metal | jump | nan | out-of-range | non-unit).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     #[command(flatten)]

@@ -106,6 +106,7 @@ pub(super) fn pipeline(
         epsilon_m,
         zeta_rad_s: None,
         contact_anchor,
+        guard: Default::default(),
     })
 }
 

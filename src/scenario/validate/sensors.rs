@@ -4,12 +4,12 @@ use toml::Spanned;
 
 use crate::math::Iso3;
 use crate::robot::{Robot, SensorMount};
-use crate::sensors::{LoadCellPreset, TrackerPreset};
+use crate::sensors::{FaultKind, FaultSpec, LoadCellPreset, TrackerPreset};
 
 use super::ctx::{Ctx, MM};
 use crate::scenario::error::ScenarioError;
 use crate::scenario::model::{SensorOverrides, SensorSpec, DEFAULT_SENSOR_PRESET};
-use crate::scenario::schema::RawSensors;
+use crate::scenario::schema::{RawFault, RawSensors};
 use crate::text_pos::SpannedChecks;
 
 pub(super) fn sensors(
@@ -107,7 +107,91 @@ pub(super) fn sensors(
         spec.load_cells = load_cells(name.get_ref())
             .map_err(|message| cx.err(name.span(), "sensors.load_cells", message))?;
     }
+    if let Some(list) = &raw.fault {
+        for (i, f) in list.get_ref().iter().enumerate() {
+            spec.faults
+                .push(fault(cx, f.get_ref(), i + 1, robot, &spec.add_mounts)?);
+        }
+    }
     Ok(spec)
+}
+
+/// `[[sensors.fault]]` number `n` (from 1).
+fn fault(
+    cx: &Ctx<'_>,
+    raw: &RawFault,
+    n: usize,
+    robot: &Robot,
+    add_mounts: &[usize],
+) -> Result<FaultSpec, ScenarioError> {
+    let field = |key: &str| format!("sensors.fault[{n}].{key}");
+    let kind = FaultKind::parse(raw.kind.get_ref()).ok_or_else(|| {
+        cx.err(
+            raw.kind.span(),
+            &field("kind"),
+            format!(
+                "unknown fault {:?}: expected one of {:?}",
+                raw.kind.get_ref(),
+                FaultKind::ALL.map(FaultKind::name)
+            ),
+        )
+    })?;
+    let sensor = match &raw.sensor {
+        None => None,
+        Some(id) => {
+            let v = *id.get_ref();
+            let mounted = usize::try_from(v)
+                .is_ok_and(|u| robot.sensor(u).is_some() || add_mounts.contains(&u));
+            if !mounted {
+                return Err(cx.err(
+                    id.span(),
+                    &field("sensor"),
+                    format!("no sensor {v} is mounted (the robot file's or `add_mounts`)"),
+                ));
+            }
+            Some(v as usize)
+        }
+    };
+    let nonneg = |v: &Option<toml::Spanned<f64>>, key: &str| {
+        v.as_ref()
+            .map(|v| cx.non_negative(v, &field(key)))
+            .transpose()
+    };
+    let duration_s = raw
+        .duration_s
+        .as_ref()
+        .map(|v| cx.positive(v, &field("duration_s")))
+        .transpose()?;
+    if let (FaultKind::Jump, Some(d)) = (kind, &raw.duration_s) {
+        return Err(cx.err(
+            d.span(),
+            &field("duration_s"),
+            "a jump has no duration: the offset stays".into(),
+        ));
+    }
+    for (v, key) in [
+        (&raw.magnitude_mm, "magnitude_mm"),
+        (&raw.magnitude_deg, "magnitude_deg"),
+    ] {
+        if let (false, Some(v)) = (matches!(kind, FaultKind::Jump | FaultKind::Metal), v) {
+            return Err(cx.err(
+                v.span(),
+                &field(key),
+                format!(
+                    "only a jump or a metal fault has a size, not {}",
+                    kind.name()
+                ),
+            ));
+        }
+    }
+    Ok(FaultSpec {
+        kind,
+        sensor,
+        start_s: nonneg(&raw.start_s, "start_s")?,
+        duration_s,
+        magnitude_mm: nonneg(&raw.magnitude_mm, "magnitude_mm")?,
+        magnitude_deg: nonneg(&raw.magnitude_deg, "magnitude_deg")?,
+    })
 }
 
 /// The load cells `name` names: a preset, or none for `"none"`.

@@ -198,6 +198,21 @@ impl Track {
                 );
                 (events, t_s, "WARN", text)
             }
+            PipelineEvent::SensorFault { fault } => (
+                events,
+                fault.detected_s,
+                "ERROR",
+                format!(
+                    "{label}: SENSOR FAULT: {}",
+                    super::pipeline::describe_fault(fault)
+                ),
+            ),
+            PipelineEvent::SensorResumed { fault } => (
+                events,
+                fault.resumed_s.unwrap_or(fault.detected_s),
+                "INFO",
+                format!("{label}: sensor(s) {:?} trusted again", fault.sensors),
+            ),
             PipelineEvent::Localized {
                 segment,
                 localization,

@@ -82,6 +82,21 @@ impl RerunSink {
                     ),
                 );
             }
+            PipelineEvent::SensorFault { fault } => self.log_text(
+                layout::EVENTS,
+                fault.detected_s,
+                "ERROR",
+                format!("SENSOR FAULT (not a contact): {}", describe_fault(fault)),
+            ),
+            PipelineEvent::SensorResumed { fault } => self.log_text(
+                layout::EVENTS,
+                fault.resumed_s.unwrap_or(fault.detected_s),
+                "INFO",
+                format!(
+                    "sensor(s) {:?} trusted again: {}",
+                    fault.sensors, fault.cause
+                ),
+            ),
             PipelineEvent::Localized {
                 segment,
                 localization,
@@ -172,4 +187,12 @@ pub(super) fn describe_localization(l: &crate::localize::Localization) -> String
         text += &format!(", force {norm:.3} N");
     }
     text
+}
+
+/// One line on a sensor fault: its cause and what it masks.
+pub(super) fn describe_fault(fault: &crate::pipeline::SensorFault) -> String {
+    format!(
+        "{} (since {:.3} s); sensor(s) {:?} masked",
+        fault.cause, fault.since_s, fault.sensors
+    )
 }

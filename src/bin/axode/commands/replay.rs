@@ -40,13 +40,21 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
         log_file: Some(args.log.display().to_string()),
         dropouts: log.dropouts,
     };
-    let on_event = |event: &PipelineEvent| {
-        if let PipelineEvent::Detected { segment, detection } = event {
-            eprintln!(
-                "axode: segment {segment}: contact detected at {:.3} s",
-                detection.detected_available_s
-            );
-        }
+    let on_event = |event: &PipelineEvent| match event {
+        PipelineEvent::Detected { segment, detection } => eprintln!(
+            "axode: segment {segment}: contact detected at {:.3} s",
+            detection.detected_available_s
+        ),
+        PipelineEvent::SensorFault { fault } => eprintln!(
+            "axode: {:.3} s: sensor fault, not a contact: {}; sensor(s) {:?} masked",
+            fault.detected_s, fault.cause, fault.sensors
+        ),
+        PipelineEvent::SensorResumed { fault } => eprintln!(
+            "axode: {:.3} s: sensor(s) {:?} trusted again",
+            fault.resumed_s.unwrap_or(fault.detected_s),
+            fault.sensors
+        ),
+        _ => {}
     };
     let mut recorder = recording::open(&args.rerun, &format!("replay {}", args.log.display()))?;
     let mut no_viewer = NoObserver;

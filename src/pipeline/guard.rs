@@ -1,0 +1,767 @@
+//! The sensor guard: in front of every method, it tells a sensor fault from a contact on the
+//! samples alone, masks a faulty sensor (the methods see dropouts), reports the fault and when
+//! it ended, and says which intervals each segment was not monitored.
+//!
+//! A contact cannot do what a fault does (docs/methods.md, "Sensor faults"):
+//! - **invalid**: a pose with a non-finite value, a quaternion off the unit sphere, or a
+//!   position beyond any tracker's volume is not a measurement;
+//! - **motion**: a disk on an elastic backbone cannot leave the constant-velocity prediction
+//!   from its last two accepted poses by more than an acceleration bound allows (a contact
+//!   *stops* a disk: tens of mm/s lost over tens of ms, ≲ 2 m/s²), nor turn faster than a
+//!   rate bound, beyond the tracker's jitter;
+//! - **rigid**: the two sensors of one segment sit on one inextensible backbone, so the end
+//!   disk's position in the base disk's frame follows from its orientation (the arc of eqs
+//!   4–5 through the sensed ψ, [`psi_from_end_disk`]); a contact bends the segment away from
+//!   the arc by about a millimetre, a growing distortion moves one sensor's position without
+//!   its orientation. The residual is taken against its own value at the start (the static
+//!   distortion stays in it);
+//! - **silence**: no sample of a mounted sensor for [`GuardConfig::dropout_fault_s`].
+//!
+//! A fault ends once the sensor's samples are valid and mutually consistent (for a rigid
+//! fault, once the segment agrees with its arc again) for [`GuardConfig::resume_s`]. A sensor
+//! that jumped keeps its new offset: it is not re-registered, because a contact that slips
+//! along an obstacle under load moves a disk as suddenly (the `kastner-wall-*` scenes at half
+//! speed), and re-registering a real motion would corrupt every later sample. The methods
+//! read relative motion over windows shorter than the masked stretch, so an offset that stays
+//! is a change of the static distortion to them.
+
+use crate::kinematics::{end_disk_in_base, psi_from_end_disk};
+use crate::math::{Iso3, Vec3};
+use crate::robot::Robot;
+use crate::sample::Sample;
+
+use super::SegmentSensors;
+
+/// The guard's bounds. The noise figures are the tracker's datasheet jitter (what the robot's
+/// computer knows of its tracker), the others physical bounds on the robot's motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardConfig {
+    /// Per-axis standard deviation of the tracker's position jitter, m.
+    pub jitter_position_m: f64,
+    /// Per-axis standard deviation of its rotation jitter, rad.
+    pub jitter_rotation_rad: f64,
+    /// A disk's largest acceleration, m/s².
+    pub accel_max_m_s2: f64,
+    /// A disk's largest speed (used when only one earlier pose is known), m/s.
+    pub speed_max_m_s: f64,
+    /// A disk's largest angular rate, rad/s.
+    pub rate_max_rad_s: f64,
+    /// Positions farther than this from the tracker's origin are out of range, m.
+    pub range_m: f64,
+    /// A mounted sensor silent this long is at fault, s.
+    pub dropout_fault_s: f64,
+    /// Largest change of a segment's rigid residual, m.
+    pub rigid_tolerance_m: f64,
+    /// The robot's base does not move (no insertion or roll): its sensor must stay put.
+    pub base_fixed: bool,
+    /// Largest movement of the base sensor from where it started, m.
+    pub base_tolerance_m: f64,
+    /// A fault ends after this long of consistent samples, s.
+    pub resume_s: f64,
+}
+
+impl Default for GuardConfig {
+    /// The bounds for a trakSTAR-class tracker (0.1 mm, 0.05° jitter).
+    fn default() -> Self {
+        Self {
+            jitter_position_m: 0.1e-3,
+            jitter_rotation_rad: 0.05f64.to_radians(),
+            accel_max_m_s2: ACCEL_MAX_M_S2,
+            speed_max_m_s: 0.5,
+            rate_max_rad_s: 20.0,
+            range_m: 3.0,
+            dropout_fault_s: 0.1,
+            rigid_tolerance_m: RIGID_TOLERANCE_M,
+            base_fixed: true,
+            base_tolerance_m: BASE_TOLERANCE_M,
+            resume_s: RESUME_S,
+        }
+    }
+}
+
+/// Acceleration bound, m/s². A contact stopping a disk moving at 40 mm/s within 20 ms is
+/// 2 m/s²; the catalogue's runs stay below it (docs/methods.md, "Sensor faults").
+const ACCEL_MAX_M_S2: f64 = 10.0;
+
+/// Rigid-residual bound, m: above the 0.1–1.9 mm a point load moves a segment's disks off
+/// the arc (examples/pinned_beam.rs) and the change of the static distortion's difference
+/// between two sensors over a run, below what a metal object near the robot brings.
+const RIGID_TOLERANCE_M: f64 = 5e-3;
+
+/// Base-stillness bound, m: the catalogue's base sensors stay within 0.41 mm of where they
+/// started under trakSTAR jitter (1.22 mm under the 0.3 mm of `noisy-axode`, hence
+/// [`GuardConfig::for_tracker`]'s 8√3·σ for noisier trackers).
+const BASE_TOLERANCE_M: f64 = 1.5e-3;
+
+/// Steady time before a fault ends, s: longer than the longest fit window of the catalogue's
+/// methods (the default twist fit's 0.6 s), so that no fit spans the fault and a sensor that
+/// jumped comes back as a sensor with another static offset (0.25 s let the paper's fit
+/// straddle a 5 mm jump: 4 false detections in 102 segment-trials of `sweeps/faults.toml`).
+const RESUME_S: f64 = 0.75;
+
+/// Standard deviations of jitter a noise bound allows (per axis, so the norm's bound is this
+/// times √3 times the combination's gain).
+const K_SIGMA: f64 = 5.0;
+
+/// A segment's rigid reference is the mean residual of its first this many samples.
+const RIGID_REFERENCE_SAMPLES: usize = 8;
+
+/// Gaps longer than this leave nothing to predict from, s.
+const MAX_PREDICTION_GAP_S: f64 = 0.5;
+
+impl GuardConfig {
+    /// The defaults, with a tracker's jitter (a noisier tracker widens the base's bound).
+    pub fn for_tracker(jitter_position_m: f64, jitter_rotation_rad: f64) -> Self {
+        Self {
+            jitter_position_m,
+            jitter_rotation_rad,
+            base_tolerance_m: BASE_TOLERANCE_M.max(8.0 * 3f64.sqrt() * jitter_position_m),
+            ..Self::default()
+        }
+    }
+}
+
+/// One fault the guard found.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SensorFault {
+    /// The sensors masked for it.
+    pub sensors: Vec<usize>,
+    /// The segment whose two sensors disagreed (rigid faults).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub segment: Option<usize>,
+    /// The first sample it showed in, s.
+    pub since_s: f64,
+    /// When the guard said so, s.
+    pub detected_s: f64,
+    /// When the masked sensors were trusted again, s (`None`: not within the stream).
+    pub resumed_s: Option<f64>,
+    pub cause: String,
+}
+
+/// What the guard keeps of one sensor.
+#[derive(Debug, Clone)]
+struct Track {
+    /// Its last two accepted poses, oldest first (re-registered).
+    accepted: Vec<(f64, Iso3)>,
+    missing_since_s: Option<f64>,
+    /// The open fault (index into the guard's list) and its recovery.
+    fault: Option<usize>,
+    recovering: Vec<(f64, Iso3)>,
+    steady_since_s: Option<f64>,
+}
+
+impl Default for Track {
+    fn default() -> Self {
+        Self {
+            accepted: Vec::new(),
+            missing_since_s: None,
+            fault: None,
+            recovering: Vec::new(),
+            steady_since_s: None,
+        }
+    }
+}
+
+/// What the guard keeps of one segment's rigid check.
+#[derive(Debug, Clone, Default)]
+struct Rigid {
+    residuals: Vec<Vec3>,
+    reference: Option<Vec3>,
+    fault: Option<usize>,
+    steady_since_s: Option<f64>,
+}
+
+/// The guard of one stream.
+#[derive(Debug, Clone)]
+pub struct SensorGuard {
+    config: GuardConfig,
+    robot: Robot,
+    segments: Vec<SegmentSensors>,
+    mounted: Vec<bool>,
+    tracks: Vec<Track>,
+    rigid: Vec<Rigid>,
+    faults: Vec<SensorFault>,
+    last_t_s: Option<f64>,
+}
+
+impl SensorGuard {
+    pub fn new(robot: &Robot, config: GuardConfig) -> Self {
+        let slots = robot.n_segments() + 1;
+        let mounted = (0..slots).map(|id| robot.sensor(id).is_some()).collect();
+        Self {
+            config,
+            robot: robot.clone(),
+            segments: (1..=robot.n_segments())
+                .map(|k| SegmentSensors::of(robot, k))
+                .collect(),
+            mounted,
+            tracks: vec![Track::default(); slots],
+            // One per segment, and the base's.
+            rigid: vec![Rigid::default(); robot.n_segments() + 1],
+            faults: Vec::new(),
+            last_t_s: None,
+        }
+    }
+
+    /// Every fault so far, in the order found.
+    pub fn faults(&self) -> &[SensorFault] {
+        &self.faults
+    }
+
+    /// Checks `sample` (in time order): the sample the methods see (faulty sensors masked,
+    /// re-registered ones corrected) and the faults that opened (`true`) or closed (`false`)
+    /// on it, by index into [`Self::faults`].
+    pub fn check(&mut self, sample: &Sample) -> (Sample, Vec<(usize, bool)>) {
+        let t = sample.t_s;
+        let mut out = sample.clone();
+        let mut changes = Vec::new();
+        if !t.is_finite() || self.last_t_s.is_some_and(|last| t <= last) {
+            // No time to judge motion by: the methods decide what to do with it.
+            return (out, changes);
+        }
+        self.last_t_s = Some(t);
+        for id in 0..self.tracks.len().min(out.sensors.len()) {
+            if !self.mounted[id] {
+                continue;
+            }
+            out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], &mut changes);
+        }
+        for idx in 0..self.rigid.len() {
+            self.check_consistency(idx, &out, &mut changes);
+        }
+        for r in &self.rigid {
+            if let Some(i) = r.fault {
+                for &id in &self.faults[i].sensors {
+                    if let Some(s) = out.sensors.get_mut(id) {
+                        *s = None;
+                    }
+                }
+            }
+        }
+        (out, changes)
+    }
+
+    /// The intervals segment `k` was not monitored because of a fault, up to `end_s` for one
+    /// still open.
+    pub fn unmonitored(&self, k: usize, end_s: f64) -> Vec<[f64; 2]> {
+        let Some(seg) = self.segments.get(k.wrapping_sub(1)) else {
+            return Vec::new();
+        };
+        let ids: Vec<usize> = [seg.base, seg.end].iter().flatten().map(|m| m.0).collect();
+        let mut spans: Vec<[f64; 2]> = self
+            .faults
+            .iter()
+            .filter(|f| f.sensors.iter().any(|s| ids.contains(s)))
+            .map(|f| [f.since_s, f.resumed_s.unwrap_or(end_s).max(f.since_s)])
+            .collect();
+        spans.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let mut merged: Vec<[f64; 2]> = Vec::new();
+        for s in spans {
+            match merged.last_mut() {
+                Some(last) if s[0] <= last[1] => last[1] = last[1].max(s[1]),
+                _ => merged.push(s),
+            }
+        }
+        merged
+    }
+
+    fn open(&mut self, fault: SensorFault, changes: &mut Vec<(usize, bool)>) -> usize {
+        self.faults.push(fault);
+        let i = self.faults.len() - 1;
+        changes.push((i, true));
+        i
+    }
+
+    fn close(&mut self, i: usize, t_s: f64, changes: &mut Vec<(usize, bool)>) {
+        self.faults[i].resumed_s = Some(t_s);
+        changes.push((i, false));
+    }
+
+    fn check_sensor(
+        &mut self,
+        id: usize,
+        t: f64,
+        raw: Option<Iso3>,
+        changes: &mut Vec<(usize, bool)>,
+    ) -> Option<Iso3> {
+        let c = self.config;
+        let Some(raw) = raw else {
+            let track = &mut self.tracks[id];
+            let since = *track.missing_since_s.get_or_insert(t);
+            track.steady_since_s = None;
+            track.recovering.clear();
+            if track.fault.is_none() && t - since >= c.dropout_fault_s - 1e-9 {
+                let i = self.open(
+                    SensorFault {
+                        sensors: vec![id],
+                        segment: None,
+                        since_s: since,
+                        detected_s: t,
+                        resumed_s: None,
+                        cause: format!("sensor {id}: no samples for {:.3} s", t - since),
+                    },
+                    changes,
+                );
+                self.tracks[id].fault = Some(i);
+            }
+            return None;
+        };
+        self.tracks[id].missing_since_s = None;
+        if let Some(why) = invalid(&raw, c.range_m) {
+            let track = &mut self.tracks[id];
+            track.steady_since_s = None;
+            track.recovering.clear();
+            if track.fault.is_none() {
+                let i = self.open(
+                    SensorFault {
+                        sensors: vec![id],
+                        segment: None,
+                        since_s: t,
+                        detected_s: t,
+                        resumed_s: None,
+                        cause: format!("sensor {id}: {why}"),
+                    },
+                    changes,
+                );
+                self.tracks[id].fault = Some(i);
+            }
+            return None;
+        }
+        let pose = raw;
+        let track = &mut self.tracks[id];
+        let Some(i) = track.fault else {
+            return match breaks_motion(&c, &track.accepted, t, &pose) {
+                None => {
+                    push2(&mut track.accepted, (t, pose));
+                    Some(pose)
+                }
+                Some(why) => {
+                    let i = self.open(
+                        SensorFault {
+                            sensors: vec![id],
+                            segment: None,
+                            since_s: t,
+                            detected_s: t,
+                            resumed_s: None,
+                            cause: format!("sensor {id}: {why}"),
+                        },
+                        changes,
+                    );
+                    let track = &mut self.tracks[id];
+                    track.fault = Some(i);
+                    track.recovering = vec![(t, pose)];
+                    track.steady_since_s = None;
+                    None
+                }
+            };
+        };
+        // Trusted again after a steady stretch.
+        let steady = breaks_motion(&c, &track.recovering, t, &pose).is_none();
+        push2(&mut track.recovering, (t, pose));
+        if !steady || track.recovering.len() < 2 {
+            track.steady_since_s = None;
+            if track.recovering.len() == 2 {
+                track.steady_since_s = Some(t);
+            }
+            return None;
+        }
+        let since = *track.steady_since_s.get_or_insert(t);
+        if t - since >= c.resume_s - 1e-9 {
+            track.accepted = std::mem::take(&mut track.recovering);
+            track.fault = None;
+            track.steady_since_s = None;
+            self.close(i, t, changes);
+            return Some(pose);
+        }
+        None
+    }
+
+    /// Consistency check `idx` (segment `idx + 1`'s rigid distance, or the base's stillness
+    /// for the last) on the sample as masked so far. Either breaks under a distortion of the
+    /// field, which reaches every sensor near its source: all sensors are masked.
+    fn check_consistency(&mut self, idx: usize, out: &Sample, changes: &mut Vec<(usize, bool)>) {
+        let base = idx == self.segments.len();
+        let residual = if base {
+            self.base_position(out)
+        } else {
+            self.rigid_residual(&self.segments[idx], out)
+        };
+        let Some(residual) = residual else {
+            return;
+        };
+        let c = self.config;
+        let tolerance = if base {
+            c.base_tolerance_m
+        } else {
+            c.rigid_tolerance_m
+        };
+        let t = out.t_s;
+        let r = &mut self.rigid[idx];
+        let Some(reference) = r.reference else {
+            r.residuals.push(residual);
+            if r.residuals.len() >= RIGID_REFERENCE_SAMPLES {
+                let n = r.residuals.len() as f64;
+                r.reference = Some(r.residuals.iter().sum::<Vec3>() / n);
+                r.residuals = Vec::new();
+            }
+            return;
+        };
+        let change = (residual - reference).norm();
+        match r.fault {
+            None if change > tolerance => {
+                let cause = if base {
+                    format!(
+                        "the base sensor moved {:.2} mm on a fixed base (bound {:.2} mm): a \
+                         distorted field",
+                        change * 1e3,
+                        tolerance * 1e3
+                    )
+                } else {
+                    let k = idx + 1;
+                    format!(
+                        "segment {k}: its sensors are {:.2} mm off one inextensible backbone's \
+                         distance (bound {:.2} mm): a distorted field",
+                        change * 1e3,
+                        tolerance * 1e3
+                    )
+                };
+                let sensors = (0..self.mounted.len())
+                    .filter(|&i| self.mounted[i])
+                    .collect();
+                let i = self.open(
+                    SensorFault {
+                        sensors,
+                        segment: (!base).then_some(idx + 1),
+                        since_s: t,
+                        detected_s: t,
+                        resumed_s: None,
+                        cause,
+                    },
+                    changes,
+                );
+                self.rigid[idx].fault = Some(i);
+            }
+            Some(i) => {
+                if change > 0.5 * tolerance {
+                    r.steady_since_s = None;
+                    return;
+                }
+                let since = *r.steady_since_s.get_or_insert(t);
+                if t - since >= c.resume_s - 1e-9 {
+                    r.fault = None;
+                    r.steady_since_s = None;
+                    self.close(i, t, changes);
+                }
+            }
+            None => {}
+        }
+    }
+
+    /// The distance between the segment's two disks less the arc's chord through its sensed
+    /// orientation, m (as the x of a vector); `None` unless both disks were measured (segment
+    /// 1 without a base sensor takes the tracker frame).
+    fn rigid_residual(&self, seg: &SegmentSensors, sample: &Sample) -> Option<Vec3> {
+        seg.end?;
+        let (_, rel) = seg.relative(sample)?;
+        let sensed = psi_from_end_disk(&rel.r_g_in_b).or_delta(0.0);
+        let arc = end_disk_in_base(&self.robot.segments[seg.segment - 1], sensed);
+        let chord = rel.p_g_in_b.norm() - arc.translation.vector.norm();
+        Some(Vec3::new(chord, 0.0, 0.0))
+    }
+
+    /// The base sensor's position, when the base is fixed and the sensor measured.
+    fn base_position(&self, sample: &Sample) -> Option<Vec3> {
+        if !self.config.base_fixed || !self.mounted.first().copied().unwrap_or(false) {
+            return None;
+        }
+        sample
+            .sensors
+            .first()
+            .copied()
+            .flatten()
+            .map(|p| p.translation.vector)
+    }
+}
+
+/// Why a pose is not a measurement, if it is not.
+fn invalid(pose: &Iso3, range_m: f64) -> Option<String> {
+    let p = pose.translation.vector;
+    let q = pose.rotation.into_inner();
+    if !(p.iter().all(|x| x.is_finite()) && q.coords.iter().all(|x| x.is_finite())) {
+        return Some("a non-finite pose".into());
+    }
+    if (q.norm() - 1.0).abs() > 1e-6 {
+        return Some(format!(
+            "a quaternion of norm {:.6}, not a rotation",
+            q.norm()
+        ));
+    }
+    if p.norm() > range_m {
+        return Some(format!(
+            "a position {:.3} m from the tracker, beyond its range ({range_m} m)",
+            p.norm()
+        ));
+    }
+    None
+}
+
+/// The bound on a position's departure from the constant-velocity prediction `dt` after the
+/// last accepted pose, which came `dt1` after the one before it: the acceleration's reach
+/// plus the jitter of three positions combined with gains 1, 1 + ρ and ρ (ρ = dt / dt1).
+fn position_bound(c: &GuardConfig, dt: f64, dt1: f64) -> f64 {
+    let rho = dt / dt1;
+    let gain = (1.0 + (1.0 + rho).powi(2) + rho * rho).sqrt();
+    0.5 * c.accel_max_m_s2 * dt * (dt + dt1) + K_SIGMA * c.jitter_position_m * 3f64.sqrt() * gain
+}
+
+/// The bound on a rotation `dt` after the last accepted one.
+fn rotation_bound(c: &GuardConfig, dt: f64) -> f64 {
+    c.rate_max_rad_s * dt + K_SIGMA * c.jitter_rotation_rad * 6f64.sqrt()
+}
+
+/// Why `pose` at `t` cannot follow the accepted poses `track` (oldest first), if it cannot.
+fn breaks_motion(c: &GuardConfig, track: &[(f64, Iso3)], t: f64, pose: &Iso3) -> Option<String> {
+    let (t_last, last) = *track.last()?;
+    let dt = t - t_last;
+    if dt > MAX_PREDICTION_GAP_S || dt <= 0.0 {
+        return None;
+    }
+    let turned = last.rotation.angle_to(&pose.rotation);
+    if turned > rotation_bound(c, dt) {
+        return Some(format!(
+            "turned {:.2}° in {:.1} ms, beyond {:.1} rad/s",
+            turned.to_degrees(),
+            dt * 1e3,
+            c.rate_max_rad_s
+        ));
+    }
+    let p = pose.translation.vector;
+    let (miss, bound) = match track {
+        [(t0, first), _] if t_last - t0 <= MAX_PREDICTION_GAP_S => {
+            let dt1 = t_last - t0;
+            let v = (last.translation.vector - first.translation.vector) / dt1;
+            let predicted = last.translation.vector + v * dt;
+            ((p - predicted).norm(), position_bound(c, dt, dt1))
+        }
+        _ => (
+            (p - last.translation.vector).norm(),
+            c.speed_max_m_s * dt + K_SIGMA * c.jitter_position_m * 6f64.sqrt(),
+        ),
+    };
+    (miss > bound).then(|| {
+        format!(
+            "moved {:.2} mm off its course in {:.1} ms (bound {:.2} mm)",
+            miss * 1e3,
+            dt * 1e3,
+            bound * 1e3
+        )
+    })
+}
+
+/// Keeps the last two.
+fn push2(track: &mut Vec<(f64, Iso3)>, item: (f64, Iso3)) {
+    if track.len() == 2 {
+        track.remove(0);
+    }
+    track.push(item);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::end_disks_in_world;
+    use crate::math::THETA_0;
+    use crate::sample::{Psi, PsiDot};
+
+    const DT_S: f64 = 1.0 / 80.0;
+
+    fn robot() -> Robot {
+        Robot::load("scenes/robots/bajo2012.toml".as_ref()).unwrap()
+    }
+
+    /// The robot bending smoothly at 10°/s per segment, its sensors where the arcs put them.
+    fn sample(robot: &Robot, i: usize) -> Sample {
+        let t_s = i as f64 * DT_S;
+        let psi: Vec<Psi> = (0..robot.n_segments())
+            .map(|k| Psi {
+                theta_l: THETA_0 - (10.0 * t_s).to_radians(),
+                delta: 0.3 * k as f64,
+            })
+            .collect();
+        let ends = end_disks_in_world(robot, &psi);
+        let sensors = (0..=robot.n_segments())
+            .map(|id| {
+                let disk = if id == 0 {
+                    Iso3::identity()
+                } else {
+                    ends[id - 1]
+                };
+                robot.sensor(id).map(|m| disk * m.offset)
+            })
+            .collect();
+        Sample {
+            t_s,
+            psi_dot: vec![PsiDot::default(); psi.len()],
+            psi,
+            sensors,
+            load_cells: Vec::new(),
+        }
+    }
+
+    /// Runs `n` samples through a guard, `fault` changing each before it; the guard's faults
+    /// and, per sample, which sensors it masked.
+    fn run(n: usize, fault: impl Fn(usize, &mut Sample)) -> (Vec<SensorFault>, Vec<Vec<usize>>) {
+        let robot = robot();
+        let mut guard = SensorGuard::new(&robot, GuardConfig::default());
+        let mut masked = Vec::new();
+        for i in 0..n {
+            let mut s = sample(&robot, i);
+            fault(i, &mut s);
+            let (out, _) = guard.check(&s);
+            masked.push(
+                (0..out.sensors.len())
+                    .filter(|&id| s.sensors[id].is_some() && out.sensors[id].is_none())
+                    .collect(),
+            );
+            if out
+                .sensors
+                .iter()
+                .zip(&s.sensors)
+                .all(|(o, s)| o.is_some() == s.is_some())
+            {
+                assert_eq!(out, s, "an unmasked sample passes unchanged");
+            }
+        }
+        (guard.faults().to_vec(), masked)
+    }
+
+    #[test]
+    fn smooth_motion_raises_nothing() {
+        let (faults, masked) = run(400, |_, _| {});
+        assert!(faults.is_empty(), "{faults:?}");
+        assert!(masked.iter().all(Vec::is_empty));
+    }
+
+    #[test]
+    fn a_nan_stretch_is_masked_and_resumes_after_the_steady_time() {
+        let (faults, masked) = run(200, |i, s| {
+            if (80..90).contains(&i) {
+                s.sensors[2].as_mut().unwrap().translation.vector.x = f64::NAN;
+            }
+        });
+        assert_eq!(faults.len(), 1, "{faults:?}");
+        let f = &faults[0];
+        assert_eq!((f.sensors.as_slice(), f.since_s), (&[2][..], 80.0 * DT_S));
+        assert!(f.cause.contains("non-finite"), "{}", f.cause);
+        // Steady again from sample 90: two samples give a course, then RESUME_S.
+        let resumed = f.resumed_s.unwrap();
+        assert!(
+            (resumed - (91.0 * DT_S + RESUME_S)).abs() < 1e-9,
+            "{resumed}"
+        );
+        assert!(masked[85] == [2] && masked[140] == [2] && masked[170].is_empty());
+    }
+
+    #[test]
+    fn a_jump_is_a_motion_fault_and_its_offset_stays() {
+        let (faults, _) = run(300, |i, s| {
+            if i >= 100 {
+                s.sensors[3].as_mut().unwrap().translation.vector.y += 5e-3;
+            }
+        });
+        assert_eq!(faults.len(), 1, "{faults:?}");
+        assert_eq!(faults[0].since_s, 100.0 * DT_S);
+        assert!(
+            faults[0].cause.contains("off its course"),
+            "{}",
+            faults[0].cause
+        );
+        assert!(faults[0].resumed_s.is_some());
+    }
+
+    #[test]
+    fn a_silent_sensor_is_at_fault_from_its_first_missing_sample() {
+        let (faults, _) = run(200, |i, s| {
+            if (50..100).contains(&i) {
+                s.sensors[1] = None;
+            }
+        });
+        assert_eq!(faults.len(), 1, "{faults:?}");
+        assert_eq!(faults[0].since_s, 50.0 * DT_S);
+        assert_eq!(faults[0].detected_s, 58.0 * DT_S, "0.1 s of silence");
+        // A lone dropout is not a fault.
+        let (faults, _) = run(200, |i, s| {
+            if i % 7 == 0 {
+                s.sensors[1] = None;
+            }
+        });
+        assert!(faults.is_empty(), "{faults:?}");
+    }
+
+    #[test]
+    fn a_slowly_growing_distortion_breaks_the_backbone_and_masks_every_sensor() {
+        // One sensor drifts along its segment's chord at 5 mm/s: smooth enough for the motion
+        // check, not for one inextensible backbone.
+        let robot = robot();
+        let (faults, masked) = run(400, |i, s| {
+            let t = i as f64 * DT_S;
+            if t > 1.0 {
+                let chord = s.sensors[3].unwrap().translation.vector
+                    - s.sensors[2].unwrap().translation.vector;
+                s.sensors[3].as_mut().unwrap().translation.vector +=
+                    chord.normalize() * 5e-3 * (t - 1.0);
+            }
+        });
+        assert_eq!(faults.len(), 1, "{faults:?}");
+        let f = &faults[0];
+        assert_eq!(f.segment, Some(3));
+        assert!(
+            (f.since_s - 2.0).abs() < 0.05,
+            "5 mm after 1 s: {}",
+            f.since_s
+        );
+        assert_eq!(f.resumed_s, None);
+        let all: Vec<usize> = robot.sensors.iter().map(|m| m.id).collect();
+        assert_eq!(masked.last().unwrap(), &all);
+    }
+
+    #[test]
+    fn a_base_that_moves_is_a_distorted_field() {
+        let (faults, _) = run(300, |i, s| {
+            let t = i as f64 * DT_S;
+            if t > 1.0 {
+                s.sensors[0].as_mut().unwrap().translation.vector.x += 2e-3 * (t - 1.0);
+            }
+        });
+        assert_eq!(faults.len(), 1, "{faults:?}");
+        assert!(
+            faults[0].cause.contains("base sensor"),
+            "{}",
+            faults[0].cause
+        );
+        assert!(
+            (faults[0].since_s - 1.75).abs() < 0.05,
+            "{}",
+            faults[0].since_s
+        );
+    }
+
+    #[test]
+    fn unmonitored_intervals_merge_per_segment() {
+        let robot = robot();
+        let mut guard = SensorGuard::new(&robot, GuardConfig::default());
+        for i in 0..300 {
+            let mut s = sample(&robot, i);
+            if (50..60).contains(&i) || (55..70).contains(&i) {
+                s.sensors[2].as_mut().unwrap().translation.vector.z = f64::INFINITY;
+            }
+            guard.check(&s);
+        }
+        // Sensor 2 serves segments 2 (its end) and 3 (its base), not segment 1.
+        assert!(guard.unmonitored(1, 10.0).is_empty());
+        let u = guard.unmonitored(2, 10.0);
+        assert_eq!(u, guard.unmonitored(3, 10.0));
+        assert_eq!(u.len(), 1);
+        assert_eq!(u[0][0], 50.0 * DT_S);
+    }
+}
