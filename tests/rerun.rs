@@ -703,3 +703,136 @@ fn spawn_without_a_viewer_gives_the_install_hint_and_still_reports() {
     assert!(stderr.contains("pip install rerun-sdk==0.36.3"), "{stderr}");
     assert!(stdout.contains("segment 2: DETECTED"), "{stdout}");
 }
+
+/// A short scene (0.5 s of free motion after the 1.5 s pre-roll) written into `dir`.
+fn short_scene(dir: &Path) -> std::path::PathBuf {
+    let path = dir.join("short.toml");
+    let text = format!(
+        r#"description = "half a second of free motion"
+robot = "{ROBOT}"
+duration_s = 0.5
+seed = 1
+trials = 1
+reaction = "none"
+
+[trajectory]
+kind = "quintic"
+psi_start_deg = [72, 0, 72, 0, 72, 45]
+psi_end_deg = [45, 45, 45, -45, 45, 45]
+t_start_s = 0.0
+duration_s = 0.5
+"#
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `axode run` of the short scene with `extra` flags; its results and CSVs go to `dir`/`tag`.
+fn run_short(dir: &Path, tag: &str, extra: &[&str]) -> (std::process::Output, String) {
+    let scene = short_scene(dir);
+    let out_dir = dir.join(tag);
+    let json = dir.join(format!("{tag}.json"));
+    let out = axode_cmd()
+        .arg("run")
+        .arg(&scene)
+        .args(["--trials", "1", "--json"])
+        .arg(&json)
+        .arg("--out")
+        .arg(&out_dir)
+        .args(extra)
+        .output()
+        .unwrap();
+    let results = std::fs::read_to_string(&json).unwrap_or_default();
+    if out.status.success() {
+        for csv in ["short-trial0-mu.csv", "short-trial0-ground-truth.csv"] {
+            assert!(out_dir.join(csv).is_file(), "{csv} missing");
+        }
+    }
+    (out, results)
+}
+
+fn warnings(out: &std::process::Output) -> Vec<String> {
+    String::from_utf8_lossy(&out.stderr)
+        .lines()
+        .filter(|l| l.contains("warning"))
+        .map(str::to_owned)
+        .collect()
+}
+
+/// A port on this machine with nothing listening (bound, then released).
+fn free_port() -> u16 {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    listener.local_addr().unwrap().port()
+}
+
+#[test]
+fn connect_to_no_viewer_warns_once_and_the_run_and_its_results_go_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, expected) = run_short(dir.path(), "plain", &[]);
+    assert!(plain.status.success(), "{plain:?}");
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+    let start = std::time::Instant::now();
+    let (out, results) = run_short(dir.path(), "connect", &["--connect", &url]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let w = warnings(&out);
+    assert_eq!(w.len(), 1, "{stderr}");
+    assert!(
+        w[0].contains(&format!("no Rerun viewer at {url}")) && w[0].contains("goes on"),
+        "{stderr}"
+    );
+    assert_eq!(results, expected, "the results are the run's, whole");
+    assert!(
+        start.elapsed() < Duration::from_secs(60),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
+/// A "viewer" that accepts the connection, takes what comes for 0.3 s and closes it: the
+/// recording stops, the run and its results go on, and one warning says so.
+#[test]
+fn a_viewer_closed_mid_run_warns_once_and_the_run_and_its_results_go_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, expected) = run_short(dir.path(), "plain", &[]);
+    assert!(plain.status.success(), "{plain:?}");
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!(
+        "rerun+http://127.0.0.1:{}/proxy",
+        listener.local_addr().unwrap().port()
+    );
+    std::thread::spawn(move || {
+        use std::io::Read;
+        for stream in listener.incoming() {
+            let Ok(mut stream) = stream else { continue };
+            std::thread::spawn(move || {
+                stream
+                    .set_read_timeout(Some(Duration::from_millis(50)))
+                    .unwrap();
+                let start = std::time::Instant::now();
+                let mut buf = [0u8; 65536];
+                while start.elapsed() < Duration::from_millis(300) {
+                    if let Ok(0) = stream.read(&mut buf) {
+                        break;
+                    }
+                }
+            });
+        }
+    });
+    let start = std::time::Instant::now();
+    let (out, results) = run_short(dir.path(), "closed", &["--connect", &url]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let w = warnings(&out);
+    assert_eq!(w.len(), 1, "{stderr}");
+    assert!(
+        w[0].contains(&format!("the Rerun viewer at {url} went away")),
+        "{stderr}"
+    );
+    assert_eq!(results, expected, "the results are the run's, whole");
+    assert!(
+        start.elapsed() < Duration::from_secs(60),
+        "{:?}",
+        start.elapsed()
+    );
+}

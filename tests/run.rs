@@ -439,3 +439,59 @@ fn a_methods_own_latency_bound_catches_a_slower_configuration() {
         );
     }
 }
+
+/// A trial whose physics diverges stops with an error naming the scenario, the time on its
+/// clock, the disk and the cause, and `axode run` exits non-zero without writing results. A
+/// ball of 12 mm around segment 2's disk 4 of the straight robot holds that disk 13.75 mm
+/// deep, past its 8 mm bound, at the first step.
+#[test]
+fn a_diverging_trial_stops_axode_run_with_the_scenario_time_disk_and_cause() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("ball.toml");
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/robots/bajo2012.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            r#"description = "a ball around a disk of the straight robot"
+robot = "{robot}"
+duration_s = 0.5
+seed = 1
+trials = 1
+reaction = "none"
+
+[trajectory]
+kind = "quintic"
+psi_start_deg = [90, 0, 90, 0, 90, 0]
+psi_end_deg = [90, 0, 90, 0, 90, 0]
+t_start_s = 0.0
+duration_s = 0.5
+
+[[obstacle]]
+name = "ball"
+kind = "sphere"
+center_mm = [0, 0, 78.571]
+radius_mm = 12.0
+"#
+        ),
+    )
+    .unwrap();
+    let json = dir.path().join("r.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_axode"))
+        .arg("run")
+        .arg(&scene)
+        .args(["--trials", "1", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(
+        lines[0].starts_with("axode: error: scenario ball: t = 0.0100 s: segment 2 disk 4: ")
+            && lines[0].contains("diverged")
+            && lines[0].contains("penetrates obstacle ball"),
+        "{stderr}"
+    );
+    assert!(!json.exists());
+}

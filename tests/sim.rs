@@ -5,7 +5,10 @@ use axode::kinematics::end_disks_in_world;
 use axode::math::{Vec3, THETA_0};
 use axode::robot::{Drive, Robot};
 use axode::sample::Psi;
-use axode::sim::{gap_angles_rad, settle_shape, SimConfig, SimError, Simulator};
+use axode::sim::{
+    gap_angles_rad, settle_shape, Divergence, Obstacle, ObstacleShape, SimConfig, SimError,
+    Simulator,
+};
 
 fn robot(name: &str) -> Robot {
     let path = format!("{}/scenes/robots/{name}.toml", env!("CARGO_MANIFEST_DIR"));
@@ -196,15 +199,99 @@ fn an_unstable_step_stops_with_an_error_naming_time_and_body() {
         .unwrap();
     let err = sim.run_until(20.0).unwrap_err();
     let text = err.to_string();
+    let SimError::Diverged {
+        t_s, segment, disk, ..
+    } = err
+    else {
+        panic!("not a divergence: {text}");
+    };
+    assert!(t_s > 0.0 && t_s < 20.0 && (1..=3).contains(&segment) && disk >= 1);
     assert!(
-        matches!(
-            err,
-            SimError::Runaway { .. } | SimError::NonFinite { .. } | SimError::JointSeparated { .. }
-        ),
+        text.contains(&format!("t = {t_s:.4} s"))
+            && text.contains(&format!("segment {segment} disk {disk}"))
+            && text.contains("diverged"),
         "{text}"
     );
+}
+
+/// A chain twisted about its own axis keeps its disks' centres where they are: only their
+/// angular speed shows the runaway, against the bound of one radian per step (100 rad/s at the
+/// 10 ms default). The torque on the tip disk twists the whole chain through its twist
+/// springs; whichever disk turns fastest first is named.
+#[test]
+fn a_spinning_disk_is_caught_by_its_angular_speed() {
+    let robot = robot("bajo2012");
+    let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+    sim.set_actuation(false);
+    let tip = robot.segments[2].disks;
+    sim.apply_torque(3, tip, Vec3::new(0.0, 0.0, 1e3));
+    let err = sim.run_until(1.0).unwrap_err();
+    let text = err.to_string();
+    match err {
+        SimError::Diverged {
+            cause:
+                Divergence::AngularSpeed {
+                    rate_rad_s,
+                    bound_rad_s,
+                },
+            ..
+        } => {
+            assert!(rate_rad_s > bound_rad_s, "{text}");
+            assert!((bound_rad_s - 100.0).abs() < 1e-9, "{text}");
+        }
+        _ => panic!("{text}"),
+    }
+    assert!(text.contains("rad/s"), "{text}");
+}
+
+/// A disk inside an obstacle deeper than its own diameter is a contact the solver has lost:
+/// the step stops naming the disk and the obstacle. A ball of 12 mm around segment 2's disk 4
+/// holds that disk 13.75 mm deep (its radius and half the disk's height); its neighbours,
+/// 7.1 mm away, only 6.6 mm, within their 8 mm bound.
+#[test]
+fn a_disk_sunk_into_an_obstacle_stops_the_step_naming_disk_and_obstacle() {
+    let robot = robot("bajo2012");
+    let config = SimConfig {
+        // No push-out: the disk stays where the obstacle caught it.
+        contact_max_corrective_velocity: 1e-9,
+        ..SimConfig::default()
+    };
+    let mut sim = Simulator::new(&robot, config).unwrap();
+    let sigma = robot.segments[0].length_m + robot.segments[1].sigma_of_disk_m(4);
+    sim.add_obstacle(&Obstacle {
+        name: "ball".into(),
+        shape: ObstacleShape::Sphere {
+            center_m: Vec3::new(0.0, 0.0, sigma),
+            radius_m: 0.012,
+        },
+        friction: 0.0,
+        compliance: None,
+    })
+    .unwrap();
+    let err = sim.step().unwrap_err();
+    let text = err.to_string();
+    match err {
+        SimError::Diverged {
+            segment: 2,
+            disk: 4,
+            cause:
+                Divergence::Penetration {
+                    obstacle,
+                    depth_m,
+                    bound_m,
+                },
+            ..
+        } => {
+            assert_eq!(obstacle, "ball");
+            assert!(
+                depth_m > bound_m && (bound_m - 0.008).abs() < 1e-12,
+                "{text}"
+            );
+        }
+        _ => panic!("{text}"),
+    }
     assert!(
-        text.contains("t = ") && text.contains("segment") && text.contains("disk"),
+        text.contains("segment 2 disk 4") && text.contains("ball"),
         "{text}"
     );
 }

@@ -150,7 +150,9 @@ pub(super) fn run_trial(
     let config = scenario.physics.apply(SimConfig::default());
     let dt_s = config.dt_s;
     let mut sim = Simulator::new(robot, config).map_err(sim_err)?;
-    let t0 = preroll(&mut sim, scenario, dt_s).map_err(sim_err)?;
+    // A divergence is reported on the scenario's clock (negative: in the pre-roll).
+    let t0 = preroll(&mut sim, scenario, dt_s)
+        .map_err(|e| sim_err(e.on_clock_from(PREROLL_RAMP_S + PREROLL_HOLD_S)))?;
 
     for obstacle in obstacles {
         sim.add_obstacle(obstacle)
@@ -203,7 +205,7 @@ pub(super) fn run_trial(
     while t < until_s.min(scenario.duration_s) - 0.5 * dt_s {
         sim.set_command(&control.command(&command.at(t).0))
             .map_err(sim_err)?;
-        sim.step().map_err(sim_err)?;
+        sim.step().map_err(|e| sim_err(e.on_clock_from(t0)))?;
         t = sim.t_s() - t0;
         let mut snap = sim.snapshot();
         snap.t_s = t;

@@ -42,7 +42,8 @@ pub struct SimConfig {
     pub contact_frequency_hz: f64,
     /// How far ahead contacts are predicted (speculative contacts), m.
     pub contact_prediction_m: f64,
-    /// Speed above which a disk is taken as running away, m/s.
+    /// Speed above which a disk is taken as running away, m/s; with `dt_s` and each disk's
+    /// radius it also bounds the angular speed (docs/physics.md, "Divergence").
     pub max_speed_m_s: f64,
     /// Friction of the actuation lines where they slide through the disks' holes and the
     /// proximal segments' central tube (docs/physics.md, "Line friction"). Off by default: the

@@ -18,7 +18,7 @@ mod snapshot;
 pub use actuation::{calibrated_lengths_m, ActuatorPath};
 pub use config::{LineFriction, SimConfig};
 pub use contacts::ContactTruth;
-pub use error::SimError;
+pub use error::{Divergence, SimError};
 pub use obstacle::{Compliance, Obstacle, ObstacleError, ObstacleShape};
 pub use placement::{disk_support_point, hit_rod, hit_wall, rod_across_motion, wall_across_motion};
 pub use shape::{settle_shape, PoseOut, ShapeReport, ShapeSegment};

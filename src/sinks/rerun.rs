@@ -26,6 +26,7 @@ mod pipeline;
 mod series;
 mod shapes;
 mod style;
+mod viewer;
 mod world;
 
 pub use open::{open, Opened, RerunTarget, DEFAULT_CONNECT_URL, VIEWER_INSTALL_HINT};
@@ -116,6 +117,8 @@ pub struct RerunSink {
     /// The first logging error; reported by [`RerunSink::finish`] (observers cannot fail).
     error: Option<RerunError>,
     finished: bool,
+    /// The viewer streamed to, if any: it may go away without failing the recording.
+    viewer: Option<viewer::ViewerLink>,
 }
 
 impl RerunSink {
@@ -145,7 +148,15 @@ impl RerunSink {
             first_method: None,
             error: None,
             finished: false,
+            viewer: None,
         }
+    }
+
+    /// Why the viewer stopped getting the recording, if it did (not there after all, closed
+    /// mid-run, or not taking the rest at [`RerunSink::finish`]): one warning, not an error,
+    /// since the run and its results do not depend on it. Read after `finish`.
+    pub fn viewer_warning(&self) -> Option<String> {
+        self.viewer.as_ref()?.lost()
     }
 
     /// The stream this sink writes into.

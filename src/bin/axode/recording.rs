@@ -41,13 +41,18 @@ pub fn open(args: &RerunArgs, _name: &str) -> Result<Option<Recorder>> {
     Ok(None)
 }
 
-/// Flushes the recording (waiting for a viewer to take it) and says where it went.
+/// Flushes the recording (waiting for a viewer to take it) and says where it went. A viewer
+/// that went away is one warning: the run's results do not depend on it.
 #[cfg(feature = "rerun")]
 pub fn finish(recorder: Option<Recorder>, args: &RerunArgs) -> Result<()> {
     let Some(mut sink) = recorder else {
         return Ok(());
     };
-    sink.finish(std::time::Duration::from_secs(30))?;
+    let finished = sink.finish(std::time::Duration::from_secs(30));
+    if let Some(w) = sink.viewer_warning() {
+        eprintln!("axode: warning: {w}");
+    }
+    finished?;
     if let Some(path) = &args.save {
         println!(
             "Rerun recording written to {} (open it with `rerun {}`)",

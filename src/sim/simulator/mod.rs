@@ -6,7 +6,7 @@ use super::build::{build, Layout};
 use super::config::{LineFriction, SimConfig};
 use super::contacts::{touching, ContactTruth};
 use super::convert::{to_glam_vec, to_na_iso, to_na_vec};
-use super::error::SimError;
+use super::error::{Divergence, SimError};
 use super::line_friction::{FrictionLine, LineCoefficients};
 use super::obstacle::{Obstacle, ObstacleError, SoftCarrier};
 use super::snapshot::{ActuatorState, Snapshot};
@@ -51,8 +51,27 @@ pub struct Simulator {
     first_contact_s: Vec<Option<f64>>,
     /// Persistent external torques on global disks, N·m (world frame).
     torques: Vec<(usize, Vec3)>,
+    /// Each global disk's divergence bounds: angular speed (rad/s) and contact penetration
+    /// (m), from its size and the step (see the constants below).
+    max_rate_rad_s: Vec<f64>,
+    max_penetration_m: Vec<f64>,
     t_s: f64,
 }
+
+/// A joint whose two halves drift apart by more than this has left the multibody's
+/// constraint, m (a reduced-coordinate joint holds them together to rounding).
+const MAX_JOINT_SEPARATION_M: f64 = 1e-6;
+
+/// The most a disk may turn in one step, rad: an integrator that turns a body by more than a
+/// radian per step no longer follows its rotation (docs/physics.md, "Divergence").
+const MAX_TURN_PER_STEP_RAD: f64 = 1.0;
+
+/// The deepest a disk may sink into an obstacle, in disk diameters: at that depth no part of
+/// the disk is outside, whichever way it touches, and the contact has no outside left to push
+/// it back to. The contact tests accept 0.05 mm; the shipped scenes reach 2.8 mm (Kastner's
+/// wall, X+, at speed 2.5: the servo keeps pushing the tip disk into the wall), 0.35 of a
+/// bajo2012 disk's 8 mm (docs/physics.md, "Divergence").
+const MAX_PENETRATION_OF_DIAMETER: f64 = 1.0;
 
 impl Simulator {
     /// The robot straight, its actuators holding the straight lengths.
@@ -91,6 +110,20 @@ impl Simulator {
             .iter()
             .map(|p| FrictionLine::new(p, line_coefficients(robot, &config, p.segment)))
             .collect();
+        // No point of a disk moves faster than the speed bound (its rim: ω·r), and no disk
+        // turns more than MAX_TURN_PER_STEP_RAD per step.
+        let max_rate_rad_s = built
+            .layout
+            .radius_m
+            .iter()
+            .map(|r| (config.max_speed_m_s / r).min(MAX_TURN_PER_STEP_RAD / config.dt_s))
+            .collect();
+        let max_penetration_m = built
+            .layout
+            .radius_m
+            .iter()
+            .map(|r| MAX_PENETRATION_OF_DIAMETER * 2.0 * r)
+            .collect();
         Ok(Self {
             robot: robot.clone(),
             config,
@@ -115,6 +148,8 @@ impl Simulator {
             soft: Vec::new(),
             first_contact_s: vec![None; robot.n_segments()],
             torques: Vec::new(),
+            max_rate_rad_s,
+            max_penetration_m,
             t_s: 0.0,
         })
     }
@@ -233,7 +268,9 @@ impl Simulator {
         self.t_s += self.config.dt_s;
         self.check_health()?;
         if !self.obstacles.is_empty() {
-            for c in self.contacts() {
+            let contacts = self.contacts();
+            self.check_penetration(&contacts)?;
+            for c in contacts {
                 let first = &mut self.first_contact_s[c.segment - 1];
                 if first.is_none() {
                     *first = Some(self.t_s);
@@ -279,41 +316,80 @@ impl Simulator {
         }
     }
 
+    /// Every disk after a step: a finite pose, a speed and an angular speed within their
+    /// bounds, its joint closed. O(disks), with no allocation beyond the poses; the first
+    /// disk that fails names the step's divergence.
     fn check_health(&self) -> Result<(), SimError> {
         let poses = self.poses();
-        for g in 1..self.bodies.len() {
+        let diverged = |g: usize, cause: Divergence| {
             let (segment, disk) = self.layout.owner[g];
+            Err(SimError::Diverged {
+                t_s: self.t_s,
+                segment,
+                disk,
+                cause,
+            })
+        };
+        for g in 1..self.bodies.len() {
             let body = &self.world.bodies[self.bodies[g]];
             let pose = &poses[g];
             if !pose.translation.vector.iter().all(|x| x.is_finite())
                 || !pose.rotation.coords.iter().all(|x| x.is_finite())
             {
-                return Err(SimError::NonFinite {
-                    t_s: self.t_s,
-                    segment,
-                    disk,
-                    quantity: "pose",
-                });
+                return diverged(g, Divergence::NonFinite { quantity: "pose" });
             }
             let speed = to_na_vec(body.linvel()).norm();
             if !speed.is_finite() || speed > self.config.max_speed_m_s {
-                return Err(SimError::Runaway {
-                    t_s: self.t_s,
-                    segment,
-                    disk,
-                    speed_m_s: speed,
-                });
+                return diverged(
+                    g,
+                    Divergence::Speed {
+                        speed_m_s: speed,
+                        bound_m_s: self.config.max_speed_m_s,
+                    },
+                );
+            }
+            let rate = to_na_vec(body.angvel()).norm();
+            if !rate.is_finite() || rate > self.max_rate_rad_s[g] {
+                return diverged(
+                    g,
+                    Divergence::AngularSpeed {
+                        rate_rad_s: rate,
+                        bound_rad_s: self.max_rate_rad_s[g],
+                    },
+                );
             }
             let half = 0.5 * self.layout.pitch_m[g];
             let below = poses[g - 1] * nalgebra::Point3::new(0.0, 0.0, half);
             let above = pose * nalgebra::Point3::new(0.0, 0.0, -half);
             let separation = (below - above).norm();
-            if separation > 1e-6 {
-                return Err(SimError::JointSeparated {
+            if separation > MAX_JOINT_SEPARATION_M {
+                return diverged(
+                    g,
+                    Divergence::JointSeparated {
+                        separation_m: separation,
+                        bound_m: MAX_JOINT_SEPARATION_M,
+                    },
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Every touching contact within its disk's penetration bound (O(contacts)).
+    fn check_penetration(&self, contacts: &[ContactTruth]) -> Result<(), SimError> {
+        for c in contacts {
+            let bound_m = self.max_penetration_m[self.layout.global(c.segment, c.disk)];
+            let depth_m = -c.distance_m;
+            if depth_m.is_nan() || depth_m > bound_m {
+                return Err(SimError::Diverged {
                     t_s: self.t_s,
-                    segment,
-                    disk,
-                    separation_m: separation,
+                    segment: c.segment,
+                    disk: c.disk,
+                    cause: Divergence::Penetration {
+                        obstacle: c.obstacle.clone(),
+                        depth_m,
+                        bound_m,
+                    },
                 });
             }
         }

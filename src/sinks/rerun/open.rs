@@ -1,9 +1,13 @@
 //! A recording stream from the command line's wishes: save to a file, spawn a viewer, connect
 //! to a running one (named as Rerun's own tools name them), or any file-and-viewer mix.
 
+use super::viewer::{ViewerLink, ViewerSink};
 use super::{RerunError, RerunSink};
+use ::rerun::external::re_uri::ProxyUri;
 use ::rerun::sink::{FileSink, GrpcSink, LogSink};
+use std::net::{TcpStream, ToSocketAddrs};
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// Where a running viewer listens by default (`rerun` with no arguments).
 pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
@@ -41,8 +45,10 @@ pub struct Opened {
 /// Builds the stream `target` asks for, named `recording_name` in the viewer.
 ///
 /// A `--spawn` that finds no viewer is not an error: it yields a warning with the install hint
-/// and the run goes on (recording only to the file, if one was asked for). A file that cannot
-/// be created, a URL that is not a Rerun proxy URL, or a viewer that fails to start are errors.
+/// and the run goes on (recording only to the file, if one was asked for); so does a
+/// `--connect` with no viewer listening at its URL. A viewer that goes away later is reported
+/// by [`RerunSink::viewer_warning`] at the end. A file that cannot be created, a URL that is
+/// not a Rerun proxy URL, or a viewer that fails to start are errors.
 pub fn open(recording_name: &str, target: &RerunTarget) -> Result<Opened, RerunError> {
     let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
     let mut warnings = Vec::new();
@@ -53,6 +59,7 @@ pub fn open(recording_name: &str, target: &RerunTarget) -> Result<Opened, RerunE
         })?;
         sinks.push(Box::new(sink));
     }
+    let mut viewer: Option<ViewerLink> = None;
     let url = if target.spawn {
         match ::rerun::spawn(&::rerun::SpawnOptions::default()) {
             Ok(info) => Some(format!("rerun+http://127.0.0.1:{}/proxy", info.port)),
@@ -79,7 +86,16 @@ pub fn open(recording_name: &str, target: &RerunTarget) -> Result<Opened, RerunE
                 url: url.clone(),
                 message: format!("{e} (expected e.g. {DEFAULT_CONNECT_URL})"),
             })?;
-        sinks.push(Box::new(GrpcSink::new(uri)));
+        match listening(&uri) {
+            Ok(()) => {
+                let (sink, link) = ViewerSink::new(GrpcSink::new(uri), &url);
+                sinks.push(Box::new(sink));
+                viewer = Some(link);
+            }
+            Err(why) => warnings.push(format!(
+                "no Rerun viewer at {url} ({why}); the run goes on without it"
+            )),
+        }
     }
     let to_viewer = sinks.len() > usize::from(target.save.is_some());
     if sinks.is_empty() {
@@ -104,8 +120,32 @@ pub fn open(recording_name: &str, target: &RerunTarget) -> Result<Opened, RerunE
         .batcher_config(batcher)
         .set_sinks(sinks)
         .map_err(RerunError::log)?;
+    let mut sink = RerunSink::new(rec);
+    sink.viewer = viewer;
     Ok(Opened {
-        sink: Some(RerunSink::new(rec)),
+        sink: Some(sink),
         warnings,
     })
+}
+
+/// How long the check that a viewer listens waits for its answer: a viewer on this machine
+/// or the local network answers in milliseconds.
+const PROBE_TIMEOUT: Duration = Duration::from_secs(1);
+
+/// Whether something accepts a TCP connection at the URL's host and port, or why not. Rerun's
+/// gRPC sink would retry in the background for ever and block the run once its queue is full
+/// (`viewer.rs`); a viewer that is not there is better told at once.
+fn listening(uri: &ProxyUri) -> Result<(), String> {
+    let origin = &uri.origin;
+    let addrs = format!("{}:{}", origin.host, origin.port)
+        .to_socket_addrs()
+        .map_err(|e| e.to_string())?;
+    let mut why = format!("{} resolves to no address", origin.host);
+    for addr in addrs {
+        match TcpStream::connect_timeout(&addr, PROBE_TIMEOUT) {
+            Ok(_) => return Ok(()),
+            Err(e) => why = e.to_string(),
+        }
+    }
+    Err(why)
 }

@@ -70,9 +70,9 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
         println!("=== method {}", m.method.label);
         print!("{}", m.to_text());
     }
-    recording::finish(recorder, &args.rerun)?;
+    // The results first: a recording that fails to finish leaves them written.
     if let Some(path) = &args.json {
         write_output(path, &run.to_json(), "results")?;
     }
-    Ok(())
+    recording::finish(recorder, &args.rerun)
 }

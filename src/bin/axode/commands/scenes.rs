@@ -60,7 +60,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     for r in &results {
         print_trial(&scenario, r, trials > 1);
     }
-    recording::finish(recorder, &args.rerun)?;
+    // The results first: a recording that fails to finish leaves them written.
     if let Some(dir) = &args.out {
         for r in &results {
             let (mu_name, truth_name) = trial_csv_names(r);
@@ -74,7 +74,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(path) = &args.json {
         write_output(path, &trials_json(&results), "results")?;
     }
-    Ok(())
+    recording::finish(recorder, &args.rerun)
 }
 
 fn print_trial(scenario: &axode::scenario::Scenario, r: &TrialResult, header: bool) {
