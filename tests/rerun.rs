@@ -789,8 +789,9 @@ fn connect_to_no_viewer_warns_once_and_the_run_and_its_results_go_on() {
     );
 }
 
-/// A "viewer" that accepts the connection, takes what comes for 0.3 s and closes it: the
-/// recording stops, the run and its results go on, and one warning says so.
+/// A "viewer" that accepts the connection and closes it once the recording starts to arrive
+/// (a viewer closed mid-run; the same with a real `rerun --serve-grpc` killed mid-run is in
+/// docs/decisions.md): the recording stops, the run and its results go on, one warning says so.
 #[test]
 fn a_viewer_closed_mid_run_warns_once_and_the_run_and_its_results_go_on() {
     let dir = tempfile::tempdir().unwrap();
@@ -806,16 +807,8 @@ fn a_viewer_closed_mid_run_warns_once_and_the_run_and_its_results_go_on() {
         for stream in listener.incoming() {
             let Ok(mut stream) = stream else { continue };
             std::thread::spawn(move || {
-                stream
-                    .set_read_timeout(Some(Duration::from_millis(50)))
-                    .unwrap();
-                let start = std::time::Instant::now();
-                let mut buf = [0u8; 65536];
-                while start.elapsed() < Duration::from_millis(300) {
-                    if let Ok(0) = stream.read(&mut buf) {
-                        break;
-                    }
-                }
+                let mut buf = [0u8; 4096];
+                let _ = stream.read(&mut buf);
             });
         }
     });
@@ -826,7 +819,9 @@ fn a_viewer_closed_mid_run_warns_once_and_the_run_and_its_results_go_on() {
     let w = warnings(&out);
     assert_eq!(w.len(), 1, "{stderr}");
     assert!(
-        w[0].contains(&format!("the Rerun viewer at {url} went away")),
+        w[0].contains(&format!(
+            "the Rerun viewer at {url} stopped taking the recording"
+        )),
         "{stderr}"
     );
     assert_eq!(results, expected, "the results are the run's, whole");

@@ -61,7 +61,13 @@ pub fn open(recording_name: &str, target: &RerunTarget) -> Result<Opened, RerunE
     }
     let mut viewer: Option<ViewerLink> = None;
     let url = if target.spawn {
-        match ::rerun::spawn(&::rerun::SpawnOptions::default()) {
+        // Waiting for the viewer to listen (a few seconds at most) lets the check below, and
+        // the viewer's connection grace (`viewer.rs`), start from a viewer that is there.
+        let options = ::rerun::SpawnOptions {
+            wait_for_bind: true,
+            ..::rerun::SpawnOptions::default()
+        };
+        match ::rerun::spawn(&options) {
             Ok(info) => Some(format!("rerun+http://127.0.0.1:{}/proxy", info.port)),
             Err(::rerun::SpawnError::ExecutableNotFoundInPath { .. }) => {
                 warnings.push(format!(

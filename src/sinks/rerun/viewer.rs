@@ -30,7 +30,8 @@ impl ViewerLink {
     pub fn lost(&self) -> Option<String> {
         let why = self.lost.lock().ok()?.clone()?;
         Some(format!(
-            "the Rerun viewer at {} went away ({why}); the run went on without it",
+            "the Rerun viewer at {} stopped taking the recording ({why}); the run went on \
+             without it",
             self.url
         ))
     }
