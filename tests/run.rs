@@ -439,3 +439,110 @@ fn a_methods_own_latency_bound_catches_a_slower_configuration() {
         );
     }
 }
+
+/// Sets the stop flag once the run reaches `at_s` (what the binary's Ctrl-C handler does).
+struct StopAt<'a> {
+    at_s: f64,
+    flag: &'a std::sync::atomic::AtomicBool,
+}
+
+impl RunObserver for StopAt<'_> {
+    fn physics_step(&mut self, snap: &axode::sim::Snapshot) {
+        if snap.t_s >= self.at_s {
+            self.flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+}
+
+#[test]
+fn a_stopped_run_ends_where_it_is_with_what_it_saw_marked_incomplete() {
+    use axode::results::{trials_json, trials_json_marked};
+    use axode::run::{run_methods_until, run_trials_until};
+    use std::sync::atomic::AtomicBool;
+    let s = scene("single-seg3");
+    let whole = run_scenario(&s, 0, s.seed).unwrap();
+    assert!(!whole.incomplete);
+    assert!(!trials_json(std::slice::from_ref(&whole)).contains("incomplete"));
+
+    // Stopped while running: the samples up to then, scored as they stand.
+    let flag = AtomicBool::new(false);
+    let mut stop = StopAt {
+        at_s: 1.0,
+        flag: &flag,
+    };
+    let cut = run_methods_until(&s, &[], 0, s.seed, &mut stop, &flag).unwrap();
+    assert!(cut.incomplete);
+    assert!(
+        cut.results.source.samples > 0 && cut.results.source.samples < whole.results.source.samples,
+        "{} of {} samples",
+        cut.results.source.samples,
+        whole.results.source.samples
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&trials_json(std::slice::from_ref(&cut))).unwrap();
+    assert_eq!(doc["incomplete"], true, "{doc}");
+
+    // Stopped before: the trials not started are left out, the document says incomplete.
+    let stopped = AtomicBool::new(true);
+    let none = run_trials_until(&s, &[], s.seed, 0..3, false, &stopped).unwrap();
+    assert!(none.is_empty());
+    let doc: serde_json::Value =
+        serde_json::from_str(&trials_json_marked(&[whole.clone(), whole], true)).unwrap();
+    assert_eq!(doc["incomplete"], true);
+}
+
+#[test]
+fn a_scene_asking_more_than_a_day_is_refused_with_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(format!(
+        "{}/scenes/free-motion.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(
+        "robot = \"robots/",
+        &format!("robot = \"{}/scenes/robots/", env!("CARGO_MANIFEST_DIR")),
+    )
+    .replacen("duration_s = 7.0", "duration_s = 1e308", 1);
+    let path = dir.path().join("forever.toml");
+    std::fs::write(&path, text).unwrap();
+    let msg = Scenario::load(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("forever.toml:3") && msg.contains("duration_s") && msg.contains("86400"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn an_unwritable_output_fails_before_the_run_starts() {
+    let bin = env!("CARGO_BIN_EXE_axode");
+    let scenes = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes");
+    let dir = tempfile::tempdir().unwrap();
+    // A file where the output directory should be: nothing can be made under it.
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, "").unwrap();
+    for args in [
+        vec!["run", "free-motion", "--trials", "1", "--out"],
+        vec!["run", "free-motion", "--trials", "1", "--json"],
+    ] {
+        let started = std::time::Instant::now();
+        let out = Command::new(bin)
+            .args(&args)
+            .arg(blocker.join("sub/out"))
+            .args(["--scenes", scenes])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(!out.status.success(), "{args:?}: {stdout}");
+        assert!(
+            err.contains("cannot write") && err.contains("blocker/sub"),
+            "{args:?}: {err}"
+        );
+        assert!(
+            !stdout.contains("scenario free-motion"),
+            "{args:?}: refused only after starting: {stdout}"
+        );
+        assert!(started.elapsed().as_secs() < 30);
+    }
+}

@@ -758,3 +758,39 @@ fn every_registered_method_builds_with_its_defaults_and_runs_a_log() {
     assert_eq!(configs, expected);
     assert_eq!(plan.rows_per_trial(0), METHODS.len() * robot.n_segments());
 }
+
+/// A sweep stopped (the flag the binary's Ctrl-C sets) writes what it has, marked incomplete,
+/// and the same sweep run again goes on from there to the whole.
+#[test]
+fn a_stopped_sweep_writes_what_it_has_marked_incomplete_and_goes_on_later() {
+    use std::sync::atomic::AtomicBool;
+    let root = tempfile::tempdir().unwrap();
+    let spec = root.path().join("tiny.toml");
+    std::fs::write(
+        &spec,
+        "scenes = [\"free-motion\"]\nseeds = \"1..1\"\nmethods = [\"pose-residual\"]\n",
+    )
+    .unwrap();
+    let out = root.path().join("out");
+    let options = SweepOptions {
+        out_dir: out.clone(),
+        shard: None,
+        progress: false,
+    };
+    let stopped = AtomicBool::new(true);
+    let cut =
+        axode::sweep::run_sweep_until(&spec, &Catalogue::Embedded, &options, &stopped).unwrap();
+    assert!(cut.incomplete);
+    assert_eq!((cut.trials, cut.ran), (1, 0));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["incomplete"], true, "{summary}");
+    assert_eq!(summary["trials"], 0);
+
+    let whole = run_sweep(&spec, &Catalogue::Embedded, &options).unwrap();
+    assert!(!whole.incomplete);
+    assert_eq!((whole.trials, whole.ran), (1, 1));
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(!summary.contains("incomplete"), "{summary}");
+    assert!(!out.join("journal.csv").exists());
+}

@@ -7,7 +7,7 @@
 use super::{Bound, BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::detect::{Detection, DetectorStep, WindowEvent};
 use crate::method::Detector;
-use crate::pipeline::{PipelineError, PipelineEvent, SmdRecord};
+use crate::pipeline::{PipelineError, PipelineEvent, RecordLog, SmdRecord, NO_RECORDS};
 use crate::sample::Sample;
 
 pub static FUSED: MethodInfo = MethodInfo {
@@ -82,18 +82,18 @@ struct Fused {
 struct Channel {
     score: f64,
     detection: Option<Detection>,
-    records: Vec<SmdRecord>,
+    records: RecordLog,
 }
 
 impl Fused {
     /// Part p's score for segment k over its threshold, if it scored since it had `before`
-    /// records.
+    /// records (pushed: [`RecordLog::total`]).
     fn normalised(&self, p: usize, k: usize, before: usize) -> Option<(f64, SmdRecord)> {
         let part = &self.parts[p];
         let r = part
             .records(k)
             .last()
-            .filter(|_| part.records(k).len() > before)?;
+            .filter(|_| part.records(k).total() > before)?;
         let score = r.step.score.filter(|_| r.step.gate_open)?;
         let threshold = part.threshold(k)?;
         Some((score / threshold, *r))
@@ -110,8 +110,8 @@ impl Detector for Fused {
         let before: Vec<[usize; 2]> = (1..=n)
             .map(|k| {
                 [
-                    self.parts[0].records(k).len(),
-                    self.parts[1].records(k).len(),
+                    self.parts[0].records(k).total(),
+                    self.parts[1].records(k).total(),
                 ]
             })
             .collect();
@@ -186,10 +186,10 @@ impl Detector for Fused {
         self.parts.iter().any(|p| p.monitored(k))
     }
 
-    fn records(&self, k: usize) -> &[SmdRecord] {
+    fn records(&self, k: usize) -> &RecordLog {
         self.channels
             .get(k.wrapping_sub(1))
-            .map_or(&[], |c| &c.records)
+            .map_or(&NO_RECORDS, |c| &c.records)
     }
 
     fn threshold(&self, _k: usize) -> Option<f64> {

@@ -28,7 +28,9 @@ use crate::kinematics::{
 };
 use crate::math::Vec3;
 use crate::method::Detector;
-use crate::pipeline::{PipelineError, PipelineEvent, SegmentSensors, SmdRecord};
+use crate::pipeline::{
+    PipelineError, PipelineEvent, RecordLog, SegmentSensors, SmdRecord, NO_RECORDS,
+};
 use crate::robot::{Robot, Segment};
 use crate::sample::{Psi, PsiDot, Sample};
 use nalgebra::Vector2;
@@ -296,7 +298,7 @@ struct Channel {
     /// The normalised score the last sample ended with, and whether it was fresh.
     score: f64,
     detection: Option<Detection>,
-    records: Vec<SmdRecord>,
+    records: RecordLog,
 }
 
 impl Kastner {
@@ -313,7 +315,7 @@ impl Kastner {
                 values: KastnerValues::default(),
                 score: 0.0,
                 detection: None,
-                records: Vec::new(),
+                records: RecordLog::new(),
             })
             .collect();
         Self {
@@ -603,10 +605,10 @@ impl Detector for Kastner {
             .is_some_and(|c| c.sensors.monitored())
     }
 
-    fn records(&self, k: usize) -> &[SmdRecord] {
+    fn records(&self, k: usize) -> &RecordLog {
         self.channels
             .get(k.wrapping_sub(1))
-            .map_or(&[], |c| &c.records)
+            .map_or(&NO_RECORDS, |c| &c.records)
     }
 
     fn threshold(&self, _k: usize) -> Option<f64> {

@@ -12,7 +12,9 @@ use super::{Bound, BuildContext, Built, MethodInfo, ParamKind, ParamSpec, Params
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
 use crate::kinematics::end_disk_in_base;
 use crate::method::Detector;
-use crate::pipeline::{PipelineError, PipelineEvent, SegmentSensors, SmdRecord};
+use crate::pipeline::{
+    PipelineError, PipelineEvent, RecordLog, SegmentSensors, SmdRecord, NO_RECORDS,
+};
 use crate::robot::{Robot, Segment};
 use crate::sample::{PsiDot, Sample};
 
@@ -63,7 +65,7 @@ struct Channel {
     segment: Segment,
     sensors: SegmentSensors,
     window: DetectionWindow,
-    records: Vec<SmdRecord>,
+    records: RecordLog,
 }
 
 impl PoseResidual {
@@ -73,7 +75,7 @@ impl PoseResidual {
                 segment: robot.segments[k - 1].clone(),
                 sensors: SegmentSensors::of(robot, k),
                 window: DetectionWindow::new(hold_s),
-                records: Vec::new(),
+                records: RecordLog::new(),
             })
             .collect();
         Self {
@@ -131,10 +133,10 @@ impl Detector for PoseResidual {
             .is_some_and(|c| c.sensors.monitored())
     }
 
-    fn records(&self, k: usize) -> &[SmdRecord] {
+    fn records(&self, k: usize) -> &RecordLog {
         self.segments
             .get(k.wrapping_sub(1))
-            .map_or(&[], |c| &c.records)
+            .map_or(&NO_RECORDS, |c| &c.records)
     }
 
     fn threshold(&self, _k: usize) -> Option<f64> {

@@ -16,7 +16,7 @@ use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, Para
 use crate::detect::{Detection, SmdDetector};
 use crate::estimate::{EstimatorConfig, FitMode};
 use crate::method::Detector;
-use crate::pipeline::{PipelineError, PipelineEvent, SmdRecord, SmdStage};
+use crate::pipeline::{PipelineError, PipelineEvent, RecordLog, SmdRecord, SmdStage, NO_RECORDS};
 use crate::robot::Robot;
 use crate::sample::Sample;
 
@@ -167,7 +167,7 @@ struct Channel {
     /// (estimate instant, when it was available).
     start: Option<(f64, f64)>,
     detection: Option<Detection>,
-    records: Vec<SmdRecord>,
+    records: RecordLog,
     /// The last sample gave an estimate (a record).
     fresh: bool,
 }
@@ -213,7 +213,7 @@ impl SmdCusum {
                     recent: std::collections::VecDeque::new(),
                     start: None,
                     detection: None,
-                    records: Vec::new(),
+                    records: RecordLog::new(),
                     fresh: false,
                 })
             })
@@ -275,10 +275,10 @@ impl Detector for SmdCusum {
             .is_some_and(|c| c.stage.sensors().monitored())
     }
 
-    fn records(&self, k: usize) -> &[SmdRecord] {
+    fn records(&self, k: usize) -> &RecordLog {
         self.channels
             .get(k.wrapping_sub(1))
-            .map_or(&[], |c| &c.records)
+            .map_or(&NO_RECORDS, |c| &c.records)
     }
 
     fn threshold(&self, _k: usize) -> Option<f64> {

@@ -8,7 +8,7 @@
 
 use crate::detect::Detection;
 use crate::localize::Localization;
-use crate::pipeline::{PipelineError, PipelineEvent, SmdRecord};
+use crate::pipeline::{PipelineError, PipelineEvent, RecordLog, NO_RECORDS};
 use crate::sample::Sample;
 
 /// A streaming contact detector over the whole robot. It may watch one segment at a time (as
@@ -32,8 +32,8 @@ pub trait Detector: Send {
     /// Segment `k`'s score over time so far: one row per estimate, with its threshold and
     /// whether the detector was enabled (what plots and viewers draw). Empty for a detector
     /// that keeps no score.
-    fn records(&self, _k: usize) -> &[SmdRecord] {
-        &[]
+    fn records(&self, _k: usize) -> &RecordLog {
+        &NO_RECORDS
     }
 
     /// The threshold segment `k`'s score is compared with, in the score's units.

@@ -12,6 +12,7 @@ mod paper_detector;
 mod paper_localizer;
 mod poses;
 mod reading;
+mod record_log;
 mod smd_stage;
 mod streaming;
 
@@ -21,5 +22,6 @@ pub use paper_detector::PaperDetector;
 pub use paper_localizer::PaperLocalizer;
 pub use poses::{nearest_instant, CommandHistory, SegmentSensors};
 pub use reading::{read_detection_order, Affected, Reading};
+pub use record_log::{RecordLog, KEPT_RECORDS, NO_RECORDS};
 pub use smd_stage::SmdStage;
 pub use streaming::{Pipeline, PipelineEvent, SegmentOutcome, SmdRecord};

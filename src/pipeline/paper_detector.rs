@@ -2,7 +2,7 @@
 //! and the SMD detector on every estimate.
 
 use super::smd_stage::SmdStage;
-use super::{PipelineConfig, PipelineError, PipelineEvent, SmdRecord};
+use super::{PipelineConfig, PipelineError, PipelineEvent, RecordLog, NO_RECORDS};
 use crate::detect::{Detection, SegmentDetector, SmdDetector, WindowEvent};
 use crate::method::Detector;
 use crate::robot::Robot;
@@ -15,7 +15,7 @@ pub struct PaperDetector {
 
 struct SmdChannel {
     stage: SmdStage,
-    records: Vec<SmdRecord>,
+    records: RecordLog,
 }
 
 impl PaperDetector {
@@ -37,7 +37,7 @@ impl PaperDetector {
                 .map_err(|source| PipelineError::Kinematics { segment: k, source })?;
                 Ok(SmdChannel {
                     stage: SmdStage::new(robot, k, &config.estimator, detector)?,
-                    records: Vec::new(),
+                    records: RecordLog::new(),
                 })
             })
             .collect::<Result<_, PipelineError>>()?;
@@ -70,8 +70,8 @@ impl Detector for PaperDetector {
             .is_some_and(|c| c.stage.sensors().monitored())
     }
 
-    fn records(&self, k: usize) -> &[SmdRecord] {
-        self.channel(k).map_or(&[], |c| &c.records)
+    fn records(&self, k: usize) -> &RecordLog {
+        self.channel(k).map_or(&NO_RECORDS, |c| &c.records)
     }
 
     fn threshold(&self, k: usize) -> Option<f64> {

@@ -16,6 +16,24 @@ use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
 use crate::screw::isa;
 
+/// How far back a channel keeps its estimates beyond the longest detection window, s: Algorithm 2
+/// scores only a detection's window [t_c, t_f], which ends at the newest estimate, so a run
+/// keeps a bounded tail rather than every estimate of an hour.
+const RETAIN_S: f64 = 60.0;
+
+/// Drops the entries of `track` (in time order) older than `retain_s` before its newest, once
+/// they reach twice that (so each entry is moved O(1) times).
+fn forget_before<T>(track: &mut Vec<(f64, T)>, retain_s: f64) {
+    let (Some(first), Some(last)) = (track.first(), track.last()) else {
+        return;
+    };
+    if first.0 < last.0 - 2.0 * retain_s {
+        let keep_from = last.0 - retain_s;
+        let n = track.partition_point(|(t, _)| *t < keep_from);
+        track.drain(..n);
+    }
+}
+
 /// Algorithm 2 on every segment of a robot.
 pub struct PaperLocalizer {
     channels: Vec<LocChannel>,
@@ -38,7 +56,10 @@ struct LocChannel {
     disks: usize,
     estimator: Box<dyn TwistEstimator>,
     commanded: CommandHistory,
-    records: Vec<LocRecord>,
+    /// The estimates, by instant, of the last [`LocChannel::retain_s`] at least.
+    records: Vec<(f64, LocRecord)>,
+    /// How far back `records` and `base_track` reach: [`RETAIN_S`] beyond the detection window.
+    retain_s: f64,
     /// For [`ContactAnchor::World`] on segments 2..n: the sensed motion of {B_k} in {B_1}, from
     /// the same estimator run on the base's pose relative to the robot's base.
     base_estimator: Option<Box<dyn TwistEstimator>>,
@@ -60,6 +81,8 @@ impl PaperLocalizer {
                     estimator: estimator.build()?,
                     commanded: CommandHistory::for_estimator(k, &estimator),
                     records: Vec::new(),
+                    retain_s: RETAIN_S
+                        + 4.0 * config.window_q_s.unwrap_or(seg.detection.window_s).max(0.0),
                     base_estimator: match config.contact_anchor {
                         ContactAnchor::World if k > 1 => Some(estimator.build()?),
                         _ => None,
@@ -108,12 +131,16 @@ impl LocChannel {
         let Some((psi, psi_dot)) = self.commanded.at(est.t_s) else {
             return;
         };
-        self.records.push(LocRecord {
-            t_s: est.t_s,
-            psi,
-            psi_dot,
-            sensed_isa_point: isa(&est.p_g_in_b, &est.twist).map(|s| s.point),
-        });
+        self.records.push((
+            est.t_s,
+            LocRecord {
+                t_s: est.t_s,
+                psi,
+                psi_dot,
+                sensed_isa_point: isa(&est.p_g_in_b, &est.twist).map(|s| s.point),
+            },
+        ));
+        forget_before(&mut self.records, self.retain_s);
     }
 
     /// Feeds the base's pose relative to the robot's base to the base estimator, if any.
@@ -132,6 +159,7 @@ impl LocChannel {
                     twist_in_b1: est.twist,
                 },
             ));
+            forget_before(&mut self.base_track, self.retain_s);
         }
     }
 
@@ -142,9 +170,12 @@ impl LocChannel {
         d: &Detection,
         aggregate: Aggregate,
     ) -> Result<Option<Localization>, PipelineError> {
-        let from = self.records.partition_point(|r| r.t_s < d.window_start_t_s);
+        let from = self
+            .records
+            .partition_point(|(t, _)| *t < d.window_start_t_s);
         let in_window: Vec<&LocRecord> = self.records[from..]
             .iter()
+            .map(|(_, r)| r)
             .take_while(|r| r.t_s <= d.detected_t_s)
             .collect();
         let Some(first) = in_window.first() else {

@@ -1,7 +1,7 @@
 //! The streaming pipeline: one method's detector and localizer driven over a stream of samples,
 //! its events and per-segment outcomes out.
 
-use super::{PipelineConfig, PipelineError};
+use super::{PipelineConfig, PipelineError, RecordLog};
 use crate::detect::{Detection, DetectorStep};
 use crate::localize::Localization;
 use crate::method::{BuildContext, Detector, Localizer, MethodConfig, MethodId};
@@ -168,7 +168,7 @@ impl Pipeline {
     }
 
     /// Each segment's score over time so far.
-    pub fn records(&self, segment: usize) -> &[SmdRecord] {
+    pub fn records(&self, segment: usize) -> &RecordLog {
         self.detector.records(segment)
     }
 

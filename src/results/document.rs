@@ -77,12 +77,7 @@ impl Results {
                 window_start_s: o.detection.map(|d| d.window_start_available_s),
                 detected_at_s: o.detection.map(|d| d.detected_available_s),
                 localization: o.localization.clone(),
-                max_gated_smd_m: pipeline
-                    .records(o.segment)
-                    .iter()
-                    .filter(|r| r.step.gate_open)
-                    .filter_map(|r| r.step.score)
-                    .max_by(f64::total_cmp),
+                max_gated_smd_m: pipeline.records(o.segment).max_gated_score(),
                 epsilon_m: o.threshold,
             })
             .collect();

@@ -13,6 +13,6 @@ pub use output::{check_dir_writable, check_file_writable, write_atomic, OutputEr
 pub use records_csv::{trial_csv_names, write_trial_csvs};
 pub use text::candidate_table;
 pub use trial::{
-    contact_force_n, peak_contact_force_n, trials_json, GroundTruth, Latency, MethodResults,
-    SegmentSummary, TrialResult, TrialsSummary,
+    contact_force_n, peak_contact_force_n, trials_json, trials_json_marked, GroundTruth, Latency,
+    MethodResults, SegmentSummary, TrialResult, TrialsSummary,
 };

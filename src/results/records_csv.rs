@@ -110,6 +110,8 @@ mod tests {
             methods: Vec::new(),
             monitored_motion_s: Vec::new(),
             mu: Vec::new(),
+            mu_stride: 1,
+            incomplete: false,
             contacts: vec![(
                 0.5,
                 vec![ContactTruth {

@@ -62,9 +62,15 @@ pub struct TrialResult {
     /// method's (the one at the top) included.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub methods: Vec<MethodResults>,
-    /// μ_k(t) of every segment (index k − 1).
+    /// μ_k(t) of every segment (index k − 1): every record of a run of normal length; of a
+    /// long one, every `mu_stride`-th (and the newest), so that its memory stays bounded
+    /// ([`crate::pipeline::RecordLog`]).
     #[serde(skip)]
     pub mu: Vec<Vec<SmdRecord>>,
+    /// Every how many of the first method's records `mu` (and the `-mu.csv`) keeps; written only
+    /// when a long run thinned them (1 is left out, so documents of normal runs are as before).
+    #[serde(skip_serializing_if = "is_one")]
+    pub mu_stride: usize,
     /// The touching contacts at every tracker sample instant.
     #[serde(skip)]
     pub contacts: Vec<(f64, Vec<ContactTruth>)>,
@@ -72,6 +78,14 @@ pub struct TrialResult {
     /// was monitored and not yet touched, s: the exposure over which false alarms are counted.
     #[serde(skip)]
     pub monitored_motion_s: Vec<f64>,
+    /// The run was stopped (Ctrl-C) before the scene's end: everything here is what it saw until
+    /// then. Written only when true.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub incomplete: bool,
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 /// Per segment over trials: detections, and the spread of the detection instants and latencies
@@ -136,20 +150,34 @@ impl TrialsSummary {
 }
 
 /// The document `axode run --json` writes: one trial's own document, or several trials with
-/// their summary.
+/// their summary (marked `"incomplete": true` when a trial was stopped, as is that trial).
 pub fn trials_json(results: &[TrialResult]) -> String {
+    trials_json_marked(results, false)
+}
+
+/// [`trials_json`], marked incomplete also when `interrupted` (a run stopped before all its
+/// trials had started: `results` holds those that ran).
+pub fn trials_json_marked(results: &[TrialResult], interrupted: bool) -> String {
     #[derive(serde::Serialize)]
     struct Trials<'a> {
         trials: &'a [TrialResult],
         summary: TrialsSummary,
+        #[serde(skip_serializing_if = "std::ops::Not::not")]
+        incomplete: bool,
     }
+    let incomplete = interrupted || results.iter().any(|r| r.incomplete);
     // Several trials go through a `serde_json::Value`, whose maps order their keys by name, so
     // that document's keys are sorted at every level (as it has always been written).
     let text = match results {
+        [one] if incomplete && !one.incomplete => serde_json::to_value(one).and_then(|mut v| {
+            v["incomplete"] = true.into();
+            serde_json::to_string_pretty(&v)
+        }),
         [one] => serde_json::to_string_pretty(one),
         all => serde_json::to_value(Trials {
             trials: all,
             summary: TrialsSummary::of(all),
+            incomplete,
         })
         .and_then(|v| serde_json::to_string_pretty(&v)),
     }

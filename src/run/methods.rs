@@ -20,14 +20,17 @@ pub fn build_pipelines(
         .collect()
 }
 
-/// The records each segment appended since it held `before[k − 1]`.
+/// The records each segment appended since it had pushed `before[k − 1]` ([`RecordLog::total`]:
+/// a long run's log thins its older records, never the newest).
+///
+/// [`RecordLog::total`]: crate::pipeline::RecordLog::total
 pub(super) fn new_records(pipeline: &Pipeline, before: &[usize]) -> Vec<(usize, SmdRecord)> {
     before
         .iter()
         .enumerate()
         .flat_map(|(i, &n)| {
             let k = i + 1;
-            pipeline.records(k)[n..].iter().map(move |r| (k, *r))
+            pipeline.records(k).since(n).iter().map(move |r| (k, *r))
         })
         .collect()
 }

@@ -13,6 +13,8 @@ pub use crate::observe::{NoObserver, RunObserver};
 pub use crate::results::{GroundTruth, Latency, TrialResult};
 pub use expect::{check_methods, check_trial, Verdict};
 pub use methods::build_pipelines;
-pub use parallel::{par_map_progress, run_trials, run_trials_with, Progress};
-pub use scenario::{run_methods, run_scenario, run_scenario_observed, trial_seed, RunError};
+pub use parallel::{par_map_progress, run_trials, run_trials_until, run_trials_with, Progress};
+pub use scenario::{
+    run_methods, run_methods_until, run_scenario, run_scenario_observed, trial_seed, RunError,
+};
 pub use stream::{median_period_s, run_stream, run_stream_observed, StreamRun, StreamSource};

@@ -4,7 +4,9 @@
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use super::scenario::{run_methods, trial_seed, RunError};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::scenario::{run_methods_until, trial_seed, RunError, NEVER};
 use crate::method::MethodConfig;
 use crate::observe::NoObserver;
 use crate::results::TrialResult;
@@ -73,14 +75,41 @@ pub fn run_trials_with(
     range: std::ops::Range<usize>,
     progress: bool,
 ) -> Result<Vec<TrialResult>, RunError> {
+    run_trials_until(scenario, methods, seed, range, progress, &NEVER)
+}
+
+/// [`run_trials_with`] that stops when `stop` is set (Ctrl-C, set by the binary): the trials
+/// running then end [`TrialResult::incomplete`], those not started are left out (in trial
+/// order, the trials that ran).
+///
+/// # Errors
+/// The first failing trial's [`RunError`], in trial order.
+pub fn run_trials_until(
+    scenario: &Scenario,
+    methods: &[MethodConfig],
+    seed: u64,
+    range: std::ops::Range<usize>,
+    progress: bool,
+    stop: &AtomicBool,
+) -> Result<Vec<TrialResult>, RunError> {
     let trials: Vec<usize> = range.collect();
     let bar = progress.then(|| Progress {
         prefix: scenario.name.clone(),
         unit: "trials",
     });
-    par_map_progress(&trials, bar, |&i| {
-        run_methods(scenario, methods, i, trial_seed(seed, i), &mut NoObserver)
-    })
-    .into_iter()
-    .collect()
+    let ran = par_map_progress(&trials, bar, |&i| {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        run_methods_until(
+            scenario,
+            methods,
+            i,
+            trial_seed(seed, i),
+            &mut NoObserver,
+            stop,
+        )
+        .map(Some)
+    });
+    ran.into_iter().filter_map(Result::transpose).collect()
 }

@@ -100,6 +100,8 @@ pub(super) fn place_obstacles(
                     methods,
                     trial,
                     seed,
+                    // A look-ahead is short; the trial it places checks the flag.
+                    stop: &super::scenario::NEVER,
                 },
                 &so_far,
                 &mut probe,

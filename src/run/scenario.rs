@@ -3,7 +3,7 @@
 //! detections, and ground truth is kept for scoring.
 
 use super::methods::{build_pipelines, new_records};
-use super::stream::median_spacing_s;
+use super::stream::SpacingMedian;
 use crate::control::ControlLoop;
 use crate::math::Iso3;
 use crate::method::MethodConfig;
@@ -18,6 +18,10 @@ use crate::scenario::{Reaction, Scenario};
 use crate::sensors::{LoadCellSample, LoadCellSystem, SensorError, TrackerSample, TrackerSystem};
 use crate::sim::{ContactTruth, Obstacle, ObstacleError, SimConfig, SimError, Simulator, Snapshot};
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The stop flag of a run nobody interrupts.
+pub(super) static NEVER: AtomicBool = AtomicBool::new(false);
 
 /// Simulated time before t = 0 in which the robot goes from straight to ψ(0) and settles, s.
 const PREROLL_RAMP_S: f64 = 1.0;
@@ -108,6 +112,20 @@ pub fn run_methods(
     seed: u64,
     observer: &mut dyn RunObserver,
 ) -> Result<TrialResult, RunError> {
+    run_methods_until(scenario, methods, trial, seed, observer, &NEVER)
+}
+
+/// [`run_methods`], stopping at the first physics step that finds `stop` set (the binary sets
+/// it on Ctrl-C; the library only reads it): the result then holds what the trial saw so far,
+/// scored as it stands, and is marked [`TrialResult::incomplete`].
+pub fn run_methods_until(
+    scenario: &Scenario,
+    methods: &[MethodConfig],
+    trial: usize,
+    seed: u64,
+    observer: &mut dyn RunObserver,
+    stop: &AtomicBool,
+) -> Result<TrialResult, RunError> {
     let robot = &scenario.robot;
     let placed = super::placement::place_obstacles(scenario, robot, methods, trial, seed)?;
     run_trial(
@@ -116,6 +134,7 @@ pub fn run_methods(
             methods,
             trial,
             seed,
+            stop,
         },
         &placed,
         observer,
@@ -129,6 +148,8 @@ pub(super) struct Trial<'a> {
     pub methods: &'a [MethodConfig],
     pub trial: usize,
     pub seed: u64,
+    /// Set: the trial stops where it is ([`run_methods_until`]).
+    pub stop: &'a AtomicBool,
 }
 
 /// One trial among `obstacles` (already placed), up to scenario time `until_s` (the scenario's
@@ -200,7 +221,12 @@ pub(super) fn run_trial(
     let mut t = 0.0;
     // The disks' poses over the last steps, for the approach speed of a first contact.
     let mut recent: VecDeque<Vec<Vec<Iso3>>> = VecDeque::from([sim.snapshot().disks]);
+    let mut incomplete = false;
     while t < until_s.min(scenario.duration_s) - 0.5 * dt_s {
+        if plan.stop.load(Ordering::Relaxed) {
+            incomplete = true;
+            break;
+        }
         sim.set_command(&control.command(&command.at(t).0))
             .map_err(sim_err)?;
         sim.step().map_err(sim_err)?;
@@ -210,7 +236,7 @@ pub(super) fn run_trial(
         record_first_contacts(&sim, &snap, &recent, t0, &mut truth, observer);
         observer.physics_step(&snap);
         for s in trackers.observe(&snap) {
-            tally.contacts.push((s.t_s, snap.contacts.clone()));
+            tally.touching(s.t_s, &snap.contacts);
             queue.push_back(s);
         }
         if let Some(cells) = &mut load_cells {
@@ -245,10 +271,10 @@ pub(super) fn run_trial(
                 load_cells: readings,
             };
             control.observe(&sample);
-            tally.count_motion(&sample, &sensors);
+            tally.count_motion(&sample, &sensors, &truth);
             for (i, pipeline) in pipelines.iter_mut().enumerate() {
                 let before: Vec<usize> = (1..=robot.n_segments())
-                    .map(|k| pipeline.records(k).len())
+                    .map(|k| pipeline.records(k).total())
                     .collect();
                 let events = pipeline.push(&sample).map_err(pipe_err)?;
                 let records = new_records(pipeline, &before);
@@ -270,7 +296,9 @@ pub(super) fn run_trial(
             }
         }
     }
-    Ok(trial_result(plan, &pipelines, truth, tally))
+    let mut result = trial_result(plan, &pipelines, truth, tally);
+    result.incomplete = incomplete;
+    Ok(result)
 }
 
 /// Steps over which a first contact's approach speed is measured (ending the step before it):
@@ -347,18 +375,22 @@ fn react(command: &mut Command<'_>, segment: usize, t_s: f64, n_segments: usize)
     }
 }
 
-/// What the loop counts of the delivered samples, for the results document.
+/// What the loop counts of the delivered samples, for the results document: in memory that does
+/// not grow with free motion (a day-long soak runs in the memory of a minute's).
 #[derive(Default)]
 struct Tally {
     samples: usize,
     /// Sensor samples missing where the sensor truly existed.
     dropouts: usize,
-    sample_times: Vec<f64>,
-    /// The touching contacts at every tracker sample instant.
+    sample_period: SpacingMedian,
+    /// The touching contacts at the tracker sample instants: every instant with a contact, and
+    /// the first of each run of instants without one (enough for [`contact_force_n`],
+    /// [`peak_contact_force_n`] and the ground-truth CSV, which read an instant without a
+    /// contact as 0 N and no rows, the same as the instants left out).
     contacts: Vec<(f64, Vec<ContactTruth>)>,
-    /// Per segment, the (instant, interval) of every sample at which the robot was commanded
-    /// to move and the segment was monitored (both its poses measured).
-    moving: Vec<Vec<(f64, f64)>>,
+    /// Per segment, the time the robot was commanded to move while the segment was monitored
+    /// (both its poses measured) and not yet touched, s, summed as the samples come.
+    moving: Vec<f64>,
     last_t_s: Option<f64>,
 }
 
@@ -371,15 +403,32 @@ impl Tally {
             .filter(|(p, t)| p.is_none() && t.is_some())
             .count();
         self.samples += 1;
-        self.sample_times.push(s.t_s);
+        self.sample_period.push(s.t_s);
     }
 
-    /// Counts the interval up to `sample` as monitored motion of the segments it applies to.
-    fn count_motion(&mut self, sample: &Sample, sensors: &[SegmentSensors]) {
+    /// Notes the touching contacts at tracker sample instant `t_s`.
+    fn touching(&mut self, t_s: f64, contacts: &[ContactTruth]) {
+        let free_before = self.contacts.last().is_some_and(|(_, c)| c.is_empty());
+        if !(contacts.is_empty() && free_before) {
+            self.contacts.push((t_s, contacts.to_vec()));
+        }
+    }
+
+    /// Counts the interval up to `sample` as monitored motion of the segments it applies to,
+    /// up to each one's first true contact in `truth`. A segment's first contact is in `truth`
+    /// from the physics step it happens in, and a delivered sample is never newer than the
+    /// current step, so a segment not yet in `truth` is untouched at the sample's instant.
+    fn count_motion(
+        &mut self,
+        sample: &Sample,
+        sensors: &[SegmentSensors],
+        truth: &[Option<GroundTruth>],
+    ) {
         let dt = self.last_t_s.map_or(0.0, |t0| sample.t_s - t0);
         self.last_t_s = Some(sample.t_s);
         let n = sample.psi.len();
-        self.moving.resize(n, Vec::new());
+        // Starting from the neutral element of `f64`'s `Sum`, as the sum over a list did.
+        self.moving.resize(n, std::iter::empty::<f64>().sum());
         let moving = sample
             .psi_dot
             .iter()
@@ -388,8 +437,12 @@ impl Tally {
             return;
         }
         for (k, s) in sensors.iter().enumerate().take(n) {
-            if s.relative(sample).is_some() {
-                self.moving[k].push((sample.t_s, dt));
+            let untouched = truth
+                .get(k)
+                .and_then(Option::as_ref)
+                .is_none_or(|g| sample.t_s <= g.first_contact_s);
+            if untouched && s.relative(sample).is_some() {
+                self.moving[k] += dt;
             }
         }
     }
@@ -411,7 +464,7 @@ fn trial_result(
         log_file: None,
         samples: tally.samples,
         dropouts: tally.dropouts,
-        sample_period_s: median_spacing_s(&tally.sample_times),
+        sample_period_s: tally.sample_period.median_s(),
     };
     let ground_truth: Vec<GroundTruth> = truth.into_iter().flatten().collect();
     let scored: Vec<MethodResults> = pipelines
@@ -423,18 +476,7 @@ fn trial_result(
         })
         .collect();
     let monitored_motion_s = (1..=robot.n_segments())
-        .map(|k| {
-            let before = ground_truth
-                .iter()
-                .find(|g| g.segment == k)
-                .map_or(f64::INFINITY, |g| g.first_contact_s);
-            tally.moving.get(k - 1).map_or(0.0, |v| {
-                v.iter()
-                    .filter(|(t, _)| *t <= before)
-                    .map(|(_, dt)| dt)
-                    .sum()
-            })
-        })
+        .map(|k| tally.moving.get(k - 1).copied().unwrap_or(0.0))
         .collect();
     let first = scored[0].clone();
     TrialResult {
@@ -454,8 +496,13 @@ fn trial_result(
         mu: (1..=robot.n_segments())
             .map(|k| pipelines[0].records(k).to_vec())
             .collect(),
+        mu_stride: (1..=robot.n_segments())
+            .map(|k| pipelines[0].records(k).stride())
+            .max()
+            .unwrap_or(1),
         contacts: tally.contacts,
         monitored_motion_s,
+        incomplete: false,
     }
 }
 

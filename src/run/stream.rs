@@ -75,7 +75,7 @@ pub fn run_stream_observed(
     for sample in samples {
         for (i, pipeline) in pipelines.iter_mut().enumerate() {
             let before: Vec<usize> = (1..=robot.n_segments())
-                .map(|k| pipeline.records(k).len())
+                .map(|k| pipeline.records(k).total())
                 .collect();
             let events = pipeline.push(sample)?;
             let records = new_records(pipeline, &before);
@@ -117,6 +117,65 @@ pub fn run_stream_observed(
 pub fn median_period_s(samples: &[Sample]) -> f64 {
     let times: Vec<f64> = samples.iter().map(|s| s.t_s).collect();
     median_spacing_s(&times)
+}
+
+/// Spacings kept by [`SpacingMedian`] before it thins them: 18 min of samples at 80 Hz.
+const KEPT_SPACINGS: usize = 1 << 16;
+
+/// The median spacing of increasing instants fed one at a time, in bounded memory: exactly
+/// [`median_spacing_s`] of all of them up to [`KEPT_SPACINGS`] spacings; past that the median of
+/// every `stride`-th spacing (the stride doubling each time the store fills), a systematic
+/// sample of at least half of [`KEPT_SPACINGS`] spacings spread over the whole run. A tracker's
+/// spacings are its period with jitter and the odd dropout, so the two medians differ by less
+/// than the jitter.
+#[derive(Debug, Clone)]
+pub struct SpacingMedian {
+    spacings: Vec<f64>,
+    last_s: Option<f64>,
+    /// Spacings seen (kept or not).
+    seen: usize,
+    stride: usize,
+}
+
+impl Default for SpacingMedian {
+    fn default() -> Self {
+        Self {
+            spacings: Vec::new(),
+            last_s: None,
+            seen: 0,
+            stride: 1,
+        }
+    }
+}
+
+impl SpacingMedian {
+    /// Takes the next instant, s.
+    pub fn push(&mut self, t_s: f64) {
+        if let Some(last) = self.last_s.replace(t_s) {
+            if self.seen % self.stride == 0 {
+                self.spacings.push(t_s - last);
+            }
+            self.seen += 1;
+            if self.spacings.len() >= KEPT_SPACINGS {
+                self.stride *= 2;
+                let mut i = 0;
+                self.spacings.retain(|_| {
+                    i += 1;
+                    i % 2 == 1
+                });
+            }
+        }
+    }
+
+    /// The median spacing so far (0 for fewer than two instants), as [`median_spacing_s`].
+    pub fn median_s(&self) -> f64 {
+        let mut dt = self.spacings.clone();
+        if dt.is_empty() {
+            return 0.0;
+        }
+        dt.sort_by(f64::total_cmp);
+        dt[dt.len() / 2]
+    }
 }
 
 /// The median spacing of increasing instants (0 for fewer than two).

@@ -16,7 +16,7 @@
 //! ```toml
 //! description = "A rod stops disk 4 of segment 2 during the paper's quintic (Fig 8)."
 //! robot = "robots/bajo2012.toml"   # relative to this file's directory (or absolute)
-//! duration_s = 8.0                 # simulated time of one trial, > 0
+//! duration_s = 8.0                 # simulated time of one trial, > 0 and ≤ 86400 (24 h)
 //! seed = 1                         # default 0; seed of trial 0
 //! trials = 1                       # default 1, >= 1
 //! reaction = "none"                # "none" (default) | "stop-segment" | "hold-all"
@@ -185,5 +185,5 @@ pub use catalogue::{Catalogue, Entry, EMBEDDED, EMBEDDED_ROOT, SCENES_ENV};
 pub use error::ScenarioError;
 pub use model::{
     inline_obstacles, Expect, HitShape, MethodExpect, ObstacleSpec, PhysicsSpec, Reaction,
-    Scenario, SensorOverrides, SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET,
+    Scenario, SensorOverrides, SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET, MAX_DURATION_S,
 };

@@ -213,6 +213,10 @@ pub const DEFAULT_LOAD_CELL_PRESET: &str = "futek-lsb200";
 /// The preset a scene gets when it names none.
 pub const DEFAULT_SENSOR_PRESET: &str = "trakstar";
 
+/// Longest simulated time of one trial, s: 24 h, a day's soak of free motion. Nothing honest asks
+/// more, and a typo such as `1e308` would otherwise run until the machine gives out.
+pub const MAX_DURATION_S: f64 = 86_400.0;
+
 /// Changes to a tracker preset, SI; `None` keeps the preset's value.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct SensorOverrides {

@@ -11,6 +11,7 @@
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 use super::plan::{Plan, PlannedTrial, Shard};
@@ -22,7 +23,7 @@ use crate::observe::NoObserver;
 use crate::results::{
     contact_force_n, peak_contact_force_n, write_atomic, GroundTruth, MethodResults, TrialResult,
 };
-use crate::run::{par_map_progress, run_methods, Progress};
+use crate::run::{par_map_progress, run_methods_until, Progress};
 use crate::scenario::{Catalogue, Reaction, Scenario};
 use crate::sim::ContactTruth;
 
@@ -51,7 +52,13 @@ pub struct SweepOutcome {
     pub summary: Summary,
     /// Every file written, trials.csv first.
     pub files: Vec<PathBuf>,
+    /// Stopped before every trial of its part was in ([`run_sweep_until`]): the files hold the
+    /// trials done, `summary.json` says `"incomplete": true`.
+    pub incomplete: bool,
 }
+
+/// The stop flag of a sweep nobody interrupts.
+static NEVER: AtomicBool = AtomicBool::new(false);
 
 /// Runs the spec at `spec_path` (its scenes from `catalogue`) as `options` say.
 ///
@@ -62,6 +69,22 @@ pub fn run_sweep(
     spec_path: &Path,
     catalogue: &Catalogue,
     options: &SweepOptions,
+) -> Result<SweepOutcome, SweepError> {
+    run_sweep_until(spec_path, catalogue, options, &NEVER)
+}
+
+/// [`run_sweep`], stopping when `stop` is set (the binary sets it on Ctrl-C; the library only
+/// reads it): trials not started are not run, trials running are cut short and left out (the
+/// journal holds only whole trials), and trials.csv, summary.json (marked `"incomplete": true`)
+/// and the plots are written over the trials done. The same command later goes on from them.
+///
+/// # Errors
+/// As [`run_sweep`].
+pub fn run_sweep_until(
+    spec_path: &Path,
+    catalogue: &Catalogue,
+    options: &SweepOptions,
+    stop: &AtomicBool,
 ) -> Result<SweepOutcome, SweepError> {
     let text = read(spec_path)?;
     let spec = SweepSpec::from_toml_str(&text, spec_path)?;
@@ -90,7 +113,12 @@ pub fn run_sweep(
         unit: "trials",
     });
     let results = par_map_progress(&pending, bar, |t| {
-        let rows = trial_rows(&plan, t)?;
+        if stop.load(Ordering::Relaxed) {
+            return Ok(());
+        }
+        let Some(rows) = trial_rows(&plan, t, stop)? else {
+            return Ok(());
+        };
         let mut bytes = Vec::new();
         append_rows(&mut bytes, &rows);
         let mut file = journal.lock().unwrap_or_else(|e| e.into_inner());
@@ -105,6 +133,25 @@ pub fn run_sweep(
     drop(journal);
     let done = read_done(dir, &plan)?;
     let indices: Vec<usize> = mine.iter().map(|t| t.index).collect();
+    let ran = pending
+        .iter()
+        .filter(|t| done.contains_key(&t.index))
+        .count();
+    if stop.load(Ordering::Relaxed) && indices.iter().any(|i| !done.contains_key(i)) {
+        let have: Vec<usize> = indices
+            .into_iter()
+            .filter(|i| done.contains_key(i))
+            .collect();
+        let (summary, files) = write_partial(dir, &plan, &done, &have)?;
+        return Ok(SweepOutcome {
+            trials: mine.len(),
+            ran,
+            resumed,
+            summary,
+            files,
+            incomplete: true,
+        });
+    }
     let (summary, files) = finish(dir, &plan, &done, &indices)?;
     Ok(SweepOutcome {
         trials: mine.len(),
@@ -112,6 +159,7 @@ pub fn run_sweep(
         resumed,
         summary,
         files,
+        incomplete: false,
     })
 }
 
@@ -122,7 +170,9 @@ pub fn run_sweep(
 /// The first trial that fails.
 pub fn plan_rows(plan: &Plan, progress: Option<Progress>) -> Result<Vec<TrialRow>, SweepError> {
     let trials: Vec<&PlannedTrial> = plan.trials.iter().collect();
-    let rows = par_map_progress(&trials, progress, |t| trial_rows(plan, t));
+    let rows = par_map_progress(&trials, progress, |t| {
+        trial_rows(plan, t, &NEVER).map(|r| r.expect("never stopped"))
+    });
     Ok(rows.into_iter().collect::<Result<Vec<_>, _>>()?.concat())
 }
 
@@ -209,6 +259,7 @@ pub fn merge(
         resumed: indices.len(),
         summary,
         files,
+        incomplete: false,
     })
 }
 
@@ -219,6 +270,37 @@ fn finish(
     plan: &Plan,
     done: &BTreeMap<usize, Vec<TrialRow>>,
     indices: &[usize],
+) -> Result<(Summary, Vec<PathBuf>), SweepError> {
+    let written = write_outputs(dir, plan, done, indices, false)?;
+    let journal = dir.join(JOURNAL);
+    if journal.exists() {
+        std::fs::remove_file(&journal).map_err(|source| SweepError::Io {
+            path: journal,
+            source,
+        })?;
+    }
+    Ok(written)
+}
+
+/// What an interrupted sweep leaves: trials.csv, summary.json (marked incomplete) and the plots
+/// of the trials `indices` it has whole, and the journal as it is, from which (and trials.csv)
+/// the next run goes on.
+fn write_partial(
+    dir: &Path,
+    plan: &Plan,
+    done: &BTreeMap<usize, Vec<TrialRow>>,
+    indices: &[usize],
+) -> Result<(Summary, Vec<PathBuf>), SweepError> {
+    write_outputs(dir, plan, done, indices, true)
+}
+
+/// trials.csv, summary.json and the plots of the trials `indices` from `done`.
+fn write_outputs(
+    dir: &Path,
+    plan: &Plan,
+    done: &BTreeMap<usize, Vec<TrialRow>>,
+    indices: &[usize],
+    incomplete: bool,
 ) -> Result<(Summary, Vec<PathBuf>), SweepError> {
     let configs = plan.configs();
     let order = |r: &TrialRow| {
@@ -243,7 +325,8 @@ fn finish(
     let columns = plan.grid_columns();
     let trials_path = dir.join(TRIALS);
     write_rows(&trials_path, &columns, &rows)?;
-    let summary = Summary::of(&rows, &configs);
+    let mut summary = Summary::of(&rows, &configs);
+    summary.incomplete = incomplete;
     let summary_path = dir.join(SUMMARY);
     write_atomic(&summary_path, summary.to_json().as_bytes()).map_err(|e| SweepError::Io {
         path: summary_path.clone(),
@@ -251,13 +334,6 @@ fn finish(
     })?;
     let threshold = |name: &str| method::find(name).ok().and_then(|m| m.threshold);
     let plots = write_plots(dir, &rows, &summary, &threshold)?;
-    let journal = dir.join(JOURNAL);
-    if journal.exists() {
-        std::fs::remove_file(&journal).map_err(|source| SweepError::Io {
-            path: journal,
-            source,
-        })?;
-    }
     let mut files = vec![trials_path, summary_path];
     files.extend(plots.files);
     Ok((summary, files))
@@ -342,8 +418,13 @@ fn read_done(dir: &Path, plan: &Plan) -> Result<BTreeMap<usize, Vec<TrialRow>>, 
 /// Simulates trial `t` and scores every method configuration on it. A scene without a reaction
 /// is simulated once and every method watches the same samples; a reaction makes the samples
 /// depend on the method that acts, so such a scene is simulated once per method, each the one
-/// its reaction acts on (what `axode run --method` of that method alone gives).
-fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError> {
+/// its reaction acts on (what `axode run --method` of that method alone gives). `None` when
+/// `stop` cut a simulation short: a trial's rows are whole or not there.
+fn trial_rows(
+    plan: &Plan,
+    t: &PlannedTrial,
+    stop: &AtomicBool,
+) -> Result<Option<Vec<TrialRow>>, SweepError> {
     let base = &plan.scenes[t.scene];
     let scenario = t.point.apply(base)?;
     let run_err = |source| SweepError::Run {
@@ -355,22 +436,29 @@ fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError
     // One simulation for every method, or one per method: each holds its methods' documents,
     // in the plan's order.
     let trials: Vec<TrialResult> = if scenario.reaction == Reaction::None {
-        vec![run_methods(&scenario, &plan.methods, 0, t.seed, &mut NoObserver).map_err(run_err)?]
+        vec![
+            run_methods_until(&scenario, &plan.methods, 0, t.seed, &mut NoObserver, stop)
+                .map_err(run_err)?,
+        ]
     } else {
         plan.methods
             .iter()
             .map(|m| {
-                run_methods(
+                run_methods_until(
                     &scenario,
                     std::slice::from_ref(m),
                     0,
                     t.seed,
                     &mut NoObserver,
+                    stop,
                 )
                 .map_err(run_err)
             })
             .collect::<Result<_, _>>()?
     };
+    if trials.iter().any(|r| r.incomplete) {
+        return Ok(None);
+    }
     let scored = trials.iter().flat_map(|trial| {
         trial.methods.iter().map(move |m| Scored {
             m,
@@ -386,7 +474,7 @@ fn trial_rows(plan: &Plan, t: &PlannedTrial) -> Result<Vec<TrialRow>, SweepError
             rows.push(row(t, &scenario, &cells, config, &scored, s));
         }
     }
-    Ok(rows)
+    Ok(Some(rows))
 }
 
 /// One method's document on a trial, with what the trial knew that the method did not.

@@ -682,6 +682,13 @@ fn speed_up(s: &mut Scenario, speed: f64) -> Result<(), String> {
              instead of {end} s); it must stay positive"
         ));
     }
+    if duration_s > crate::scenario::MAX_DURATION_S {
+        return Err(format!(
+            "the scene's duration_s would be {duration_s} s (the motion ends at {new_end} s \
+             instead of {end} s); it must stay at most {} s",
+            crate::scenario::MAX_DURATION_S
+        ));
+    }
     s.duration_s = duration_s;
     for o in &mut s.obstacles {
         if let ObstacleSpec::Hit { at_s, .. } = o {

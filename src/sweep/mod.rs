@@ -13,7 +13,7 @@ mod spec;
 mod summary;
 
 pub use error::SweepError;
-pub use execute::{merge, plan_rows, run_sweep, SweepOptions, SweepOutcome};
+pub use execute::{merge, plan_rows, run_sweep, run_sweep_until, SweepOptions, SweepOutcome};
 pub use grid::{points_for, GridAxis, GridKey, GridPoint, GridValue};
 pub use plan::{Plan, PlannedTrial, Shard};
 pub use plot::{write_plots, PlotFiles};

@@ -13,6 +13,10 @@ pub struct Summary {
     pub trials: usize,
     /// One entry per method configuration, in the spec's order.
     pub configs: Vec<ConfigSummary>,
+    /// The sweep was stopped (Ctrl-C) before all its trials were in: the figures are over the
+    /// trials done by then, and the same command goes on from them. Written only when true.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub incomplete: bool,
 }
 
 /// One method configuration over every row with its method and params.
@@ -219,6 +223,7 @@ impl Summary {
         Summary {
             trials: distinct_trials(rows.iter()),
             configs,
+            incomplete: false,
         }
     }
 

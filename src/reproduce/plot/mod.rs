@@ -168,41 +168,59 @@ fn err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
     }
 }
 
-/// Writes `dir/stem.svg` and `dir/stem.png`.
+/// Draws a figure into a temporary file beside `path` and renames it over `path`, so that an
+/// interrupted or failed drawing never leaves a figure that looks whole. The temporary keeps
+/// the extension: plotters picks the image format from it.
+fn draw_atomic(path: &Path, draw: impl FnOnce(&Path) -> DrawResult) -> Result<(), PlotError> {
+    let name = path
+        .file_stem()
+        .map_or_else(|| "figure".into(), |n| n.to_string_lossy().into_owned());
+    let ext = path
+        .extension()
+        .map_or_else(String::new, |e| e.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}.{ext}", std::process::id()));
+    let result = draw(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(s));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(err(path))
+}
+
+/// Writes `dir/stem.svg` and `dir/stem.png`, each whole or not at all.
 pub fn write_time_figure(fig: &TimeFigure, dir: &Path, stem: &str) -> Result<Written, PlotError> {
     ensure_font();
     let size = (1400u32, 90 + 330 * fig.panels.len() as u32);
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        draw_time(&root, fig).map_err(err(&svg))?;
-        root.present().map_err(err(&svg))?;
-    }
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw_time(&root, fig).map_err(err(&png))?;
-        root.present().map_err(err(&png))?;
-    }
+    draw_atomic(&svg, |tmp| {
+        let root = SVGBackend::new(tmp, size).into_drawing_area();
+        draw_time(&root, fig)?;
+        root.present().map_err(s)
+    })?;
+    draw_atomic(&png, |tmp| {
+        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        draw_time(&root, fig)?;
+        root.present().map_err(s)
+    })?;
     Ok(Written { svg, png })
 }
 
-/// Writes `dir/stem.svg` and `dir/stem.png`.
+/// Writes `dir/stem.svg` and `dir/stem.png`, each whole or not at all.
 pub fn write_axode_figure(fig: &AxodeFigure, dir: &Path, stem: &str) -> Result<Written, PlotError> {
     ensure_font();
     let size = (700 * fig.panels.len().max(1) as u32, 860u32);
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        draw_axode(&root, fig).map_err(err(&svg))?;
-        root.present().map_err(err(&svg))?;
-    }
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw_axode(&root, fig).map_err(err(&png))?;
-        root.present().map_err(err(&png))?;
-    }
+    draw_atomic(&svg, |tmp| {
+        let root = SVGBackend::new(tmp, size).into_drawing_area();
+        draw_axode(&root, fig)?;
+        root.present().map_err(s)
+    })?;
+    draw_atomic(&png, |tmp| {
+        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        draw_axode(&root, fig)?;
+        root.present().map_err(s)
+    })?;
     Ok(Written { svg, png })
 }
 

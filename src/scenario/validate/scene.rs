@@ -17,7 +17,7 @@ use super::trajectory::trajectory;
 use crate::scenario::error::ScenarioError;
 use crate::scenario::model::{
     Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec,
-    DEFAULT_SENSOR_PRESET,
+    DEFAULT_SENSOR_PRESET, MAX_DURATION_S,
 };
 use crate::scenario::schema::RawScenario;
 use crate::text_pos::SpannedChecks;
@@ -50,7 +50,20 @@ pub(crate) fn build(
 
     // duration, seed, trials, reaction
     let duration_s = match &raw.duration_s {
-        Some(d) => cx.positive(d, "duration_s")?,
+        Some(d) => {
+            let v = cx.positive(d, "duration_s")?;
+            if v > MAX_DURATION_S {
+                return Err(cx.err(
+                    d.span(),
+                    "duration_s",
+                    format!(
+                        "must be at most {MAX_DURATION_S} s (24 h of simulated time, a day's \
+                         soak), got {v}"
+                    ),
+                ));
+            }
+            v
+        }
         None => return Err(cx.missing(0..0, "duration_s", " (simulated time of one trial, s)")),
     };
     let seed = match &raw.seed {

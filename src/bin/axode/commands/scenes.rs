@@ -1,8 +1,10 @@
 //! `axode list`, `axode run` and `axode check`: the named scenarios.
 
 use anyhow::{bail, Result};
-use axode::results::{trial_csv_names, trials_json, write_trial_csvs, TrialResult};
-use axode::run::{check_methods, check_trial, run_methods, run_trials_with, trial_seed};
+use axode::results::{trial_csv_names, trials_json_marked, write_trial_csvs, TrialResult};
+use axode::run::{
+    check_methods, check_trial, run_methods_until, run_trials_until, run_trials_with, trial_seed,
+};
 
 use super::{check_outputs, warn_unsimulated, write_output};
 use crate::args::{CheckArgs, ListArgs, RunArgs};
@@ -47,16 +49,26 @@ pub fn run(args: RunArgs) -> Result<()> {
     let methods = &args.methods.methods;
     let name = format!("{} trial 0 (seed {seed})", scenario.name);
     let mut recorder = recording::open(&args.rerun, &name)?;
+    let stop = crate::interrupt::on_ctrl_c()?;
     let results = match recorder.as_mut() {
         // The recorded trial runs alone (an observer sees one trial); the others in parallel.
         Some(r) => {
-            let first = run_methods(&scenario, methods, 0, trial_seed(seed, 0), r)?;
+            let first = run_methods_until(&scenario, methods, 0, trial_seed(seed, 0), r, &stop)?;
             let mut all = vec![first];
-            all.extend(run_trials_with(&scenario, methods, seed, 1..trials, true)?);
+            all.extend(run_trials_until(
+                &scenario,
+                methods,
+                seed,
+                1..trials,
+                true,
+                &stop,
+            )?);
             all
         }
-        None => run_trials_with(&scenario, methods, seed, 0..trials, true)?,
+        None => run_trials_until(&scenario, methods, seed, 0..trials, true, &stop)?,
     };
+    // Stopped: the trials not started are missing, the one(s) running end incomplete.
+    let interrupted = crate::interrupt::interrupted(&stop);
     for r in &results {
         print_trial(&scenario, r, trials > 1);
     }
@@ -72,7 +84,16 @@ pub fn run(args: RunArgs) -> Result<()> {
         println!("CSVs written to {}", dir.display());
     }
     if let Some(path) = &args.json {
-        write_output(path, &trials_json(&results), "results")?;
+        let doc = trials_json_marked(&results, interrupted && results.len() < trials);
+        write_output(path, &doc, "results")?;
+    }
+    if interrupted {
+        anyhow::bail!(
+            "interrupted: {} of {trials} trial(s) ran, {} of them to the end; what was done is \
+             written, marked incomplete",
+            results.len(),
+            results.iter().filter(|r| !r.incomplete).count()
+        );
     }
     Ok(())
 }

@@ -6,12 +6,15 @@ use axode::sweep::{self, Summary, SweepOptions, SweepOutcome};
 use crate::args::{MergeArgs, SweepArgs};
 
 pub fn sweep(args: SweepArgs) -> Result<()> {
+    // Before any trial: a sweep of hours must not find out at its end that it cannot write.
+    axode::results::check_dir_writable(&args.out)?;
     let options = SweepOptions {
         out_dir: args.out.clone(),
         shard: args.shard,
         progress: true,
     };
-    let outcome = sweep::run_sweep(&args.spec, &args.scenes.catalogue(), &options)?;
+    let stop = crate::interrupt::on_ctrl_c()?;
+    let outcome = sweep::run_sweep_until(&args.spec, &args.scenes.catalogue(), &options, &stop)?;
     println!(
         "sweep {}{}: {} trials ({} run now, {} done before)",
         args.spec.display(),
@@ -21,10 +24,20 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         outcome.resumed
     );
     report(&outcome);
+    if outcome.incomplete {
+        crate::interrupt::interrupted(&stop);
+        anyhow::bail!(
+            "interrupted: {} trial(s) of {} done; summary.json says incomplete; the same command \
+             goes on from them",
+            outcome.ran + outcome.resumed,
+            outcome.trials
+        );
+    }
     Ok(())
 }
 
 pub fn merge(args: MergeArgs) -> Result<()> {
+    axode::results::check_dir_writable(&args.out)?;
     let outcome = sweep::merge(&args.dirs, &args.out, &args.scenes.catalogue())?;
     println!(
         "merged {} directories: {} trials",
