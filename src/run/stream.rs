@@ -119,7 +119,7 @@ pub fn median_period_s(samples: &[Sample]) -> f64 {
     median_spacing_s(&times)
 }
 
-/// Spacings kept by [`SpacingMedian`] before it thins them: 18 min of samples at 80 Hz.
+/// Spacings kept by [`SpacingMedian`] before it thins them: 13.6 min of samples at 80 Hz.
 const KEPT_SPACINGS: usize = 1 << 16;
 
 /// The median spacing of increasing instants fed one at a time, in bounded memory: exactly
@@ -186,4 +186,31 @@ pub fn median_spacing_s(times: &[f64]) -> f64 {
     }
     dt.sort_by(f64::total_cmp);
     dt[dt.len() / 2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_running_median_is_the_exact_one_until_it_thins_and_stays_bounded_after() {
+        // 80 Hz with a dropout every 7th sample (a spacing of two periods).
+        let times: Vec<f64> = (0..200_000u32)
+            .filter(|i| i % 7 != 3)
+            .map(|i| f64::from(i) / 80.0)
+            .collect();
+        let mut m = SpacingMedian::default();
+        for (i, &t) in times.iter().enumerate() {
+            m.push(t);
+            if i == 1_000 {
+                assert_eq!(
+                    m.median_s().to_bits(),
+                    median_spacing_s(&times[..=i]).to_bits()
+                );
+            }
+        }
+        assert!(m.spacings.len() < KEPT_SPACINGS);
+        assert!(m.stride > 1);
+        assert!((m.median_s() - median_spacing_s(&times)).abs() < 1e-9);
+    }
 }
