@@ -230,3 +230,39 @@ pub(super) type DrawResult = Result<(), String>;
 pub(super) fn s<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_figure_is_renamed_into_place_whole_and_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let fig = TimeFigure {
+            title: "t".into(),
+            panels: vec![TimePanel {
+                title: "p".into(),
+                y_desc: "mm".into(),
+                traces: Vec::new(),
+                threshold: None,
+                marks: Vec::new(),
+                t_range_s: (0.0, 1.0),
+                y_max: 1.0,
+                note: None,
+            }],
+        };
+        let w = write_time_figure(&fig, dir.path(), "f").unwrap();
+        assert!(w.svg.is_file() && w.png.is_file());
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names.len(), 2, "{names:?}");
+        // A directory in the way: the drawing fails, naming the figure, and leaves nothing.
+        let blocked = dir.path().join("g.svg");
+        std::fs::create_dir(&blocked).unwrap();
+        let e = write_time_figure(&fig, dir.path(), "g").unwrap_err();
+        assert!(e.path.ends_with("g.svg"), "{e}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
+}
