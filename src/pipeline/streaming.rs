@@ -2,7 +2,7 @@
 //! its events and per-segment outcomes out.
 
 use super::guard::{SensorFault, SensorGuard};
-use super::{PipelineConfig, PipelineError};
+use super::{PipelineConfig, PipelineError, RecordLog};
 use crate::detect::{Detection, DetectorStep};
 use crate::localize::Localization;
 use crate::method::{BuildContext, Detector, Localizer, MethodConfig, MethodId};
@@ -197,7 +197,7 @@ impl Pipeline {
     }
 
     /// Each segment's score over time so far.
-    pub fn records(&self, segment: usize) -> &[SmdRecord] {
+    pub fn records(&self, segment: usize) -> &RecordLog {
         self.detector.records(segment)
     }
 

@@ -112,6 +112,8 @@ mod tests {
             monitored_motion_s: Vec::new(),
             injected_faults: Vec::new(),
             mu: Vec::new(),
+            mu_stride: 1,
+            incomplete: false,
             contacts: vec![(
                 0.5,
                 vec![ContactTruth {
