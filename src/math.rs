@@ -96,10 +96,22 @@ fn series(
         .sum()
 }
 
+/// Iterations of the fit of a rotation to a matrix in [`iso3`]: a rotation matrix converges in a
+/// few; `Quat::from_matrix` has no bound, and on a NaN matrix it never stops.
+const ROTATION_FIT_MAX_ITER: usize = 1000;
+
 /// The pose with position `p` and rotation matrix `r` (orthonormal; re-orthonormalised by the
-/// quaternion conversion).
+/// quaternion conversion). A non-finite `r` (from a NaN or infinite ψ in a sample) gives a NaN
+/// rotation, as arithmetic would, rather than a hang.
 pub fn iso3(p: &Vec3, r: &Mat3) -> Iso3 {
-    Iso3::from_parts((*p).into(), Quat::from_matrix(r))
+    let rotation = if r.iter().all(|x| x.is_finite()) {
+        Quat::from_matrix_eps(r, f64::EPSILON, ROTATION_FIT_MAX_ITER, Quat::identity())
+    } else {
+        Quat::new_unchecked(nalgebra::Quaternion::from_vector(
+            nalgebra::Vector4::repeat(f64::NAN),
+        ))
+    };
+    Iso3::from_parts((*p).into(), rotation)
 }
 
 /// Logarithm of SO(3) as a rotation vector (axis × angle, |angle| ≤ π).

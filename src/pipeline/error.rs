@@ -35,4 +35,13 @@ pub enum PipelineError {
         got: usize,
         expected: usize,
     },
+    #[error(
+        "sample at t = {t_s} s has a load-cell reading of {got} tensions, the robot has \
+         {expected} actuation lines"
+    )]
+    LoadCellShape {
+        t_s: f64,
+        got: usize,
+        expected: usize,
+    },
 }

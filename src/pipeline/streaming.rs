@@ -61,6 +61,8 @@ pub struct Pipeline {
     /// Segments that detected and whose localizer has not answered yet: asked again after
     /// every sample ([`Localizer::poll`]).
     pending: Vec<bool>,
+    /// The robot's actuation lines: the tensions of every load-cell reading.
+    lines: usize,
 }
 
 impl Pipeline {
@@ -95,6 +97,7 @@ impl Pipeline {
             localizer: built.localizer,
             localizations: vec![None; robot.n_segments()],
             pending: vec![false; robot.n_segments()],
+            lines: robot.segments.iter().map(|s| s.actuation.count).sum(),
         })
     }
 
@@ -117,6 +120,17 @@ impl Pipeline {
                 t_s: sample.t_s,
                 got: sample.psi.len().min(sample.psi_dot.len()),
                 expected: n,
+            });
+        }
+        if let Some(r) = sample
+            .load_cells
+            .iter()
+            .find(|r| r.tension_n.len() != self.lines)
+        {
+            return Err(PipelineError::LoadCellShape {
+                t_s: sample.t_s,
+                got: r.tension_n.len(),
+                expected: self.lines,
             });
         }
         let mut events = Vec::new();
