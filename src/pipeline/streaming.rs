@@ -76,6 +76,8 @@ pub struct Pipeline {
     guard: SensorGuard,
     /// The last sample as the guard passed it on.
     guarded: Option<Sample>,
+    /// The robot's actuation lines: the tensions of every load-cell reading.
+    lines: usize,
 }
 
 impl Pipeline {
@@ -112,6 +114,7 @@ impl Pipeline {
             pending: vec![false; robot.n_segments()],
             guard: SensorGuard::new(robot, base.guard),
             guarded: None,
+            lines: robot.segments.iter().map(|s| s.actuation.count).sum(),
         })
     }
 
@@ -134,6 +137,17 @@ impl Pipeline {
                 t_s: sample.t_s,
                 got: sample.psi.len().min(sample.psi_dot.len()),
                 expected: n,
+            });
+        }
+        if let Some(r) = sample
+            .load_cells
+            .iter()
+            .find(|r| r.tension_n.len() != self.lines)
+        {
+            return Err(PipelineError::LoadCellShape {
+                t_s: sample.t_s,
+                got: r.tension_n.len(),
+                expected: self.lines,
             });
         }
         let (guarded, changes) = self.guard.check(sample);
