@@ -139,7 +139,7 @@ pub struct SensorFault {
 }
 
 /// What the guard keeps of one sensor.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Track {
     /// Its last two accepted poses, oldest first (re-registered).
     accepted: Vec<(f64, Iso3)>,
@@ -148,18 +148,6 @@ struct Track {
     fault: Option<usize>,
     recovering: Vec<(f64, Iso3)>,
     steady_since_s: Option<f64>,
-}
-
-impl Default for Track {
-    fn default() -> Self {
-        Self {
-            accepted: Vec::new(),
-            missing_since_s: None,
-            fault: None,
-            recovering: Vec::new(),
-            steady_since_s: None,
-        }
-    }
 }
 
 /// What the guard keeps of one segment's rigid check.
