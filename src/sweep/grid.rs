@@ -828,7 +828,8 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
                 "load_cells",
                 "line_friction",
                 "controller",
-                "tip_payload_g"
+                "tip_payload_g",
+                "fault"
             ]
         );
         for k in GridKey::ALL {
@@ -1157,6 +1158,7 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
             "line_friction=0.15",
             "controller= tiered",
             "tip_payload_g=20",
+            "fault= jump ",
         ];
         let p = point(&items);
         // In GridKey::ALL order, the preset in its canonical spelling.
@@ -1180,7 +1182,8 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
                 "hx711-tal220",
                 "0.15",
                 "tiered",
-                "20"
+                "20",
+                "jump"
             ]
         );
         let again: Vec<String> = GridKey::ALL

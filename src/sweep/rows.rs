@@ -619,7 +619,7 @@ mod tests {
         assert!(msg.contains("row 2:") && msg.contains("3 cells"), "{msg}");
 
         // A complete last line (with its line break) whose cell is bad is not a crash's cut.
-        let bad_last = text.replace(",0.3333333333333333,,,,,\n", ",0.3x,,,,,\n");
+        let bad_last = text.replace(",0.3333333333333333,,,,,,0,false\n", ",0.3x,,,,,,0,false\n");
         assert_ne!(bad_last, text);
         let (_d, path) = file_with(bad_last.as_bytes());
         let msg = read_rows(&path, &GRID).unwrap_err().to_string();

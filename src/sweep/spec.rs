@@ -674,6 +674,7 @@ methods = [
   { name = "paper", epsilon_mm = [4, 6.5, 8.0], q_s = 0.5, gate = true, mode = "x" },
 ]
 [grid]
+fault = ["none", " jump"]
 tip_payload_g = [0, 20]
 controller = ["open-loop", "tiered"]
 compliance = ["rigid", { stiffness_n_m = 50, damping_n_s_m = 0.5 }, { stiffness_n_m = 20 }]
@@ -737,6 +738,10 @@ hit_segment = [1, 2]
             [Text("open-loop".into()), Text("tiered".into())]
         );
         assert_eq!(values(GridKey::TipPayloadG), [Float(0.0), Float(20.0)]);
+        assert_eq!(
+            values(GridKey::Fault),
+            [Text("none".into()), Text("jump".into())]
+        );
         let soft = |k: f64, c: f64| {
             GridValue::Compliance(Some(Compliance {
                 stiffness_n_m: k,
