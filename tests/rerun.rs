@@ -240,10 +240,15 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
     // measured ones lack exactly the run's dropouts.
     let samples = result.results.source.samples;
     assert!(samples > 100, "{samples} samples");
-    let tracker_ns: Vec<i64> = result.contacts[..samples]
-        .iter()
-        .map(|(t, _)| ns(*t))
-        .collect();
+    // The tracker acquires at k / rate, consecutively, from its first instant after t = 0
+    // (the results keep the contacts only where they change, not every sample's instant).
+    let rate_hz = scenario.sensors.tracker.rate_hz;
+    let first = (result.results.source.sample_period_s > 0.0)
+        .then(|| c.times_ns(&format!("world/sensors_truth/{}", robot.sensors[0].id)))
+        .and_then(|t| t.first().copied())
+        .expect("a first sample");
+    let k0 = (first as f64 * 1e-9 * rate_hz).round() as usize;
+    let tracker_ns: Vec<i64> = (k0..k0 + samples).map(|k| ns(k as f64 / rate_hz)).collect();
     let mut lost = 0;
     for s in &robot.sensors {
         let truth = c.times_ns(&format!("world/sensors_truth/{}", s.id));

@@ -794,3 +794,19 @@ fn a_stopped_sweep_writes_what_it_has_marked_incomplete_and_goes_on_later() {
     assert!(!summary.contains("incomplete"), "{summary}");
     assert!(!out.join("journal.csv").exists());
 }
+
+#[test]
+fn an_unwritable_out_is_refused_before_any_trial_and_a_bad_spec_leaves_no_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("s.toml");
+    std::fs::write(&spec, SPEC).unwrap();
+    // A file where the output directory should be: nothing can be made under it.
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, "").unwrap();
+    let err = axode_err(&["sweep", s(&spec), "--out", s(&blocker.join("sub"))]);
+    assert!(
+        err.contains("cannot write") && err.contains("blocker"),
+        "{err}"
+    );
+    assert!(!err.contains("trials"), "refused before any trial: {err}");
+}

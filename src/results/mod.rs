@@ -9,7 +9,9 @@ mod text;
 mod trial;
 
 pub use document::{PipelineInfo, Results, SegmentResult, SourceInfo};
-pub use output::{check_dir_writable, check_file_writable, write_atomic, OutputError};
+pub use output::{
+    check_dir_creatable, check_dir_writable, check_file_writable, write_atomic, OutputError,
+};
 pub use records_csv::{trial_csv_names, write_trial_csvs};
 pub use text::candidate_table;
 pub use trial::{

@@ -58,6 +58,34 @@ pub fn check_dir_writable(dir: &Path) -> Result<(), OutputError> {
     check_file_writable(&dir.join(".axode-write-check"))
 }
 
+/// Checks, creating nothing that is not there, that `dir` could be written: it takes new files
+/// if it exists, else its nearest existing ancestor is a directory that does (so that a
+/// command refused later, on its own input, leaves no directory behind).
+///
+/// # Errors
+/// [`OutputError`] naming `dir`.
+pub fn check_dir_creatable(dir: &Path) -> Result<(), OutputError> {
+    let mut at = dir;
+    while !at.exists() {
+        match at.parent() {
+            Some(p) if !p.as_os_str().is_empty() => at = p,
+            _ => {
+                at = Path::new(".");
+                break;
+            }
+        }
+    }
+    if !at.is_dir() {
+        return Err(io_err(dir)(std::io::Error::new(
+            std::io::ErrorKind::NotADirectory,
+            format!("{} is not a directory", at.display()),
+        )));
+    }
+    let probe = at.join(format!(".axode-write-check-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(io_err(dir))?;
+    std::fs::remove_file(&probe).map_err(io_err(dir))
+}
+
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`, so that a
 /// crash or a full disk never leaves a file that looks complete.
 ///

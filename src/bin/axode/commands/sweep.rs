@@ -7,7 +7,7 @@ use crate::args::{MergeArgs, SweepArgs};
 
 pub fn sweep(args: SweepArgs) -> Result<()> {
     // Before any trial: a sweep of hours must not find out at its end that it cannot write.
-    axode::results::check_dir_writable(&args.out)?;
+    axode::results::check_dir_creatable(&args.out)?;
     let options = SweepOptions {
         out_dir: args.out.clone(),
         shard: args.shard,
@@ -37,7 +37,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
 }
 
 pub fn merge(args: MergeArgs) -> Result<()> {
-    axode::results::check_dir_writable(&args.out)?;
+    axode::results::check_dir_creatable(&args.out)?;
     let outcome = sweep::merge(&args.dirs, &args.out, &args.scenes.catalogue())?;
     println!(
         "merged {} directories: {} trials",
