@@ -141,7 +141,7 @@ pub struct SensorFault {
 /// What the guard keeps of one sensor.
 #[derive(Debug, Clone, Default)]
 struct Track {
-    /// Its last two accepted poses, oldest first (re-registered).
+    /// Its last two accepted poses, oldest first.
     accepted: Vec<(f64, Iso3)>,
     missing_since_s: Option<f64>,
     /// The open fault (index into the guard's list) and its recovery.
@@ -150,7 +150,8 @@ struct Track {
     steady_since_s: Option<f64>,
 }
 
-/// What the guard keeps of one segment's rigid check.
+/// What the guard keeps of one consistency check (a segment's rigid distance, or the base's
+/// stillness).
 #[derive(Debug, Clone, Default)]
 struct Rigid {
     residuals: Vec<Vec3>,
@@ -196,8 +197,8 @@ impl SensorGuard {
         &self.faults
     }
 
-    /// Checks `sample` (in time order): the sample the methods see (faulty sensors masked,
-    /// re-registered ones corrected) and the faults that opened (`true`) or closed (`false`)
+    /// Checks `sample` (in time order): the sample the methods see (faulty sensors masked)
+    /// and the faults that opened (`true`) or closed (`false`)
     /// on it, by index into [`Self::faults`].
     pub fn check(&mut self, sample: &Sample) -> (Sample, Vec<(usize, bool)>) {
         let t = sample.t_s;
@@ -260,6 +261,29 @@ impl SensorGuard {
         i
     }
 
+    /// Opens a fault of sensor `id` alone, first seen at `since_s`, found at `t_s`.
+    fn open_on_sensor(
+        &mut self,
+        id: usize,
+        since_s: f64,
+        t_s: f64,
+        why: &str,
+        changes: &mut Vec<(usize, bool)>,
+    ) {
+        let i = self.open(
+            SensorFault {
+                sensors: vec![id],
+                segment: None,
+                since_s,
+                detected_s: t_s,
+                resumed_s: None,
+                cause: format!("sensor {id}: {why}"),
+            },
+            changes,
+        );
+        self.tracks[id].fault = Some(i);
+    }
+
     fn close(&mut self, i: usize, t_s: f64, changes: &mut Vec<(usize, bool)>) {
         self.faults[i].resumed_s = Some(t_s);
         changes.push((i, false));
@@ -269,53 +293,31 @@ impl SensorGuard {
         &mut self,
         id: usize,
         t: f64,
-        raw: Option<Iso3>,
+        measured: Option<Iso3>,
         changes: &mut Vec<(usize, bool)>,
     ) -> Option<Iso3> {
         let c = self.config;
-        let Some(raw) = raw else {
+        let Some(pose) = measured else {
             let track = &mut self.tracks[id];
             let since = *track.missing_since_s.get_or_insert(t);
             track.steady_since_s = None;
             track.recovering.clear();
             if track.fault.is_none() && t - since >= c.dropout_fault_s - 1e-9 {
-                let i = self.open(
-                    SensorFault {
-                        sensors: vec![id],
-                        segment: None,
-                        since_s: since,
-                        detected_s: t,
-                        resumed_s: None,
-                        cause: format!("sensor {id}: no samples for {:.3} s", t - since),
-                    },
-                    changes,
-                );
-                self.tracks[id].fault = Some(i);
+                let why = format!("no samples for {:.3} s", t - since);
+                self.open_on_sensor(id, since, t, &why, changes);
             }
             return None;
         };
         self.tracks[id].missing_since_s = None;
-        if let Some(why) = invalid(&raw, c.range_m) {
+        if let Some(why) = invalid(&pose, c.range_m) {
             let track = &mut self.tracks[id];
             track.steady_since_s = None;
             track.recovering.clear();
             if track.fault.is_none() {
-                let i = self.open(
-                    SensorFault {
-                        sensors: vec![id],
-                        segment: None,
-                        since_s: t,
-                        detected_s: t,
-                        resumed_s: None,
-                        cause: format!("sensor {id}: {why}"),
-                    },
-                    changes,
-                );
-                self.tracks[id].fault = Some(i);
+                self.open_on_sensor(id, t, t, &why, changes);
             }
             return None;
         }
-        let pose = raw;
         let track = &mut self.tracks[id];
         let Some(i) = track.fault else {
             return match breaks_motion(&c, &track.accepted, t, &pose) {
@@ -324,19 +326,8 @@ impl SensorGuard {
                     Some(pose)
                 }
                 Some(why) => {
-                    let i = self.open(
-                        SensorFault {
-                            sensors: vec![id],
-                            segment: None,
-                            since_s: t,
-                            detected_s: t,
-                            resumed_s: None,
-                            cause: format!("sensor {id}: {why}"),
-                        },
-                        changes,
-                    );
+                    self.open_on_sensor(id, t, t, &why, changes);
                     let track = &mut self.tracks[id];
-                    track.fault = Some(i);
                     track.recovering = vec![(t, pose)];
                     track.steady_since_s = None;
                     None
