@@ -116,6 +116,56 @@ fn mounts_a_scene_adds_are_tracked_and_let_every_segment_be_monitored() {
 }
 
 #[test]
+fn the_decoupling_test_measures_each_step_of_both_cases_in_the_results() {
+    let s = scene("desectbot-decoupling");
+    let steps = s
+        .measure
+        .decoupling
+        .as_ref()
+        .expect("the scene asks for it");
+    assert_eq!(steps.len(), 12, "six 10° steps of each segment");
+    let r = run_scenario(&s, 0, s.seed).unwrap();
+    let d = r.decoupling.as_ref().expect("measured");
+    assert_eq!(d.steps.len(), 12);
+    for (i, step) in d.steps.iter().enumerate() {
+        assert_eq!(step.segment, 1 + i / 6);
+        assert!((step.commanded_bend_deg - 10.0 * (1 + i % 6) as f64).abs() < 1e-9);
+        // The servo holds the calibrated lengths: the actuated segment reaches its command.
+        assert!(
+            (step.achieved_bend_deg - step.commanded_bend_deg).abs() < 1.0,
+            "{step:?}"
+        );
+        // Ideal tendons compensated for the routing (seed eq 14): far below the seed's 1.15°.
+        assert!(step.coupling_deg < 0.5, "{step:?}");
+    }
+    let max = d.steps.iter().map(|s| s.coupling_deg).fold(0.0, f64::max);
+    assert_eq!(d.max_coupling_deg, max);
+    let json: serde_json::Value = serde_json::to_value(&r).unwrap();
+    assert!(json["decoupling"]["max_coupling_deg"].is_number());
+    // A scene without the test writes no `decoupling`.
+    let mut free = scene("desectbot-contact");
+    free.duration_s = 0.2;
+    let json = serde_json::to_value(run_scenario(&free, 0, 1).unwrap()).unwrap();
+    assert!(json.get("decoupling").is_none());
+}
+
+#[test]
+fn a_decoupling_test_on_a_trajectory_without_holds_is_refused_at_its_key() {
+    let path = format!("{}/scenes/x.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(format!(
+        "{}/scenes/desectbot-contact.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+        + "\n[measure]\ndecoupling = true\n";
+    let e = Scenario::from_toml_str(&text, path.as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("measure.decoupling"), "{e}");
+    assert!(e.contains("waypoints"), "{e}");
+}
+
+#[test]
 fn a_scenes_own_rate_wins_over_the_robots_mounts() {
     // noisy-axode keeps the Aurora's 40 Hz on a robot whose mounts name 80 Hz.
     let mut s = scene("noisy-axode");

@@ -2,12 +2,14 @@
 //! report, and the ground truth a simulated trial is scored on. Both the loops (`run`) and the
 //! sinks read these types; neither owns them.
 
+mod decoupling;
 mod document;
 mod output;
 mod records_csv;
 mod text;
 mod trial;
 
+pub use decoupling::{CouplingStep, Decoupling};
 pub use document::{PipelineInfo, Results, SegmentResult, SourceInfo};
 pub use output::{
     check_dir_creatable, check_dir_writable, check_file_writable, write_atomic, OutputError,

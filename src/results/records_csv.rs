@@ -111,6 +111,7 @@ mod tests {
             methods: Vec::new(),
             monitored_motion_s: Vec::new(),
             injected_faults: Vec::new(),
+            decoupling: None,
             mu: Vec::new(),
             mu_stride: 1,
             incomplete: false,

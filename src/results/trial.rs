@@ -82,6 +82,10 @@ pub struct TrialResult {
     /// never see it), as resolved for this trial.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub injected_faults: Vec<crate::sensors::InjectedFault>,
+    /// The decoupling test's result, where the scene is one (`[measure] decoupling = true`;
+    /// measured on the simulated disks, as the seed's camera measured its robot).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub decoupling: Option<super::Decoupling>,
     /// The run was stopped (Ctrl-C) before the scene's end: everything here is what it saw until
     /// then. Written only when true.
     #[serde(skip_serializing_if = "std::ops::Not::not")]

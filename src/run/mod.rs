@@ -2,6 +2,7 @@
 //! reaction, collect ground truth, hand results to sinks. Replayed logs go through
 //! [`run_stream`]; named scenarios through [`run_scenario`].
 
+mod decoupling;
 mod expect;
 mod methods;
 mod parallel;
@@ -11,6 +12,7 @@ mod stream;
 
 pub use crate::observe::{NoObserver, RunObserver};
 pub use crate::results::{GroundTruth, Latency, TrialResult};
+pub use decoupling::segment_bend_rad;
 pub use expect::{check_methods, check_trial, Verdict};
 pub use methods::build_pipelines;
 pub use parallel::{par_map_progress, run_trials, run_trials_until, run_trials_with, Progress};

@@ -2,6 +2,7 @@
 //! obstacles, virtual trackers sample it, the pipeline watches the samples, the reaction acts on
 //! detections, and ground truth is kept for scoring.
 
+use super::decoupling::DecouplingProbe;
 use super::methods::{build_pipelines, new_records};
 use super::stream::SpacingMedian;
 use crate::control::ControlLoop;
@@ -235,6 +236,11 @@ pub(super) fn run_trial(
     let mut t = 0.0;
     // The disks' poses over the last steps, for the approach speed of a first contact.
     let mut recent: VecDeque<Vec<Vec<Iso3>>> = VecDeque::from([sim.snapshot().disks]);
+    let mut decoupling = scenario
+        .measure
+        .decoupling
+        .as_deref()
+        .map(DecouplingProbe::new);
     let mut incomplete = false;
     while t < until_s.min(scenario.duration_s) - 0.5 * dt_s {
         if plan.stop.load(Ordering::Relaxed) {
@@ -249,6 +255,9 @@ pub(super) fn run_trial(
         snap.t_s = t;
         record_first_contacts(&sim, &snap, &recent, t0, &mut truth, observer);
         observer.physics_step(&snap);
+        if let Some(probe) = &mut decoupling {
+            probe.observe(&snap);
+        }
         for mut s in trackers.observe(&snap) {
             faults.apply(&mut s);
             tally.touching(s.t_s, &snap.contacts);
@@ -316,6 +325,7 @@ pub(super) fn run_trial(
     }
     let mut result = trial_result(plan, &pipelines, truth, tally, faults.faults());
     result.incomplete = incomplete;
+    result.decoupling = decoupling.and_then(|p| p.finish(robot.n_segments()));
     Ok(result)
 }
 
@@ -522,6 +532,7 @@ fn trial_result(
         contacts: tally.contacts,
         monitored_motion_s,
         injected_faults: injected.to_vec(),
+        decoupling: None,
         incomplete: false,
     }
 }

@@ -22,6 +22,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/desectbot-contact.toml"),
     ),
     (
+        "desectbot-decoupling.toml",
+        include_str!("../../scenes/desectbot-decoupling.toml"),
+    ),
+    (
         "free-motion.toml",
         include_str!("../../scenes/free-motion.toml"),
     ),

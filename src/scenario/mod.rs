@@ -174,6 +174,7 @@
 //! ```
 
 mod catalogue;
+mod decoupling;
 mod error;
 mod model;
 mod schema;
@@ -182,8 +183,9 @@ mod validate;
 pub(crate) use validate::load_cells;
 
 pub use catalogue::{Catalogue, Entry, EMBEDDED, EMBEDDED_ROOT, SCENES_ENV};
+pub use decoupling::{decoupling_steps, DecouplingStep};
 pub use error::ScenarioError;
 pub use model::{
-    inline_obstacles, Expect, HitShape, MethodExpect, ObstacleSpec, PhysicsSpec, Reaction,
+    inline_obstacles, Expect, HitShape, Measure, MethodExpect, ObstacleSpec, PhysicsSpec, Reaction,
     Scenario, SensorOverrides, SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET, MAX_DURATION_S,
 };

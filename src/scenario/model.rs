@@ -47,7 +47,17 @@ pub struct Scenario {
     pub seed: u64,
     /// Number of trials (≥ 1).
     pub trials: usize,
+    /// What the run measures of the robot itself besides contacts (`[measure]`).
+    pub measure: Measure,
     pub expect: Expect,
+}
+
+/// What a run measures of the robot itself besides contacts (`[measure]`); nothing by default.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct Measure {
+    /// The steps of a decoupling test (`decoupling = true`), derived from the waypoints
+    /// ([`super::decoupling_steps`]); never empty when set.
+    pub decoupling: Option<Vec<super::DecouplingStep>>,
 }
 
 /// The commanded configuration ψ(t) of every segment.

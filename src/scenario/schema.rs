@@ -51,7 +51,17 @@ pub(crate) struct RawScenario {
     #[serde(default)]
     pub controller: Option<S<RawController>>,
     #[serde(default)]
+    pub measure: Option<S<RawMeasure>>,
+    #[serde(default)]
     pub expect: Option<S<RawExpect>>,
+}
+
+/// `[measure]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMeasure {
+    #[serde(default)]
+    pub decoupling: Option<S<bool>>,
 }
 
 /// `[trajectory]`.

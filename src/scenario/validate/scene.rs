@@ -10,13 +10,14 @@ use crate::robot::Robot;
 use super::controller::controller;
 use super::ctx::Ctx;
 use super::expect::expect;
+use super::measure::measure;
 use super::obstacle::obstacle;
 use super::pipeline::{physics, pipeline};
 use super::sensors::{sensors, with_mounts};
 use super::trajectory::trajectory;
 use crate::scenario::error::ScenarioError;
 use crate::scenario::model::{
-    Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec,
+    Expect, Measure, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec,
     DEFAULT_SENSOR_PRESET, MAX_DURATION_S,
 };
 use crate::scenario::schema::RawScenario;
@@ -119,6 +120,10 @@ pub(crate) fn build(
         Some(c) => controller(&cx, c.get_ref())?,
         None => ControllerConfig::default(),
     };
+    let measure = match &raw.measure {
+        Some(m) => measure(&cx, m.get_ref(), &trajectory)?,
+        None => Measure::default(),
+    };
     let expect = match &raw.expect {
         Some(e) => expect(&cx, e.get_ref(), n)?,
         None => Expect::default(),
@@ -139,6 +144,7 @@ pub(crate) fn build(
         duration_s,
         seed,
         trials,
+        measure,
         expect,
     })
 }

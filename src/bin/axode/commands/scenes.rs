@@ -124,6 +124,9 @@ fn print_trial(scenario: &axode::scenario::Scenario, r: &TrialResult, header: bo
             println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
         }
     }
+    if let Some(d) = &r.decoupling {
+        print!("{}", d.to_text());
+    }
     // The expectations of the methods this run ran (`axode check` runs them all).
     let mut ran = scenario.clone();
     ran.expect
