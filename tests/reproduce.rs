@@ -206,6 +206,29 @@ fn check_wall(summary: &Summary, dir: &Path, md: &str) {
     assert!(md.contains("only 1 detection of over 300 failed"));
 }
 
+/// DESectBot's decoupling test: both runs, every step of Table II, the seed's row beside.
+fn check_desectbot(summary: &Summary, md: &str) {
+    let d = &summary.desectbot;
+    let frictions: Vec<&str> = d
+        .decoupling
+        .iter()
+        .map(|r| r.line_friction.as_str())
+        .collect();
+    assert_eq!(frictions, ["ideal", "robot"]);
+    assert_eq!(d.rows.len(), 6);
+    for row in &d.rows {
+        for c in row.runs_deg.iter().flatten() {
+            let c = c.expect("every bend of Table II was measured in both cases");
+            assert!(
+                (0.0..1.15).contains(&c),
+                "coupling {c}° at {}°",
+                row.bend_deg
+            );
+        }
+    }
+    assert!(md.contains("| 40 | 1.15 | 1.05 |"), "Table II's 40° row");
+}
+
 #[test]
 fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
     let dir = tempfile::tempdir().unwrap();
@@ -230,6 +253,7 @@ fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
         "### Fig. 8 — `single-seg2`, tiered",
         "### Table IV, tiered",
         "## Kastner's wall experiment (seed 004, Section 4.3)",
+        "## DESectBot: the decoupling test (seed 001, Table II)",
         "## Differences from the paper, and why",
     ] {
         assert!(md.contains(heading), "report.md lacks {heading:?}");
@@ -265,6 +289,7 @@ fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
     );
     check_bounds(&summary);
     check_wall(&summary, &a, &md);
+    check_desectbot(&summary, &md);
 
     // The open-loop report alone, on one thread, in another directory: what the open-loop
     // sections say does not depend on either, nor on whether the tiered runs were made.
@@ -296,6 +321,7 @@ fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
         "tables",
         "a3a4",
         "trials",
+        "desectbot",
     ] {
         assert_eq!(ja[key], jb[key], "summary.json's {key} differs");
     }

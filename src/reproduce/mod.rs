@@ -6,6 +6,7 @@
 //! - `paper.rs`: the paper's numbers, transcribed.
 //! - `kastner_wall.rs`: Kastner et al.'s wall experiment (seed 004) with every method, beside
 //!   his figures.
+//! - `desectbot.rs`: DESectBot's decoupling test (seed 001, Table II), beside the seed's.
 //! - `runs.rs`: which runs, and running them.
 //! - `figures/`, `tables.rs`, `a3a4.rs`: what is read off the runs.
 //! - `plot/`: the drawing (the only module that imports plotters).
@@ -13,6 +14,7 @@
 //!   is rendered from `templates/`.
 
 mod a3a4;
+pub mod desectbot;
 mod figures;
 pub mod kastner_wall;
 pub mod paper;

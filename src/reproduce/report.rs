@@ -92,6 +92,8 @@ pub struct Summary {
     /// Kastner et al.'s wall experiment, when it was run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kastner_wall: Option<super::kastner_wall::WallSummary>,
+    /// DESectBot's decoupling test (seed 001), always run.
+    pub desectbot: super::desectbot::DesectbotSummary,
 }
 
 /// Figs 7–11 and Tables III–V run with the tiered controller (Section VII).
@@ -151,6 +153,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
     } else {
         None
     };
+    let desectbot = super::desectbot::run_desectbot(&options.scenes)?;
     let groups = contact_scene_groups(&runs);
     let leaders: Vec<String> = groups.iter().map(|(n, _)| n.clone()).collect();
     let a3a4_rows = a3a4::measure_all(&runs, &leaders);
@@ -171,6 +174,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
             ours: t,
         }),
         kastner_wall: wall.as_ref(),
+        desectbot: &desectbot,
     });
     let report = out.join("report.md");
     write_file(&report, &render::render(&report_view))?;
@@ -191,6 +195,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
             tables: table_comparisons(&ours),
         }),
         kastner_wall: wall,
+        desectbot,
     };
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary).expect("plain data") + "\n";

@@ -17,7 +17,7 @@ use super::view::{ReportView, SensorView};
 use minijinja::{AutoEscape, Environment, UndefinedBehavior, Value};
 
 /// Every template, by the name the others include or import it by.
-const TEMPLATES: [(&str, &str); 15] = [
+const TEMPLATES: [(&str, &str); 16] = [
     ("report.md", include_str!("../templates/report.md")),
     ("macros.md", include_str!("../templates/macros.md")),
     ("header.md", include_str!("../templates/header.md")),
@@ -34,6 +34,7 @@ const TEMPLATES: [(&str, &str); 15] = [
         "kastner_wall.md",
         include_str!("../templates/kastner_wall.md"),
     ),
+    ("desectbot.md", include_str!("../templates/desectbot.md")),
     (
         "differences.md",
         include_str!("../templates/differences.md"),
