@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use axode::robot::{ActuatorKind, Drive, Robot, RobotError, Routing};
+use axode::robot::{ActuatorKind, Drive, Robot, RobotError, Routing, Skeleton};
 
 fn robots_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/robots")
@@ -91,6 +91,10 @@ fn desectbot_has_the_seed_numbers() {
         assert_close!(s.disk_radius_m, 0.00275); // 5.5 mm diameter
         assert!(s.disk_height_m < s.disk_pitch_m());
         assert_close!(s.gap_limit_rad.unwrap(), 16f64.to_radians());
+        // Spatial cross-curved disks: crossed pairs of one-axis gaps, four pairs (eq (13)'s
+        // four joint groups) per segment.
+        assert_eq!(s.skeleton, Skeleton::Scd);
+        assert_eq!(s.disks, 8);
         let a = &s.actuation;
         assert_eq!(a.kind, ActuatorKind::Tendon);
         assert_eq!(a.count, 4);
@@ -389,6 +393,45 @@ fn gap_limit_in_zero_to_ninety_degrees() {
     assert_close!(r.segments[1].gap_limit_rad.unwrap(), PI / 2.0);
     let r = parse(&without(In::Seg(2), "gap_limit_deg")).unwrap();
     assert_eq!(r.segments[1].gap_limit_rad, None);
+}
+
+/// BASE with `line` inserted after the line `gap_limit_deg = ...` of segment k, and the 1-based
+/// (line, column) of the inserted value (after `key = `).
+fn inserted(k: usize, line: &str) -> (String, usize, usize) {
+    let mut lines: Vec<String> = BASE.lines().map(str::to_owned).collect();
+    let i = line_of(
+        &BASE.lines().collect::<Vec<_>>(),
+        In::Seg(k),
+        "gap_limit_deg",
+    ) + 1;
+    lines.insert(i, line.to_owned());
+    let column = line.find(" = ").expect("key = value") + 4;
+    (lines.join("\n") + "\n", i + 1, column)
+}
+
+#[test]
+fn skeleton_is_ball_unless_scd_and_scd_needs_an_even_number_of_disks() {
+    let r = parse(BASE).unwrap();
+    assert!(r.segments.iter().all(|s| s.skeleton == Skeleton::Ball));
+    // Segment 2 has 4 disks: two crossed pairs.
+    let (text, _, _) = inserted(2, r#"skeleton = "scd""#);
+    let r = parse(&text).unwrap();
+    assert_eq!(r.segments[1].skeleton, Skeleton::Scd);
+    assert_eq!(r.segments[0].skeleton, Skeleton::Ball);
+    let (text, _, _) = inserted(2, r#"skeleton = "ball""#);
+    assert_eq!(parse(&text).unwrap().segments[1].skeleton, Skeleton::Ball);
+    // Segment 1 has 5: one gap would be left without its crossed partner.
+    let (text, line, column) = inserted(1, r#"skeleton = "scd""#);
+    assert_invalid(
+        &text,
+        line,
+        column,
+        "segment[1].skeleton",
+        "even number of disks",
+    );
+    // An unknown skeleton is a parse error at its value.
+    let (text, line, column) = inserted(2, r#"skeleton = "rolling""#);
+    assert_parse(&text, line, column, "unknown variant");
 }
 
 #[test]

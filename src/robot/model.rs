@@ -46,10 +46,29 @@ pub struct Segment {
     /// Largest bending angle one gap between consecutive disks can take, rad, in (0, π/2]
     /// (DESectBot's disks touch at 16°); `None` means the geometry does not limit it.
     pub gap_limit_rad: Option<f64>,
+    /// How consecutive disks are joined (the file's `skeleton`, `"ball"` where it gives none).
+    pub skeleton: Skeleton,
     /// How the segment is bent: its backbones or tendons.
     pub actuation: Actuation,
     /// The thresholds Algorithm 1 uses on this segment.
     pub detection: Detection,
+}
+
+/// How consecutive disks of a segment are joined: what the simulator builds between them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Skeleton {
+    /// An elastic backbone bundle that bends about any axis in the disk plane and twists
+    /// stiffly (Bajo & Simaan's primary backbone): a ball joint mid-gap.
+    #[default]
+    Ball,
+    /// DESectBot's spatial cross-curved disks (seed 001, Section II-B): each gap rolls about
+    /// one axis in the disk plane, successive gaps turned 90°, no twist. Gap j (1-based) turns
+    /// about Rz(phase)·x̂ for odd j and Rz(phase)·ŷ for even j, phase being the segment's
+    /// actuation phase (the holes and the arcs are cut in the same disk). Needs an even number
+    /// of disks: gaps come in crossed pairs, and only so does the segment bend alike in every
+    /// direction.
+    Scd,
 }
 
 /// What pulls (and maybe pushes) a segment into shape.
@@ -210,6 +229,17 @@ impl Segment {
     pub fn gap_m(&self) -> f64 {
         self.disk_pitch_m() - self.disk_height_m
     }
+
+    /// Unit rotation axis of gap j (1-based: the gap below disk j) of an SCD segment, in the
+    /// disk frame: Rz(phase)·x̂ for odd j, Rz(phase)·ŷ for even j (see [`Skeleton::Scd`]).
+    pub fn scd_gap_axis(&self, j: usize) -> crate::math::Vec3 {
+        let (s, c) = self.actuation.phase_rad.sin_cos();
+        if j % 2 == 1 {
+            crate::math::Vec3::new(c, s, 0.0)
+        } else {
+            crate::math::Vec3::new(-s, c, 0.0)
+        }
+    }
 }
 
 impl Actuation {
@@ -246,6 +276,7 @@ mod tests {
             disk_radius_m: 0.004,
             bending_stiffness_n_m2: 6e-4,
             gap_limit_rad: None,
+            skeleton: Skeleton::Ball,
             actuation: Actuation {
                 kind: ActuatorKind::Backbone,
                 count: 3,

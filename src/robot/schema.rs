@@ -10,7 +10,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::{line_column, RobotError};
-use super::model::{ActuatorKind, Drive, Routing};
+use super::model::{ActuatorKind, Drive, Routing, Skeleton};
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
@@ -38,6 +38,8 @@ pub(crate) struct RawSegment {
     pub bending_stiffness_n_m2: Spanned<f64>,
     #[serde(default)]
     pub gap_limit_deg: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub skeleton: Option<Spanned<Skeleton>>,
     pub actuation: RawActuation,
     pub detection: RawDetection,
 }

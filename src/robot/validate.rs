@@ -12,7 +12,7 @@ use crate::math::{Iso3, Quat, Vec3};
 
 use super::error::{line_column, RobotError};
 use super::model::{
-    Actuation, ActuatorKind, Detection, Drive, Robot, Routing, Segment, SensorMount,
+    Actuation, ActuatorKind, Detection, Drive, Robot, Routing, Segment, SensorMount, Skeleton,
 };
 use super::schema::{RawActuation, RawDetection, RawRobot, RawSegment, RawSensor};
 
@@ -149,6 +149,23 @@ fn segment(
         }
     };
 
+    let skeleton = raw
+        .skeleton
+        .as_ref()
+        .map_or(Skeleton::Ball, |s| *s.get_ref());
+    if let (Skeleton::Scd, Some(s)) = (skeleton, &raw.skeleton) {
+        if disks % 2 != 0 {
+            return Err(cx.err(
+                s.span(),
+                &f("skeleton"),
+                format!(
+                    "an \"scd\" segment's gaps come in crossed pairs (one about x, one about y), \
+                     so it needs an even number of disks, got disks = {disks}"
+                ),
+            ));
+        }
+    }
+
     let actuation = actuation(cx, &raw.actuation, k, radius_mm, proximal)?;
     let detection = detection(cx, &raw.detection, k)?;
 
@@ -159,6 +176,7 @@ fn segment(
         disk_radius_m: radius_mm * MM,
         bending_stiffness_n_m2: ei,
         gap_limit_rad,
+        skeleton,
         actuation,
         detection,
     })

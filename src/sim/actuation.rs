@@ -2,10 +2,11 @@
 //! tension puts on the disks, and the calibrated map from a commanded ψ to actuator lengths.
 
 use super::build::Layout;
+use super::skeleton::gap_rotation;
 use crate::math::{Iso3, Vec3, THETA_0};
 use crate::robot::{Drive, Robot, Routing};
 use crate::sample::Psi;
-use nalgebra::{Translation3, UnitQuaternion, UnitVector3};
+use nalgebra::{Translation3, UnitVector3};
 
 /// One backbone or tendon: the holes it runs through, bottom to top.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,20 +91,19 @@ pub fn actuator_paths(robot: &Robot, layout: &Layout) -> Vec<ActuatorPath> {
 
 /// Disk poses (world = robot base) of the chain when every gap of segment k bends by
 /// (θ0 − θ_L)/N_k about Rz(−δ_k)·ŷ: the constant-curvature shape, discretised as the
-/// simulated robot is (ball joints in the middle of each gap).
+/// simulated robot is (ball joints in the middle of each gap). An SCD segment's gaps bend about
+/// their own axes only; they take the same bend projected on their axis, twice over
+/// (`skeleton::gap_rotation`).
 pub fn equal_gap_poses(robot: &Robot, layout: &Layout, psi: &[Psi]) -> Vec<Iso3> {
     let mut poses = vec![Iso3::identity()];
     for g in 1..layout.n_disks() {
-        let (k, _) = layout.owner[g];
+        let (k, j) = layout.owner[g];
         let seg = &robot.segments[k - 1];
         let alpha = (THETA_0 - psi[k - 1].theta_l) / seg.disks as f64;
         let (s, c) = psi[k - 1].delta.sin_cos();
-        let axis = UnitVector3::new_normalize(Vec3::new(s, c, 0.0));
         let half = Translation3::new(0.0, 0.0, 0.5 * layout.pitch_m[g]);
-        let bend = Iso3::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_axis_angle(&axis, alpha),
-        );
+        let axis = UnitVector3::new_normalize(Vec3::new(s, c, 0.0));
+        let bend = Iso3::from_parts(Translation3::identity(), gap_rotation(seg, j, &axis, alpha));
         let prev = poses[g - 1];
         poses.push(prev * half * bend * half);
     }

@@ -1,11 +1,12 @@
-//! Builds the Rapier world of a robot: one rigid body per disk, multibody ball joints at the
-//! primary backbone in the middle of each gap, disks that never collide with each other.
+//! Builds the Rapier world of a robot: one rigid body per disk, a multibody joint in the middle
+//! of each gap (a ball joint, or an SCD revolute: src/sim/skeleton.rs), disks that never collide
+//! with each other.
 
 use super::config::SimConfig;
 use super::convert::to_glam_vec;
 use super::error::SimError;
 use crate::math::Vec3;
-use crate::robot::Robot;
+use crate::robot::{Robot, Skeleton};
 use rapier3d_f64::prelude::*;
 
 /// Collision group of the robot's disks; obstacles are in every other group.
@@ -65,6 +66,8 @@ pub struct Built {
     pub colliders: Vec<ColliderHandle>,
     /// `joints[g]` joins disk g − 1 to disk g (`joints[0]` is unused).
     pub joints: Vec<Option<MultibodyJointHandle>>,
+    /// The skeleton each joint belongs to (src/sim/skeleton.rs).
+    pub skeleton: Vec<Skeleton>,
     /// Bending and twist stiffness of each joint, N·m/rad.
     pub bending_k: Vec<f64>,
     pub twist_k: Vec<f64>,
@@ -118,49 +121,16 @@ pub fn build(robot: &Robot, config: &SimConfig) -> Result<Built, SimError> {
         colliders.push(c);
     }
 
-    let mut joints = vec![None];
-    let mut bending_k = vec![0.0];
-    let mut twist_k = vec![0.0];
-    for g in 1..layout.n_disks() {
-        let half = 0.5 * layout.pitch_m[g];
-        let joint = SphericalJointBuilder::new()
-            .local_anchor1(Vector::new(0.0, 0.0, half))
-            .local_anchor2(Vector::new(0.0, 0.0, -half))
-            .contacts_enabled(false);
-        let handle = world
-            .insert_multibody_joint(bodies[g - 1], bodies[g], joint)
-            .ok_or_else(|| SimError::Robot {
-                segment: layout.owner[g].0,
-                message: format!("Rapier refused the joint below disk {}", layout.owner[g].1),
-            })?;
-        let seg = &robot.segments[layout.owner[g].0 - 1];
-        let k = seg.bending_stiffness_n_m2 / layout.pitch_m[g];
-        joints.push(Some(handle));
-        bending_k.push(k);
-        twist_k.push(k * config.twist_stiffness_factor);
-    }
-
-    // Damping and armature once the multibody is complete (inserting joints rebuilds it).
-    for g in 1..layout.n_disks() {
-        let handle = joints[g].expect("every gap has a joint");
-        let Some((mb, link_id)) = world.multibody_joints.get_mut(handle) else {
-            continue;
-        };
-        let offset = mb.link(link_id).map_or(0, |l| l.assembly_id());
-        for axis in 0..3 {
-            let k = if axis == 2 { twist_k[g] } else { bending_k[g] };
-            mb.damping_mut()[offset + axis] = k * config.gap_damping_s;
-            mb.armature_mut()[offset + axis] = k * config.armature_time_s.powi(2);
-        }
-    }
+    let gaps = super::skeleton::insert_gap_joints(&mut world, robot, &layout, &bodies, config)?;
     Ok(Built {
         world,
         layout,
         bodies,
         colliders,
-        joints,
-        bending_k,
-        twist_k,
+        joints: gaps.handles,
+        skeleton: gaps.skeleton,
+        bending_k: gaps.bending_k,
+        twist_k: gaps.twist_k,
     })
 }
 

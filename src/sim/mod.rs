@@ -13,6 +13,7 @@ mod obstacle;
 mod placement;
 mod shape;
 mod simulator;
+mod skeleton;
 mod snapshot;
 
 pub use actuation::{calibrated_lengths_m, ActuatorPath};

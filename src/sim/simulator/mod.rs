@@ -11,7 +11,7 @@ use super::line_friction::{FrictionLine, LineCoefficients};
 use super::obstacle::{Obstacle, ObstacleError, SoftCarrier};
 use super::snapshot::{ActuatorState, Snapshot};
 use crate::math::{so3_log, Iso3, Vec3};
-use crate::robot::Robot;
+use crate::robot::{Robot, Skeleton};
 use crate::sample::Psi;
 use rapier3d_f64::prelude::*;
 
@@ -25,6 +25,7 @@ pub struct Simulator {
     layout: Layout,
     bodies: Vec<RigidBodyHandle>,
     joints: Vec<Option<MultibodyJointHandle>>,
+    skeleton: Vec<Skeleton>,
     bending_k: Vec<f64>,
     twist_k: Vec<f64>,
     paths: Vec<ActuatorPath>,
@@ -131,6 +132,7 @@ impl Simulator {
             layout: built.layout,
             bodies: built.bodies,
             joints: built.joints,
+            skeleton: built.skeleton,
             bending_k: built.bending_k,
             twist_k: built.twist_k,
             paths,
@@ -290,10 +292,11 @@ impl Simulator {
 
     /// The ball joint's coordinates integrate angular velocity, so a spring on them drifts once
     /// the bending plane turns (docs/design.md). Each step the rest value is moved so that the spring
-    /// acts on the true rotation of the joint: rest = coordinate − log(R_joint).
+    /// acts on the true rotation of the joint: rest = coordinate − log(R_joint). An SCD revolute's
+    /// coordinate is its angle, so its spring stays where the build put it.
     fn reanchor_springs(&mut self) {
         for g in 1..self.joints.len() {
-            let Some(handle) = self.joints[g] else {
+            let (Some(handle), Skeleton::Ball) = (self.joints[g], self.skeleton[g]) else {
                 continue;
             };
             let Some((mb, link_id)) = self.world.multibody_joints.get_mut(handle) else {
@@ -544,17 +547,20 @@ fn validate(c: &SimConfig) -> Result<(), SimError> {
 }
 
 /// What of `robot` the simulator does not model and so ignores, one sentence each, for the
-/// caller to warn about (an option that silently does nothing is a bug).
+/// caller to warn about (an option that silently does nothing is a bug): the gap limit of a
+/// ball-joint segment (an SCD segment's joints stop there).
 pub fn ignored_by_simulator(robot: &Robot) -> Vec<String> {
     robot
         .segments
         .iter()
         .enumerate()
+        .filter(|(_, s)| s.skeleton == Skeleton::Ball)
         .filter_map(|(i, s)| {
             s.gap_limit_rad.map(|limit| {
                 format!(
                     "robot {}: segment[{}].gap_limit_deg = {:.1}° is not simulated (the disks are \
-                     joined by ball joints without stops) and is ignored",
+                     joined by ball joints without stops; skeleton = \"scd\" has stops) and is \
+                     ignored",
                     robot.name,
                     i + 1,
                     limit.to_degrees()
@@ -567,23 +573,22 @@ pub fn ignored_by_simulator(robot: &Robot) -> Vec<String> {
 #[cfg(test)]
 mod ignored_tests {
     use super::ignored_by_simulator;
-    use crate::robot::Robot;
+    use crate::robot::{Robot, Skeleton};
 
     #[test]
-    fn a_gap_limit_is_named_as_not_simulated() {
+    fn a_gap_limit_is_named_as_not_simulated_on_ball_joints_only() {
         let load = |name: &str| {
             Robot::load(format!("scenes/robots/{name}.toml").as_ref()).expect("shipped robot")
         };
         assert!(ignored_by_simulator(&load("bajo2012")).is_empty());
-        let desectbot = load("desectbot");
+        // DESectBot's SCD joints stop at its gap limit.
+        let mut desectbot = load("desectbot");
+        assert!(ignored_by_simulator(&desectbot).is_empty());
+        desectbot.segments[1].skeleton = Skeleton::Ball;
         let warnings = ignored_by_simulator(&desectbot);
-        let limited = desectbot
-            .segments
-            .iter()
-            .filter(|s| s.gap_limit_rad.is_some());
-        assert_eq!(warnings.len(), limited.count());
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
         assert!(
-            warnings[0].contains("gap_limit_deg = 16.0°"),
+            warnings[0].contains("segment[2].gap_limit_deg = 16.0°"),
             "{warnings:?}"
         );
     }
