@@ -364,7 +364,7 @@ fn scenes_run_healthy_with_much_friction() {
     // command moves (until 2.5 s): later its SCD chain, held against the rod by tendons that
     // wind up to 60–84 N, chatters with ideal lines too (tip spikes of 0.3 m/s from 3.6 s;
     // from 2.6 s and up to 1.0 m/s with μ = 0.3), an open issue of the SCD skeleton
-    // (docs/physics.md "SCD skeleton").
+    // (docs/physics.md "The SCD skeleton").
     for (name, until_s) in [
         ("free-motion", None),
         ("single-seg1", None),

@@ -2,7 +2,7 @@
 //! against the seed's actuation kinematics (seed 001, eqs (11)–(14)): every gap turns about its
 //! own axis only (odd gaps about the segment's x, even about y, turned by its phase), by M/k
 //! under a pure moment, never beyond its ±16° stop; a tendon's path length is the sum of the
-//! hinge chords of docs/physics.md "SCD skeleton".
+//! hinge chords of docs/physics.md "The SCD skeleton".
 
 use axode::math::{so3_log, Vec3, THETA_0};
 use axode::robot::{Robot, Skeleton};
@@ -156,7 +156,7 @@ fn hole_drop_m(robot: &Robot, k: usize, j: usize) -> f64 {
 
 /// The corrected eq (11): a straight tendon across a hinge gap bent by β, its hole at lever λ
 /// towards the bend and h from the pivot plane on either side: 2ρ sin(β0 − β/2) with
-/// ρ = √(h² + λ²), β0 = atan2(h, λ) (docs/physics.md "SCD skeleton").
+/// ρ = √(h² + λ²), β0 = atan2(h, λ) (docs/physics.md "The SCD skeleton").
 fn gap_chord_m(lambda_m: f64, h_m: f64, beta: f64) -> f64 {
     let rho = h_m.hypot(lambda_m);
     let beta0 = h_m.atan2(lambda_m);

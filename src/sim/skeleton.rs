@@ -6,7 +6,7 @@
 //! - `scd`: DESectBot's spatial cross-curved disks (seed 001, Section II-B): the two disks of a
 //!   gap roll on each other's cylindrical arcs, so the gap turns about one axis in the disk
 //!   plane only, and successive gaps are turned 90°. Modelled as a multibody revolute joint at
-//!   the middle of the gap (the pivot of the seed's Fig. 3 and eq (11)); docs/physics.md "SCD
+//!   the middle of the gap (the pivot of the seed's Fig. 3 and eq (11)); docs/physics.md "The SCD
 //!   skeleton" derives it and bounds its error against true rolling. Stops at ± the gap limit
 //!   (Rapier joint limits), spring k = EI/(2p): only every other gap bends about a given axis,
 //!   so the segment keeps the file's bending stiffness EI about both axes.
@@ -132,5 +132,62 @@ pub fn gap_rotation(
             let a_j = UnitVector3::new_unchecked(seg.scd_gap_axis(j));
             UnitQuaternion::from_axis_angle(&a_j, 2.0 * alpha_rad * axis.dot(&a_j))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{so3_log, Vec3};
+
+    fn desectbot() -> Robot {
+        Robot::load(std::path::Path::new("scenes/robots/desectbot.toml")).unwrap()
+    }
+
+    /// The product of the equal-gap rotations of one segment.
+    fn segment_rotation(seg: &Segment, axis: &UnitVector3<f64>, alpha: f64) -> UnitQuaternion<f64> {
+        (1..=seg.disks).fold(UnitQuaternion::identity(), |r, j| {
+            r * gap_rotation(seg, j, axis, alpha)
+        })
+    }
+
+    #[test]
+    fn scd_gaps_turn_about_their_own_axes_by_twice_their_share() {
+        let r = desectbot();
+        let seg = &r.segments[1]; // phase 45°: both gap axes see every bending plane
+        let delta: f64 = 0.7;
+        let axis = UnitVector3::new_normalize(Vec3::new(delta.sin(), delta.cos(), 0.0));
+        let alpha = 0.05;
+        for j in 1..=seg.disks {
+            let phi = gap_rotation(seg, j, &axis, alpha).scaled_axis();
+            let a = seg.scd_gap_axis(j);
+            // About a_j only, by 2α (u·a_j).
+            assert!((phi - phi.dot(&a) * a).norm() < 1e-15, "gap {j}: {phi}");
+            assert!((phi.dot(&a) - 2.0 * alpha * axis.dot(&a)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn the_scd_segment_bends_as_the_ball_segment_to_first_order() {
+        // Σ β_j a_j = N α u: the two chains' end rotations differ only by the crossed
+        // rotations' commutators, O((Nα)²); halving α quarters the difference.
+        let r = desectbot();
+        let mut ball = r.segments[1].clone();
+        ball.skeleton = Skeleton::Ball;
+        let scd = &r.segments[1];
+        let axis = UnitVector3::new_normalize(Vec3::new(0.3, 0.8, 0.0));
+        let gap = |alpha: f64| {
+            let d = segment_rotation(&ball, &axis, alpha).inverse()
+                * segment_rotation(scd, &axis, alpha);
+            so3_log(&d.to_rotation_matrix().into_inner()).norm()
+        };
+        let (big, small) = (gap(0.04), gap(0.02));
+        let total = 8.0 * 0.04;
+        assert!(
+            big < total * total,
+            "{big} against (Nα)² = {}",
+            total * total
+        );
+        assert!((big / small - 4.0).abs() < 0.1, "{big} / {small}");
     }
 }

@@ -60,7 +60,8 @@ pub struct Simulator {
 }
 
 /// A joint whose two halves drift apart by more than this has left the multibody's
-/// constraint, m (a reduced-coordinate joint holds them together to rounding).
+/// constraint, m (a reduced-coordinate joint holds them together to rounding). Ball joints and
+/// SCD revolutes alike sit at the middle of the gap, half a pitch from each disk.
 const MAX_JOINT_SEPARATION_M: f64 = 1e-6;
 
 /// The most a disk may turn in one step, rad: an integrator that turns a body by more than a
