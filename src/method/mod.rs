@@ -16,6 +16,7 @@ pub mod kastner;
 pub mod paper;
 pub mod pose_residual;
 pub mod smd_cusum;
+pub mod tip_twist;
 
 pub use calibration::{SegmentStats, SmdCalibration};
 pub use config::{MethodConfig, MethodId};

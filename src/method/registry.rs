@@ -15,6 +15,7 @@ pub static METHODS: &[&MethodInfo] = &[
     &super::kastner::KASTNER,
     &super::fused::FUSED,
     &super::beam::BEAM,
+    &super::tip_twist::TIP_TWIST,
 ];
 
 /// A method as the registry knows it: its name, its parameters and how to build it.

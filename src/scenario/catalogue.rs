@@ -26,6 +26,18 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/desectbot-decoupling.toml"),
     ),
     (
+        "desectbot-free.toml",
+        include_str!("../../scenes/desectbot-free.toml"),
+    ),
+    (
+        "desectbot-rod-seg1.toml",
+        include_str!("../../scenes/desectbot-rod-seg1.toml"),
+    ),
+    (
+        "desectbot-rod-seg2.toml",
+        include_str!("../../scenes/desectbot-rod-seg2.toml"),
+    ),
+    (
         "free-motion.toml",
         include_str!("../../scenes/free-motion.toml"),
     ),
