@@ -40,10 +40,11 @@
 //! or a contact that stops the segment cannot drive the command far from ψ_d (the clamp also
 //! keeps the integral from winding up).
 
+use crate::dls::{DlsController, TaskPath};
 use crate::kinematics::Bend;
 use crate::pipeline::SegmentSensors;
 use crate::robot::Robot;
-use crate::sample::{Psi, Sample};
+use crate::sample::{BaseJoints, BaseRates, Psi, PsiDot, Sample};
 
 /// Default K_p, 1/s: the error's time constant 1/K_p = 0.2 s (chosen on free-motion seeds
 /// 101..110, docs/decisions.md "The tiered controller").
@@ -179,7 +180,12 @@ pub enum ControlLoop {
         controller: TieredController,
         sensors: Vec<SegmentSensors>,
     },
+    /// Seed 001's task-space control: damped least squares on the tip sensor (`crate::dls`).
+    TaskSpace(Box<DlsController>),
 }
+
+/// What a sample carries of the commands at its instant: ψ, ψ̇ and the base joints and rates.
+pub type SampleCommand = (Vec<Psi>, Vec<PsiDot>, BaseJoints, BaseRates);
 
 impl ControlLoop {
     /// The controller `config` names for `robot`, starting at ψ_d(0) = `psi_start`.
@@ -195,17 +201,58 @@ impl ControlLoop {
         }
     }
 
-    /// The ψ to command for the desired ψ_d now.
+    /// The task-space controller following `path`.
+    pub fn task_space(robot: &Robot, path: &TaskPath) -> Self {
+        Self::TaskSpace(Box::new(DlsController::new(robot, path)))
+    }
+
+    /// The ψ to command for the desired ψ_d now (the task-space controller's last command
+    /// does not depend on ψ_d: see [`ControlLoop::command_at`]).
     pub fn command(&self, psi_d: &[Psi]) -> Vec<Psi> {
         match self {
             Self::OpenLoop => psi_d.to_vec(),
             Self::Tiered { controller, .. } => controller.command(psi_d),
+            Self::TaskSpace(c) => c.commanded(f64::INFINITY).0.psi,
+        }
+    }
+
+    /// The ψ and base joints to command at `t_s` for the desired ψ_d and base then; the
+    /// task-space controller runs the servo cycles due by `t_s` and commands its own.
+    pub fn command_at(
+        &mut self,
+        t_s: f64,
+        psi_d: &[Psi],
+        base_d: BaseJoints,
+    ) -> (Vec<Psi>, BaseJoints) {
+        match self {
+            Self::TaskSpace(c) => {
+                let (cfg, _) = c.command_at(t_s);
+                (cfg.psi, cfg.base)
+            }
+            _ => (self.command(psi_d), base_d),
+        }
+    }
+
+    /// What a sample acquired at `t_s` carries as the commands: the desired ψ, ψ̇ and base
+    /// (`desired`) for the joint-space controllers, as Bajo & Simaan's pipeline reads them; the
+    /// command then for the task-space controller, which has no other.
+    pub fn sample_command(&self, t_s: f64, desired: SampleCommand) -> SampleCommand {
+        match self {
+            Self::TaskSpace(c) => {
+                let (cfg, rate) = c.commanded(t_s);
+                (cfg.psi, rate.psi, cfg.base, rate.base)
+            }
+            _ => desired,
         }
     }
 
     /// A delivered sample: its sensed ψ_c against its desired ψ (`sample.psi`, ψ_d at the
     /// acquisition instant).
     pub fn observe(&mut self, sample: &Sample) {
+        if let Self::TaskSpace(c) = self {
+            c.observe(sample);
+            return;
+        }
         if let Self::Tiered {
             controller,
             sensors,

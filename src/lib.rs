@@ -7,6 +7,7 @@
 
 pub mod control;
 pub mod detect;
+pub mod dls;
 pub mod estimate;
 pub mod kinematics;
 pub mod localize;

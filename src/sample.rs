@@ -42,6 +42,39 @@ pub struct PsiDot {
     pub delta_dot: f64,
 }
 
+/// The joints of the robot's base (seed 001's Section III-C): the insertion d along the world's
+/// z axis and the roll φ about it. Zero for a robot whose base does not move (every robot without
+/// a `[base]` table), so that such a robot's ψ is what it always was.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct BaseJoints {
+    /// Insertion d, m.
+    pub insertion_m: f64,
+    /// Roll φ, rad.
+    pub roll_rad: f64,
+}
+
+impl BaseJoints {
+    /// The pose of the robot's base {B_1} in the world {W}: T = Tz(d)·Rz(φ) (seed 001's
+    /// T_1b^w of eq 6; the identity for a fixed base).
+    pub fn pose(&self) -> Iso3 {
+        if *self == Self::default() {
+            // Exactly the identity: a fixed base's frames are what they always were, bit for bit.
+            return Iso3::identity();
+        }
+        crate::math::iso3(
+            &crate::math::Vec3::new(0.0, 0.0, self.insertion_m),
+            &crate::math::rot_z(self.roll_rad),
+        )
+    }
+}
+
+/// The rates of the base joints, ḋ in m/s and φ̇ in rad/s.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct BaseRates {
+    pub insertion_m_s: f64,
+    pub roll_rad_s: f64,
+}
+
 /// One sample of the stream.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
@@ -51,6 +84,11 @@ pub struct Sample {
     pub psi: Vec<Psi>,
     /// Commanded ψ̇_k, index k − 1 for segment k.
     pub psi_dot: Vec<PsiDot>,
+    /// The commanded base joints d, φ (seed 001's full ψ = [d, φ, θ1, δ1, …]); zero for a fixed
+    /// base and in every replayed log.
+    pub base: BaseJoints,
+    /// Their commanded rates.
+    pub base_dot: BaseRates,
     /// Measured pose of sensor s (index s: 0 = base, k = end disk of segment k) in the
     /// tracker frame, m; `None` is a dropout or a sensor that is not mounted.
     pub sensors: Vec<Option<Iso3>>,

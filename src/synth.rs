@@ -89,9 +89,7 @@ pub fn quintic_blend(
     duration_s: f64,
     t_s: f64,
 ) -> (Vec<Psi>, Vec<PsiDot>) {
-    let tau = ((t_s - t_start_s) / duration_s).clamp(0.0, 1.0);
-    let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-    let s_dot = 30.0 * tau * tau * (1.0 - tau).powi(2) / duration_s;
+    let (s, s_dot) = quintic_profile(t_start_s, duration_s, t_s);
     psi_start
         .iter()
         .zip(psi_end)
@@ -108,6 +106,15 @@ pub fn quintic_blend(
             )
         })
         .unzip()
+}
+
+/// The quintic's fraction s(t) of the way from `t_start_s` over `duration_s` and its rate ṡ,
+/// 1/s: s = 10τ³ − 15τ⁴ + 6τ⁵, τ clamped to [0, 1].
+pub fn quintic_profile(t_start_s: f64, duration_s: f64, t_s: f64) -> (f64, f64) {
+    let tau = ((t_s - t_start_s) / duration_s).clamp(0.0, 1.0);
+    let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    let s_dot = 30.0 * tau * tau * (1.0 - tau).powi(2) / duration_s;
+    (s, s_dot)
 }
 
 /// A contact that holds disk `disk` of segment `segment` from `at_s` on (assumption A4).
@@ -248,6 +255,8 @@ pub fn synthesize(robot: &Robot, config: &SynthConfig) -> Result<Vec<Sample>, Sy
             t_s,
             psi,
             psi_dot,
+            base: Default::default(),
+            base_dot: Default::default(),
             sensors,
             load_cells: Vec::new(),
         });

@@ -46,6 +46,8 @@ fn samples() -> Vec<Sample> {
                         delta_dot: 5e-324,
                     },
                 ],
+                base: Default::default(),
+                base_dot: Default::default(),
                 sensors: vec![
                     Some(pose([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.0)),
                     None,
@@ -615,6 +617,8 @@ fn log_strategy() -> impl Strategy<Value = (usize, Vec<Sample>)> {
                                 delta_dot,
                             })
                             .collect(),
+                        base: Default::default(),
+                        base_dot: Default::default(),
                         sensors,
                         load_cells: Vec::new(),
                     }

@@ -52,7 +52,8 @@ pub struct GuardConfig {
     pub dropout_fault_s: f64,
     /// Largest change of a segment's rigid residual, m.
     pub rigid_tolerance_m: f64,
-    /// The robot's base does not move (no insertion or roll): its sensor must stay put.
+    /// Check the base sensor: on a fixed base it must stay put, on an actuated base (insertion,
+    /// roll) it must follow the commanded base motion.
     pub base_fixed: bool,
     /// Largest movement of the base sensor from where it started, m.
     pub base_tolerance_m: f64,
@@ -390,9 +391,13 @@ impl SensorGuard {
             None if change > tolerance => {
                 let cause = if base {
                     format!(
-                        "the base sensor moved {:.2} mm on a fixed base (bound {:.2} mm): a \
-                         distorted field",
+                        "the base sensor moved {:.2} mm {} (bound {:.2} mm): a distorted field",
                         change * 1e3,
+                        if self.robot.base.is_some() {
+                            "off its commanded motion"
+                        } else {
+                            "on a fixed base"
+                        },
                         tolerance * 1e3
                     )
                 } else {
@@ -448,17 +453,26 @@ impl SensorGuard {
         Some(Vec3::new(chord, 0.0, 0.0))
     }
 
-    /// The base sensor's position, when the base is fixed and the sensor measured.
+    /// The base sensor's position, when the check is on and the sensor measured: on a fixed
+    /// base the position itself, on an actuated base (`[base]`: insertion, roll) its distance
+    /// from where the commanded base motion puts it, Tz(d)·Rz(φ)·offset. Either stays put
+    /// unless the field is distorted (or the base slips against its command).
     fn base_position(&self, sample: &Sample) -> Option<Vec3> {
         if !self.config.base_fixed || !self.mounted.first().copied().unwrap_or(false) {
             return None;
         }
-        sample
+        let p = sample
             .sensors
             .first()
             .copied()
-            .flatten()
-            .map(|p| p.translation.vector)
+            .flatten()?
+            .translation
+            .vector;
+        if self.robot.base.is_none() {
+            return Some(p);
+        }
+        let offset = self.robot.sensor(0).map_or(Iso3::identity(), |m| m.offset);
+        Some(p - (sample.base.pose() * offset).translation.vector)
     }
 }
 
@@ -582,6 +596,8 @@ mod tests {
             t_s,
             psi_dot: vec![PsiDot::default(); psi.len()],
             psi,
+            base: Default::default(),
+            base_dot: Default::default(),
             sensors,
             load_cells: Vec::new(),
         }

@@ -35,11 +35,12 @@ impl SegmentSensors {
     }
 
     /// The base disk's pose in the tracker frame, or `None` on a dropout. Segment 1 without a
-    /// base sensor takes the tracker frame as its base.
+    /// base sensor takes the commanded base pose Tz(d)·Rz(φ) in the tracker frame (the tracker
+    /// frame itself for a fixed base).
     pub fn base_pose(&self, sample: &Sample) -> Option<Iso3> {
         match self.base {
             None if self.segment > 1 => None,
-            mount => mounted_pose_or_origin(sample, mount),
+            mount => mounted_pose_or_commanded(sample, mount),
         }
     }
 
@@ -49,9 +50,10 @@ impl SegmentSensors {
         sensor_disk_pose(sample, id, &offset)
     }
 
-    /// The robot base's pose in the tracker frame (the tracker frame itself without sensor 0).
+    /// The robot base's pose in the tracker frame (without sensor 0, the commanded base pose:
+    /// the tracker frame itself for a fixed base).
     pub fn robot_base_pose(&self, sample: &Sample) -> Option<Iso3> {
-        mounted_pose_or_origin(sample, self.robot_base)
+        mounted_pose_or_commanded(sample, self.robot_base)
     }
 
     /// The base and the end disk's relative pose at the sample, if both were measured.
@@ -62,12 +64,13 @@ impl SegmentSensors {
     }
 }
 
-/// The pose of the disk at `mount`, or the tracker frame's origin when nothing is mounted (the
-/// robot's base, taken as the tracker frame); `None` on a dropout.
-fn mounted_pose_or_origin(sample: &Sample, mount: Option<(usize, Iso3)>) -> Option<Iso3> {
+/// The pose of the disk at `mount`, or, when nothing is mounted, the robot's base where it was
+/// commanded (the tracker frame is the world {W}; a fixed base is its origin); `None` on a
+/// dropout.
+fn mounted_pose_or_commanded(sample: &Sample, mount: Option<(usize, Iso3)>) -> Option<Iso3> {
     match mount {
         Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
-        None => Some(Iso3::identity()),
+        None => Some(sample.base.pose()),
     }
 }
 

@@ -113,6 +113,7 @@ mod tests {
             injected_faults: Vec::new(),
             mu: Vec::new(),
             mu_stride: 1,
+            tracking: None,
             incomplete: false,
             contacts: vec![(
                 0.5,

@@ -82,6 +82,9 @@ pub struct TrialResult {
     /// never see it), as resolved for this trial.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub injected_faults: Vec<crate::sensors::InjectedFault>,
+    /// Seed 001's tracking error (eq 15) of a task-space trajectory; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<crate::dls::Tracking>,
     /// The run was stopped (Ctrl-C) before the scene's end: everything here is what it saw until
     /// then. Written only when true.
     #[serde(skip_serializing_if = "std::ops::Not::not")]

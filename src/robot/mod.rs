@@ -39,4 +39,6 @@ mod schema;
 mod validate;
 
 pub use error::RobotError;
-pub use model::{Actuation, ActuatorKind, Detection, Drive, Robot, Routing, Segment, SensorMount};
+pub use model::{
+    Actuation, ActuatorKind, BaseSpec, Detection, Drive, Robot, Routing, Segment, SensorMount,
+};

@@ -26,6 +26,32 @@ pub struct Robot {
     pub segments: Vec<Segment>,
     /// Sensor mounts in file order, ids unique and each ≤ `segments.len()`. May be empty.
     pub sensors: Vec<SensorMount>,
+    /// The base's actuated joints (`[base]`, seed 001's insertion d and roll φ); `None`: the
+    /// base is fixed, as Bajo & Simaan's is.
+    pub base: Option<BaseSpec>,
+}
+
+/// Which base joints a robot has (`[base]`): seed 001's linear and rotation motion units, which
+/// feed the whole arm along the world's z axis and roll it about that axis (Section III-C).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaseSpec {
+    /// The insertion's range [d_min, d_max], m (0 ≤ d_min < d_max; the seed's [0, L0]);
+    /// `None`: no insertion.
+    pub insertion_range_m: Option<(f64, f64)>,
+    /// The base rolls (without bound: the rotation unit turns freely).
+    pub roll: bool,
+}
+
+impl BaseSpec {
+    /// Whether the base joints `b` are within what this base can do (insertion in range, roll
+    /// only with a rotation unit; a joint the base lacks must be zero).
+    pub fn admits(&self, b: &crate::sample::BaseJoints) -> bool {
+        let insertion_ok = match self.insertion_range_m {
+            Some((lo, hi)) => (lo..=hi).contains(&b.insertion_m),
+            None => b.insertion_m == 0.0,
+        };
+        insertion_ok && (self.roll || b.roll_rad == 0.0) && b.roll_rad.is_finite()
+    }
 }
 
 /// One continuum segment: N rigid disks spread evenly along a backbone of length L.
@@ -296,6 +322,7 @@ mod tests {
                 offset: Iso3::identity(),
                 rate_hz: Some(25.0),
             }],
+            base: None,
         };
         assert_eq!(r.n_segments(), 2);
         assert!(r.segment(0).is_none());

@@ -25,6 +25,18 @@ pub(crate) struct RawRobot {
     pub segment: Option<Spanned<Vec<Spanned<RawSegment>>>>,
     #[serde(default)]
     pub sensor: Vec<Spanned<RawSensor>>,
+    #[serde(default)]
+    pub base: Option<Spanned<RawBase>>,
+}
+
+/// `[base]`: the base's actuated joints.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawBase {
+    #[serde(default)]
+    pub insertion_mm: Option<Spanned<[f64; 2]>>,
+    #[serde(default)]
+    pub roll: Option<Spanned<bool>>,
 }
 
 /// One `[[segment]]` table.

@@ -12,9 +12,10 @@ use crate::math::{Iso3, Quat, Vec3};
 
 use super::error::{line_column, RobotError};
 use super::model::{
-    Actuation, ActuatorKind, Detection, Drive, Robot, Routing, Segment, SensorMount,
+    Actuation, ActuatorKind, BaseSpec, Detection, Drive, Robot, Routing, Segment, SensorMount,
 };
-use super::schema::{RawActuation, RawDetection, RawRobot, RawSegment, RawSensor};
+use super::schema::{RawActuation, RawBase, RawDetection, RawRobot, RawSegment, RawSensor};
+use toml::Spanned;
 
 const MM: f64 = 1e-3;
 
@@ -89,11 +90,54 @@ pub(crate) fn build(raw: RawRobot, text: &str, path: &Path) -> Result<Robot, Rob
         sensors.push(m);
     }
 
+    let base = match &raw.base {
+        Some(b) => Some(base(&cx, b)?),
+        None => None,
+    };
+
     Ok(Robot {
         name: raw.name.into_inner(),
         description: raw.description.unwrap_or_default(),
         segments,
         sensors,
+        base,
+    })
+}
+
+/// `[base]`: an insertion range `[d_min, d_max]` in mm (0 ≤ d_min < d_max) and/or `roll = true`;
+/// a table that actuates nothing is refused (leave it out for a fixed base).
+fn base(cx: &Ctx<'_>, raw: &Spanned<RawBase>) -> Result<BaseSpec, RobotError> {
+    let b = raw.get_ref();
+    let insertion_range_m = match &b.insertion_mm {
+        Some(v) => {
+            let [lo, hi] = *v.get_ref();
+            if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+                return Err(cx.err(
+                    v.span(),
+                    "base.insertion_mm",
+                    format!(
+                        "must be [d_min, d_max] with 0 ≤ d_min < d_max, finite (mm), got \
+                         [{lo}, {hi}]"
+                    ),
+                ));
+            }
+            Some((lo * MM, hi * MM))
+        }
+        None => None,
+    };
+    let roll = b.roll.as_ref().is_some_and(|r| *r.get_ref());
+    if insertion_range_m.is_none() && !roll {
+        return Err(cx.err(
+            raw.span(),
+            "base",
+            "actuates nothing: give insertion_mm = [d_min, d_max] and/or roll = true (leave \
+             [base] out for a fixed base)"
+                .into(),
+        ));
+    }
+    Ok(BaseSpec {
+        insertion_range_m,
+        roll,
     })
 }
 

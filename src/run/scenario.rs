@@ -5,6 +5,7 @@
 use super::methods::{build_pipelines, new_records};
 use super::stream::SpacingMedian;
 use crate::control::ControlLoop;
+use crate::dls::TrackingTally;
 use crate::math::Iso3;
 use crate::method::MethodConfig;
 use crate::observe::{NoObserver, RunObserver};
@@ -13,8 +14,8 @@ use crate::results::{
     contact_force_n, peak_contact_force_n, GroundTruth, Latency, MethodResults, Results,
     SourceInfo, TrialResult,
 };
-use crate::sample::{LoadCellReading, Psi, PsiDot, Sample};
-use crate::scenario::{Reaction, Scenario};
+use crate::sample::{BaseRates, LoadCellReading, Psi, PsiDot, Sample};
+use crate::scenario::{Reaction, Scenario, Trajectory};
 use crate::sensors::{
     FaultInjector, InjectedFault, LoadCellSample, LoadCellSystem, SensorError, TrackerSample,
     TrackerSystem,
@@ -227,7 +228,10 @@ pub(super) fn run_trial(
         scenario,
         frozen: vec![None; robot.n_segments()],
     };
-    let mut control = ControlLoop::new(&scenario.controller, robot, &command.at(0.0).0);
+    let mut control = match &scenario.trajectory {
+        Trajectory::TaskSpace(path) => ControlLoop::task_space(robot, path),
+        _ => ControlLoop::new(&scenario.controller, robot, &command.at(0.0).0),
+    };
     let mut queue: VecDeque<TrackerSample> = VecDeque::new();
     let mut force_queue: VecDeque<LoadCellSample> = VecDeque::new();
     let mut truth: Vec<Option<GroundTruth>> = vec![None; robot.n_segments()];
@@ -236,13 +240,16 @@ pub(super) fn run_trial(
     // The disks' poses over the last steps, for the approach speed of a first contact.
     let mut recent: VecDeque<Vec<Vec<Iso3>>> = VecDeque::from([sim.snapshot().disks]);
     let mut incomplete = false;
+    let mut tracking = TrackingTally::default();
     while t < until_s.min(scenario.duration_s) - 0.5 * dt_s {
         if plan.stop.load(Ordering::Relaxed) {
             incomplete = true;
             break;
         }
-        sim.set_command(&control.command(&command.at(t).0))
-            .map_err(sim_err)?;
+        let (psi_cmd, base_cmd) =
+            control.command_at(t, &command.at(t).0, scenario.base_path.at(t).0);
+        sim.set_command(&psi_cmd).map_err(sim_err)?;
+        sim.set_base(&base_cmd).map_err(sim_err)?;
         sim.step().map_err(|e| sim_err(e.on_clock_from(t0)))?;
         t = sim.t_s() - t0;
         let mut snap = sim.snapshot();
@@ -265,6 +272,9 @@ pub(super) fn run_trial(
         while queue.front().is_some_and(|s| s.delivered_s <= t + 1e-12) {
             let s = queue.pop_front().expect("checked");
             let (psi, psi_dot) = command.at(s.t_s);
+            let (base, base_dot) = scenario.base_path.at(s.t_s);
+            let (psi, psi_dot, base, base_dot) =
+                control.sample_command(s.t_s, (psi, psi_dot, base, base_dot));
             tally.count(&s);
             observer.tracker_sample(&s);
             let mut readings = Vec::new();
@@ -282,6 +292,8 @@ pub(super) fn run_trial(
                 t_s: s.t_s,
                 psi,
                 psi_dot,
+                base,
+                base_dot,
                 sensors: s.poses,
                 load_cells: readings,
             };
@@ -311,11 +323,17 @@ pub(super) fn run_trial(
             // masked.
             let seen = pipelines[0].guarded().unwrap_or(&sample);
             control.observe(seen);
+            if let (Trajectory::TaskSpace(path), Some(Some(tip))) =
+                (&scenario.trajectory, seen.sensors.get(robot.n_segments()))
+            {
+                tracking.push(path, seen.t_s, &tip.translation.vector);
+            }
             tally.count_motion(seen, &sensors, &truth);
         }
     }
     let mut result = trial_result(plan, &pipelines, truth, tally, faults.faults());
     result.incomplete = incomplete;
+    result.tracking = tracking.result();
     Ok(result)
 }
 
@@ -327,6 +345,9 @@ const APPROACH_STEPS: usize = 5;
 /// simulator time at which scenario time 0 begins.
 fn preroll(sim: &mut Simulator, scenario: &Scenario, dt_s: f64) -> Result<f64, SimError> {
     let psi0 = scenario.trajectory.at(0.0).0;
+    // The base stands where the scene starts it (the straight robot is inserted and rolled
+    // there before it bends).
+    sim.set_base(&scenario.base_path.at(0.0).0)?;
     while sim.t_s() < PREROLL_RAMP_S + PREROLL_HOLD_S - 0.5 * dt_s {
         let now = crate::kinematics::preroll_psi(&psi0, sim.t_s(), PREROLL_RAMP_S);
         sim.set_command(&now)?;
@@ -450,7 +471,8 @@ impl Tally {
         let moving = sample
             .psi_dot
             .iter()
-            .any(|d| d.theta_l_dot != 0.0 || d.delta_dot != 0.0);
+            .any(|d| d.theta_l_dot != 0.0 || d.delta_dot != 0.0)
+            || sample.base_dot != BaseRates::default();
         if !moving || dt <= 0.0 {
             return;
         }
@@ -522,6 +544,7 @@ fn trial_result(
         contacts: tally.contacts,
         monitored_motion_s,
         injected_faults: injected.to_vec(),
+        tracking: None,
         incomplete: false,
     }
 }

@@ -3,12 +3,13 @@
 use std::path::{Path, PathBuf};
 
 use crate::control::ControllerConfig;
+use crate::dls::TaskPath;
 use crate::pipeline::PipelineConfig;
 use crate::robot::Robot;
-use crate::sample::{Psi, PsiDot};
+use crate::sample::{BaseJoints, BaseRates, Psi, PsiDot};
 use crate::sensors::{FaultSpec, LoadCellPreset, TrackerPreset};
 use crate::sim::{Compliance, LineFriction, Obstacle, SimConfig};
-use crate::synth::{quintic_blend, QuinticTrajectory};
+use crate::synth::{quintic_blend, quintic_profile, QuinticTrajectory};
 
 use super::error::ScenarioError;
 
@@ -31,6 +32,10 @@ pub struct Scenario {
     pub robot: Robot,
     /// The commanded ψ(t); one ψ per robot segment.
     pub trajectory: Trajectory,
+    /// The commanded base joints d(t), φ(t) of a joint-space trajectory (`base_start`,
+    /// `base_end`, a waypoint's `base`); empty for a fixed base. A task-space trajectory's
+    /// base starts at its `base_start` and is then the controller's.
+    pub base_path: BasePath,
     /// Obstacles in file order; names unique.
     pub obstacles: Vec<ObstacleSpec>,
     pub sensors: SensorSpec,
@@ -61,6 +66,50 @@ pub enum Trajectory {
     /// (zero velocity and acceleration at each waypoint) between consecutive waypoints,
     /// constant before the first and after the last.
     Waypoints { points: Vec<(f64, Vec<Psi>)> },
+    /// Seed 001's closed-loop task-space control: the tip target moves along a path and the
+    /// damped-least-squares controller ([`crate::dls`]) commands ψ. As a joint-space
+    /// trajectory it is ψ held at its start (what the pre-roll reaches).
+    TaskSpace(TaskPath),
+}
+
+/// The base joints over time: `(t_s, joints)` waypoints (times strictly increasing) joined by
+/// quintic blends, constant outside; empty: at zero (a fixed base).
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct BasePath {
+    pub points: Vec<(f64, BaseJoints)>,
+}
+
+impl BasePath {
+    /// d, φ and their rates at `t_s`.
+    pub fn at(&self, t_s: f64) -> (BaseJoints, BaseRates) {
+        let (Some(first), Some(last)) = (self.points.first(), self.points.last()) else {
+            return (BaseJoints::default(), BaseRates::default());
+        };
+        if t_s.is_nan() || t_s <= first.0 {
+            return (first.1, BaseRates::default());
+        }
+        if t_s >= last.0 {
+            return (last.1, BaseRates::default());
+        }
+        let i = self.points.partition_point(|(t, _)| *t <= t_s) - 1;
+        let ((t0, a), (t1, b)) = (self.points[i], self.points[i + 1]);
+        let (s, s_dot) = quintic_profile(t0, t1 - t0, t_s);
+        (
+            BaseJoints {
+                insertion_m: a.insertion_m + s * (b.insertion_m - a.insertion_m),
+                roll_rad: a.roll_rad + s * (b.roll_rad - a.roll_rad),
+            },
+            BaseRates {
+                insertion_m_s: s_dot * (b.insertion_m - a.insertion_m),
+                roll_rad_s: s_dot * (b.roll_rad - a.roll_rad),
+            },
+        )
+    }
+
+    /// Whether the base ever moves.
+    pub fn moves(&self) -> bool {
+        self.points.windows(2).any(|w| w[0].1 != w[1].1)
+    }
 }
 
 impl Trajectory {
@@ -85,6 +134,10 @@ impl Trajectory {
                 let (t1, p1) = &points[i + 1];
                 quintic_blend(p0, p1, *t0, t1 - t0, t_s)
             }
+            Self::TaskSpace(path) => (
+                path.psi_start.clone(),
+                vec![PsiDot::default(); path.psi_start.len()],
+            ),
         }
     }
 
@@ -93,6 +146,7 @@ impl Trajectory {
         match self {
             Self::Quintic(q) => q.psi_start.len(),
             Self::Waypoints { points } => points.first().map_or(0, |(_, p)| p.len()),
+            Self::TaskSpace(path) => path.psi_start.len(),
         }
     }
 
@@ -101,6 +155,7 @@ impl Trajectory {
         match self {
             Self::Quintic(q) => q.t_start_s + q.duration_s,
             Self::Waypoints { points } => points.last().map_or(0.0, |(t, _)| *t),
+            Self::TaskSpace(path) => path.end_s(),
         }
     }
 }

@@ -69,14 +69,54 @@ pub(crate) struct RawTrajectory {
     pub duration_s: Option<S<f64>>,
     #[serde(default)]
     pub waypoint: Option<S<Vec<S<RawWaypoint>>>>,
+    #[serde(default)]
+    pub base_start: Option<S<RawBaseJoints>>,
+    #[serde(default)]
+    pub base_end: Option<S<RawBaseJoints>>,
+    #[serde(default)]
+    pub point: Option<S<Vec<S<RawTaskPoint>>>>,
+    #[serde(default)]
+    pub origin: Option<S<RawPathOrigin>>,
+    #[serde(default)]
+    pub lambda_mm2: Option<S<f64>>,
+    #[serde(default)]
+    pub servo_period_s: Option<S<f64>>,
 }
 
-/// `kind = "quintic" | "waypoints"`.
+/// `{ insertion_mm = .., roll_deg = .. }`: the base joints (each 0 when left out).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawBaseJoints {
+    #[serde(default)]
+    pub insertion_mm: Option<S<f64>>,
+    #[serde(default)]
+    pub roll_deg: Option<S<f64>>,
+}
+
+/// Where a task-space path's points are measured from: the world {W}, or the model's tip at
+/// the start (the seed's paths start at (0, 0)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawPathOrigin {
+    World,
+    Start,
+}
+
+/// One `[[trajectory.point]]` of a task-space path.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTaskPoint {
+    pub t_s: S<f64>,
+    pub p_mm: S<[f64; 3]>,
+}
+
+/// `kind = "quintic" | "waypoints" | "task-space"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub(crate) enum RawTrajectoryKind {
     Quintic,
     Waypoints,
+    TaskSpace,
 }
 
 /// One `[[trajectory.waypoint]]`.
@@ -85,6 +125,8 @@ pub(crate) enum RawTrajectoryKind {
 pub(crate) struct RawWaypoint {
     pub t_s: S<f64>,
     pub psi_deg: S<Vec<S<f64>>>,
+    #[serde(default)]
+    pub base: Option<S<RawBaseJoints>>,
 }
 
 /// One `[[obstacle]]`: either `hit = { .. }` or `kind = ".."` with that shape's keys.

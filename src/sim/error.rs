@@ -11,6 +11,12 @@ pub enum SimError {
     },
     #[error("command has {got} segments, the robot {expected}")]
     CommandShape { got: usize, expected: usize },
+    #[error(
+        "base command d = {:.2} mm, φ = {:.2}° is beyond the robot's [base] (a joint it lacks must stay 0)",
+        insertion_m * 1e3,
+        roll_rad.to_degrees()
+    )]
+    BaseCommand { insertion_m: f64, roll_rad: f64 },
     /// A step left the physics (docs/physics.md, "Divergence"): the trial stops here rather
     /// than hand NaN or a runaway state to the sensors and the pipeline.
     #[error("t = {t_s:.4} s: segment {segment} disk {disk}: the simulation diverged: {cause}")]

@@ -323,6 +323,7 @@ fn moves(trajectory: &Trajectory) -> bool {
     match trajectory {
         Trajectory::Quintic(q) => q.psi_start != q.psi_end,
         Trajectory::Waypoints { points } => points.windows(2).any(|w| w[0].1 != w[1].1),
+        Trajectory::TaskSpace(path) => path.points.windows(2).any(|w| w[0].1 != w[1].1),
     }
 }
 
@@ -707,7 +708,18 @@ fn speed_up(s: &mut Scenario, speed: f64) -> Result<(), String> {
             }
             t0
         }
+        Trajectory::TaskSpace(path) => {
+            let t0 = path.points.first().map_or(0.0, |(t, _)| *t);
+            for (t, _) in path.points.iter_mut() {
+                *t = t0 + (*t - t0) / speed;
+            }
+            t0
+        }
     };
+    // The base moves with the segments: its waypoints sit on the same instants.
+    for (t, _) in s.base_path.points.iter_mut() {
+        *t = t0 + (*t - t0) / speed;
+    }
     let new_end = s.trajectory.end_s();
     let duration_s = s.duration_s + (new_end - end);
     if !(duration_s.is_finite() && duration_s > 0.0) {
@@ -774,7 +786,7 @@ mod tests {
     fn quintic(s: &Scenario) -> &crate::synth::QuinticTrajectory {
         match &s.trajectory {
             Trajectory::Quintic(q) => q,
-            Trajectory::Waypoints { .. } => panic!("a quintic"),
+            Trajectory::Waypoints { .. } | Trajectory::TaskSpace(_) => panic!("a quintic"),
         }
     }
 

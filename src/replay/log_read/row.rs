@@ -100,6 +100,8 @@ impl Row<'_> {
             t_s,
             psi,
             psi_dot,
+            base: Default::default(),
+            base_dot: Default::default(),
             sensors,
             load_cells: Vec::new(),
         })

@@ -316,6 +316,9 @@ fn trajectory(t: &Trajectory) -> TrajectoryView {
         Trajectory::Waypoints { points } => TrajectoryView::Waypoints {
             points: points.len(),
         },
+        Trajectory::TaskSpace(path) => TrajectoryView::Waypoints {
+            points: path.points.len(),
+        },
     }
 }
 
@@ -324,6 +327,7 @@ fn start_s(t: &Trajectory) -> f64 {
     match t {
         Trajectory::Quintic(q) => q.t_start_s,
         Trajectory::Waypoints { points } => points.first().map_or(0.0, |(t, _)| *t),
+        Trajectory::TaskSpace(path) => path.points.first().map_or(0.0, |(t, _)| *t),
     }
 }
 

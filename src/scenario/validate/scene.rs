@@ -8,7 +8,7 @@ use crate::pipeline::PipelineConfig;
 use crate::robot::Robot;
 
 use super::controller::controller;
-use super::ctx::Ctx;
+use super::ctx::{not_applicable, Ctx};
 use super::expect::expect;
 use super::obstacle::obstacle;
 use super::pipeline::{physics, pipeline};
@@ -16,7 +16,7 @@ use super::sensors::{sensors, with_mounts};
 use super::trajectory::trajectory;
 use crate::scenario::error::ScenarioError;
 use crate::scenario::model::{
-    Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec,
+    Expect, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec, Trajectory,
     DEFAULT_SENSOR_PRESET, MAX_DURATION_S,
 };
 use crate::scenario::schema::RawScenario;
@@ -79,16 +79,15 @@ pub(crate) fn build(
         .as_ref()
         .map_or(Reaction::None, |r| *r.get_ref());
 
-    let trajectory = match &raw.trajectory {
-        Some(t) => trajectory(&cx, t, n)?,
-        None => {
-            return Err(cx.missing(
+    let (trajectory, base_path) =
+        match &raw.trajectory {
+            Some(t) => trajectory(&cx, t, &robot)?,
+            None => return Err(cx.missing(
                 0..0,
                 "trajectory",
-                " (a [trajectory] table with kind = \"quintic\" or \"waypoints\")",
-            ))
-        }
-    };
+                " (a [trajectory] table with kind = \"quintic\", \"waypoints\" or \"task-space\")",
+            )),
+        };
 
     let mut obstacles: Vec<ObstacleSpec> = Vec::with_capacity(raw.obstacle.len());
     for (i, o) in raw.obstacle.iter().enumerate() {
@@ -119,6 +118,45 @@ pub(crate) fn build(
         Some(c) => controller(&cx, c.get_ref())?,
         None => ControllerConfig::default(),
     };
+    if matches!(trajectory, Trajectory::TaskSpace(_)) {
+        let ctx = "a task-space trajectory (its damped-least-squares controller commands ψ)";
+        not_applicable(&cx, &raw.controller, "controller", ctx)?;
+        if reaction != Reaction::None {
+            let r = raw
+                .reaction
+                .as_ref()
+                .expect("a reaction other than none was given");
+            return Err(cx.err(
+                r.span(),
+                "reaction",
+                "a task-space trajectory's controller does not react to detections; use \
+                 reaction = \"none\""
+                    .into(),
+            ));
+        }
+    }
+    if matches!(trajectory, Trajectory::TaskSpace(_)) || base_path.moves() {
+        // Placement runs the scene's free path, which a moving base or a closed loop has not.
+        if let Some((i, _)) = raw
+            .obstacle
+            .iter()
+            .enumerate()
+            .find(|(_, o)| o.get_ref().hit.is_some())
+        {
+            let hit = raw.obstacle[i]
+                .get_ref()
+                .hit
+                .as_ref()
+                .expect("found by its hit");
+            return Err(cx.err(
+                hit.span(),
+                &format!("obstacle[{}].hit", i + 1),
+                "hit obstacles are placed on a fixed base's joint-space path; with a moving \
+                 base or a task-space trajectory, give the obstacle's shape explicitly"
+                    .into(),
+            ));
+        }
+    }
     let expect = match &raw.expect {
         Some(e) => expect(&cx, e.get_ref(), n)?,
         None => Expect::default(),
@@ -130,6 +168,7 @@ pub(crate) fn build(
         robot_file,
         robot,
         trajectory,
+        base_path,
         obstacles,
         sensors,
         pipeline,

@@ -5,14 +5,14 @@ use super::actuation::{actuator_paths, calibrated_lengths_m, ActuatorPath};
 use super::build::{build, Layout};
 use super::config::{LineFriction, SimConfig};
 use super::contacts::{touching, ContactTruth};
-use super::convert::{to_glam_vec, to_na_iso, to_na_vec};
+use super::convert::{to_glam_vec, to_na_iso, to_na_vec, to_rapier_pose};
 use super::error::{Divergence, SimError};
 use super::line_friction::{FrictionLine, LineCoefficients};
 use super::obstacle::{Obstacle, ObstacleError, SoftCarrier};
 use super::snapshot::{ActuatorState, Snapshot};
 use crate::math::{so3_log, Iso3, Vec3};
 use crate::robot::Robot;
-use crate::sample::Psi;
+use crate::sample::{BaseJoints, Psi};
 use rapier3d_f64::prelude::*;
 
 mod servo;
@@ -55,6 +55,8 @@ pub struct Simulator {
     /// (m), from its size and the step (see the constants below).
     max_rate_rad_s: Vec<f64>,
     max_penetration_m: Vec<f64>,
+    /// The commanded base joints (zero for a fixed base).
+    base: BaseJoints,
     t_s: f64,
 }
 
@@ -150,6 +152,7 @@ impl Simulator {
             torques: Vec::new(),
             max_rate_rad_s,
             max_penetration_m,
+            base: BaseJoints::default(),
             t_s: 0.0,
         })
     }
@@ -175,6 +178,47 @@ impl Simulator {
             shadow.set_command(psi)?;
         }
         Ok(())
+    }
+
+    /// Commands the base joints (insertion d, roll φ; seed 001's Section III-C). The base disk
+    /// is the root of the chain's multibody; once commanded away from zero it is a kinematic
+    /// body placed at Tz(d)·Rz(φ) before every step, and the chain moves with it
+    /// (docs/physics.md, "Base joints").
+    ///
+    /// # Errors
+    /// [`SimError::BaseCommand`] for joints the robot's `[base]` does not have or out of its
+    /// range (a robot without `[base]` takes only zero).
+    pub fn set_base(&mut self, base: &BaseJoints) -> Result<(), SimError> {
+        let admitted = match &self.robot.base {
+            Some(spec) => spec.admits(base),
+            None => *base == BaseJoints::default(),
+        };
+        if !admitted {
+            return Err(SimError::BaseCommand {
+                insertion_m: base.insertion_m,
+                roll_rad: base.roll_rad,
+            });
+        }
+        if *base != BaseJoints::default() {
+            // The base becomes the multibody's kinematic root the first time it leaves zero. Until
+            // then it is the fixed body every robot has: a kinematic root that stays put still
+            // changes Rapier's islands and so the bits of a fixed-base run (measured on
+            // desectbot-contact: μ_1's peak 29.9 mm → 31.4 mm).
+            let body = &mut self.world.bodies[self.bodies[0]];
+            if body.body_type() != RigidBodyType::KinematicPositionBased {
+                body.set_body_type(RigidBodyType::KinematicPositionBased, true);
+            }
+        }
+        self.base = *base;
+        if let Some(shadow) = &mut self.shadow {
+            shadow.set_base(base)?;
+        }
+        Ok(())
+    }
+
+    /// The commanded base joints.
+    pub fn base(&self) -> BaseJoints {
+        self.base
     }
 
     /// Adds a fixed or compliant obstacle.
@@ -263,6 +307,12 @@ impl Simulator {
         }
         for &(g, torque) in &self.torques {
             self.world.bodies[self.bodies[g]].add_torque(to_glam_vec(&torque), true);
+        }
+        if self.world.bodies[self.bodies[0]].is_kinematic() {
+            // Placed before the step, so that the step's forward kinematics starts the chain
+            // from it and the base and disk 1 stay joined.
+            let pose = to_rapier_pose(&self.base.pose());
+            self.world.bodies[self.bodies[0]].set_position(pose, true);
         }
         self.world.step();
         self.t_s += self.config.dt_s;
