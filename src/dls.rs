@@ -328,46 +328,72 @@ impl DlsController {
 
 /// Seed 001's tracking error (eq 15) over a run: the x–y distance between the sensed tip and the
 /// reference at the same instant, at every delivered tip sample while the path runs (from its
-/// first point to its last).
+/// first point to its last). The loop closes on the sensor, so this hides what the sensor gets
+/// wrong (its static distortion); the true tip's error beside it (simulator truth, for scoring
+/// only) does not.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Tracking {
     pub mean_error_mm: f64,
     pub max_error_mm: f64,
     /// Tip samples it is taken over.
     pub samples: usize,
+    /// Eq (15) on the true tip at the same instants.
+    pub true_mean_error_mm: f64,
+    pub true_max_error_mm: f64,
 }
 
-/// Sums eq (15) as the samples come.
+/// Sums eq (15) as the samples come: on the sensed tip and on the true tip.
 #[derive(Debug, Clone, Default)]
 pub struct TrackingTally {
+    sensed: ErrorSum,
+    truth: ErrorSum,
+}
+
+/// The sum, the largest and the count of errors, mm.
+#[derive(Debug, Clone, Copy, Default)]
+struct ErrorSum {
     sum_mm: f64,
     max_mm: f64,
     samples: usize,
 }
 
+impl ErrorSum {
+    fn push(&mut self, path: &TaskPath, t_s: f64, p: &Vec3) {
+        let mm = (p - path.target_at(t_s)).xy().norm() * 1e3;
+        self.sum_mm += mm;
+        self.max_mm = self.max_mm.max(mm);
+        self.samples += 1;
+    }
+
+    fn mean_mm(&self) -> f64 {
+        self.sum_mm / self.samples.max(1) as f64
+    }
+}
+
 impl TrackingTally {
-    /// The sensed tip `p_sensed` (m, {W}) at `t_s` against `path`'s reference then; samples
-    /// outside the path's time span are not counted.
-    pub fn push(&mut self, path: &TaskPath, t_s: f64, p_sensed: &Vec3) {
+    /// The sensed tip `sensed` (m, {W}; `None` on a dropout) and the true one at `t_s` against
+    /// `path`'s reference then; instants outside the path's time span are not counted.
+    pub fn push(&mut self, path: &TaskPath, t_s: f64, sensed: Option<&Vec3>, truth: &Vec3) {
         let (Some(first), Some(last)) = (path.points.first(), path.points.last()) else {
             return;
         };
         if !(first.0..=last.0).contains(&t_s) {
             return;
         }
-        let e = p_sensed - path.target_at(t_s);
-        let mm = e.xy().norm() * 1e3;
-        self.sum_mm += mm;
-        self.max_mm = self.max_mm.max(mm);
-        self.samples += 1;
+        if let Some(p) = sensed {
+            self.sensed.push(path, t_s, p);
+        }
+        self.truth.push(path, t_s, truth);
     }
 
-    /// The mean and the largest error so far (`None` before any sample).
+    /// The mean and the largest error so far (`None` before any sensed sample).
     pub fn result(&self) -> Option<Tracking> {
-        (self.samples > 0).then(|| Tracking {
-            mean_error_mm: self.sum_mm / self.samples as f64,
-            max_error_mm: self.max_mm,
-            samples: self.samples,
+        (self.sensed.samples > 0).then(|| Tracking {
+            mean_error_mm: self.sensed.mean_mm(),
+            max_error_mm: self.sensed.max_mm,
+            samples: self.sensed.samples,
+            true_mean_error_mm: self.truth.mean_mm(),
+            true_max_error_mm: self.truth.max_mm,
         })
     }
 }
@@ -502,13 +528,26 @@ mod tests {
     fn the_tracking_error_is_the_xy_distance_at_the_same_instant() {
         let p = path(vec![(1.0, Vec3::zeros()), (2.0, Vec3::new(0.01, 0.0, 0.0))]);
         let mut t = TrackingTally::default();
-        t.push(&p, 0.5, &Vec3::new(1.0, 1.0, 1.0)); // before the path: not counted
-        t.push(&p, 1.5, &Vec3::new(0.005 + 3e-3, 4e-3, 0.5)); // 5 mm in x–y, z ignored
-        t.push(&p, 2.0, &Vec3::new(0.01, 1e-3, 0.0));
+        assert!(t.result().is_none());
+        let on = |x: f64| Vec3::new(x, 0.0, 0.0);
+        // Before the path: not counted.
+        t.push(&p, 0.5, Some(&Vec3::new(1.0, 1.0, 1.0)), &on(0.0));
+        // 5 mm in x–y, z ignored; the truth 1 mm off in y.
+        t.push(
+            &p,
+            1.5,
+            Some(&Vec3::new(0.005 + 3e-3, 4e-3, 0.5)),
+            &Vec3::new(0.005, 1e-3, 0.0),
+        );
+        t.push(&p, 2.0, Some(&Vec3::new(0.01, 1e-3, 0.0)), &on(0.01));
+        // A dropout: only the truth counts.
+        t.push(&p, 2.0, None, &Vec3::new(0.01, 3e-3, 0.0));
         let r = t.result().unwrap();
         assert_eq!(r.samples, 2);
         assert!((r.max_error_mm - 5.0).abs() < 1e-9);
         assert!((r.mean_error_mm - 3.0).abs() < 1e-9);
+        assert!((r.true_max_error_mm - 3.0).abs() < 1e-9);
+        assert!((r.true_mean_error_mm - 4.0 / 3.0).abs() < 1e-9);
     }
 
     /// The command ramps linearly over a cycle: its rate is the ramp's slope, and it is

@@ -237,8 +237,9 @@ fn the_catalogue_meets_its_expectations() {
         }
         checked += 1;
     }
-    // Every scene but the two studies without expectations (noisy-axode, desectbot-contact).
-    assert_eq!(checked, entries.len() - 2, "{entries:?}");
+    // Every scene but the studies without expectations (noisy-axode, desectbot-contact, and
+    // desectbot-square and -semicircle, which report their tracking error).
+    assert_eq!(checked, entries.len() - 4, "{entries:?}");
 }
 
 /// The bounds are the worst latency over 30 seeds plus 0.25 s, so a detector only half a second

@@ -720,6 +720,45 @@ mod tests {
         assert_eq!(masked.last().unwrap(), &all);
     }
 
+    /// On an actuated base (insertion, roll) the base sensor is judged against the commanded base
+    /// motion: the whole robot inserted 10 mm and rolled 0.8 rad as commanded is no fault, the
+    /// same motion with the command at rest is (the field, or a slipping base), and a sensor
+    /// that drifts off the commanded motion is.
+    #[test]
+    fn an_actuated_base_sensor_must_follow_the_commanded_base_motion() {
+        let text = std::fs::read_to_string("scenes/robots/bajo2012.toml").unwrap();
+        let text = format!("{text}\n[base]\ninsertion_mm = [0.0, 50.0]\nroll = true\n");
+        let robot = Robot::from_toml_str(&text, "bajo2012+base.toml".as_ref()).unwrap();
+        let guarded = |commanded: bool, drift_m_s: f64| {
+            let mut guard = SensorGuard::new(&robot, GuardConfig::default());
+            for i in 0..300 {
+                let t = i as f64 * DT_S;
+                let mut s = sample(&robot, i);
+                let base = crate::sample::BaseJoints {
+                    insertion_m: 0.01 * (t / 3.75),
+                    roll_rad: 0.8 * (t / 3.75),
+                };
+                let pose = base.pose();
+                for p in s.sensors.iter_mut().flatten() {
+                    *p = pose * *p;
+                }
+                s.sensors[0].as_mut().unwrap().translation.vector.y += drift_m_s * t;
+                if commanded {
+                    s.base = base;
+                }
+                guard.check(&s);
+            }
+            guard.faults().to_vec()
+        };
+        assert!(guarded(true, 0.0).is_empty(), "{:?}", guarded(true, 0.0));
+        let resting = guarded(false, 0.0);
+        assert!(!resting.is_empty());
+        let drifting = guarded(true, 2e-3);
+        assert!(!drifting.is_empty());
+        let text = format!("{drifting:?}");
+        assert!(text.contains("off its commanded motion"), "{text}");
+    }
+
     #[test]
     fn a_base_that_moves_is_a_distorted_field() {
         let (faults, _) = run(300, |i, s| {

@@ -323,10 +323,13 @@ pub(super) fn run_trial(
             // masked.
             let seen = pipelines[0].guarded().unwrap_or(&sample);
             control.observe(seen);
-            if let (Trajectory::TaskSpace(path), Some(Some(tip))) =
-                (&scenario.trajectory, seen.sensors.get(robot.n_segments()))
+            let tip = robot.n_segments();
+            if let (Trajectory::TaskSpace(path), Some(Some(truth))) =
+                (&scenario.trajectory, s.truth.get(tip))
             {
-                tracking.push(path, seen.t_s, &tip.translation.vector);
+                let sensed = seen.sensors.get(tip).copied().flatten();
+                let sensed = sensed.as_ref().map(|p| &p.translation.vector);
+                tracking.push(path, seen.t_s, sensed, &truth.translation.vector);
             }
             tally.count_motion(seen, &sensors, &truth);
         }

@@ -22,6 +22,14 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/desectbot-contact.toml"),
     ),
     (
+        "desectbot-semicircle.toml",
+        include_str!("../../scenes/desectbot-semicircle.toml"),
+    ),
+    (
+        "desectbot-square.toml",
+        include_str!("../../scenes/desectbot-square.toml"),
+    ),
+    (
         "free-motion.toml",
         include_str!("../../scenes/free-motion.toml"),
     ),

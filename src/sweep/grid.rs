@@ -122,9 +122,10 @@ impl GridKey {
             | GridKey::JitterDeg
             | GridKey::LoadCells
             | GridKey::LineFriction
-            | GridKey::Controller
             | GridKey::TipPayloadG
             | GridKey::Fault => true,
+            // A task-space trajectory has its own controller (damped least squares).
+            GridKey::Controller => !matches!(scenario.trajectory, Trajectory::TaskSpace(_)),
             GridKey::Friction | GridKey::Compliance => !scenario.obstacles.is_empty(),
         }
     }
@@ -535,6 +536,13 @@ impl GridPoint {
                     let GridValue::Text(name) = value else {
                         return Err(err(format!("must be {}", key.kind().expected())));
                     };
+                    if matches!(s.trajectory, Trajectory::TaskSpace(_)) {
+                        return Err(err(
+                            "does not apply to a task-space trajectory: its controller is \
+                             damped least squares on the tip sensor"
+                                .into(),
+                        ));
+                    }
                     s.controller = match check_controller(name).map_err(err)?.as_str() {
                         "tiered" => match scenario.controller {
                             own @ ControllerConfig::Tiered(_) => own,

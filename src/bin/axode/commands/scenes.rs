@@ -124,6 +124,13 @@ fn print_trial(scenario: &axode::scenario::Scenario, r: &TrialResult, header: bo
             println!("segment {}: latency {:.3} s", l.segment, l.latency_s);
         }
     }
+    if let Some(t) = &r.tracking {
+        println!(
+            "tracking (seed 001's eq 15, x–y): mean {:.2} mm, max {:.2} mm on the sensed tip over \
+             {} samples; the true tip: mean {:.2} mm, max {:.2} mm",
+            t.mean_error_mm, t.max_error_mm, t.samples, t.true_mean_error_mm, t.true_max_error_mm
+        );
+    }
     // The expectations of the methods this run ran (`axode check` runs them all).
     let mut ran = scenario.clone();
     ran.expect
