@@ -523,6 +523,53 @@ mod tests {
         );
     }
 
+    /// The controller's Jacobian is the model's in mm: a d column of mm per mm (by differences
+    /// of the tip), the angle columns ×1000; a robot without base joints never moves them.
+    #[test]
+    fn the_controllers_jacobian_is_in_mm_and_drops_missing_joints() {
+        let robot = desectbot();
+        let p = path(vec![(0.0, Vec3::zeros())]);
+        let c = DlsController::new(&robot, &p);
+        let cfg = Configuration {
+            base: p.base_start,
+            psi: p.psi_start.clone(),
+        };
+        let j = c.jacobian_mm(&cfg);
+        let tip = |d: f64| {
+            let b = BaseJoints {
+                insertion_m: d,
+                ..p.base_start
+            };
+            tip_in_world(&robot, &b, &cfg.psi, &c.offset())
+                .translation
+                .vector
+                * 1e3
+        };
+        let h = 1e-6;
+        let fd =
+            (tip(p.base_start.insertion_m + h) - tip(p.base_start.insertion_m - h)) / (h * 2e3);
+        assert!((fd - Vec3::new(j[(0, 0)], j[(1, 0)], j[(2, 0)])).norm() < 1e-6);
+        let model = tip_position_jacobian(&robot, &cfg.base, &cfg.psi, &c.offset());
+        assert!((j[(0, 2)] - 1e3 * model[(0, 2)]).abs() < 1e-9);
+        let fixed = Robot::load("scenes/robots/bajo2012.toml".as_ref()).unwrap();
+        let p3 = TaskPath {
+            psi_start: Psi::from_deg_pairs(&[80.0, 0.0, 70.0, 10.0, 60.0, 20.0]),
+            base_start: BaseJoints::default(),
+            ..p
+        };
+        let c3 = DlsController::new(&fixed, &p3);
+        let j3 = c3.jacobian_mm(&Configuration {
+            base: BaseJoints::default(),
+            psi: p3.psi_start.clone(),
+        });
+        assert!(j3
+            .column(0)
+            .iter()
+            .chain(j3.column(1).iter())
+            .all(|x| *x == 0.0));
+        assert!(j3.column(2).norm() > 1.0);
+    }
+
     /// Eq (15) counts only x–y, and only while the path runs.
     #[test]
     fn the_tracking_error_is_the_xy_distance_at_the_same_instant() {

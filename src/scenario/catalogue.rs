@@ -22,6 +22,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/desectbot-contact.toml"),
     ),
     (
+        "desectbot-insert-roll.toml",
+        include_str!("../../scenes/desectbot-insert-roll.toml"),
+    ),
+    (
         "desectbot-semicircle.toml",
         include_str!("../../scenes/desectbot-semicircle.toml"),
     ),
