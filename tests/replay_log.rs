@@ -3,7 +3,7 @@
 
 use axode::math::{Iso3, Quat, Vec3};
 use axode::replay::{read_log, read_log_from, write_log, write_log_file, LogError, ReplayLog};
-use axode::sample::{Psi, PsiDot, Sample};
+use axode::sample::{BaseJoints, BaseRates, Psi, PsiDot, Sample};
 use proptest::prelude::*;
 
 fn read(text: &str, n: usize) -> Result<ReplayLog, LogError> {
@@ -169,6 +169,38 @@ fn round_trip_is_bit_exact_with_dropouts() {
     assert!(log.ignored_columns.is_empty());
     // A dropout is 7 empty cells.
     assert!(text.lines().nth(2).unwrap().ends_with(",,,,,,,"), "{text}");
+}
+
+/// The base joints (seed 001's d, φ) round-trip bit for bit in their four columns, which a
+/// fixed-base log leaves out; three of the four are an error naming the fourth.
+#[test]
+fn base_joints_round_trip_and_a_fixed_base_writes_none() {
+    let mut s = samples();
+    assert!(!to_text(&s, 2).contains("base."));
+    for (i, x) in s.iter_mut().enumerate() {
+        x.base = BaseJoints {
+            insertion_m: 0.001 * i as f64 + 1.0 / 3.0e2,
+            roll_rad: -0.1 * i as f64,
+        };
+        x.base_dot = BaseRates {
+            insertion_m_s: 1e-300,
+            roll_rad_s: -0.1,
+        };
+    }
+    let text = to_text(&s, 2);
+    let first = text.lines().next().unwrap();
+    assert!(first.contains("base.insertion,base.roll,base.insertion_dot,base.roll_dot"));
+    let log = read(&text, 2).unwrap();
+    assert_same(&log.samples, &s);
+    for (a, b) in log.samples.iter().zip(&s) {
+        assert_eq!(a.base, b.base);
+        assert_eq!(a.base_dot, b.base_dot);
+    }
+    let cut = text.replace(",base.roll_dot", ",something_else");
+    match read(&cut, 2) {
+        Err(LogError::MissingColumn { column, .. }) => assert_eq!(column, "base.roll_dot"),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! Writing [`Sample`]s as a replay log that [`read_log`](super::read_log) reads back identically.
 //!
 //! Columns: `t`, then per segment k = 1..=n `theta_l.k`, `delta.k`, `theta_l_dot.k`,
-//! `delta_dot.k`, then per sensor that has a pose in at least one sample `sensor<s>.x`, `.y`,
+//! `delta_dot.k`, then `base.insertion`, `base.roll`, `base.insertion_dot`, `base.roll_dot` where
+//! some sample's base joints are not zero, then per sensor that has a pose in at least one sample `sensor<s>.x`, `.y`,
 //! `.z`, `.qw`, `.qx`, `.qy`, `.qz`. A dropout is 7 empty cells.
 //!
 //! Numbers are written in Rust's shortest round-trip form: `{}` for magnitudes in
@@ -12,8 +13,8 @@ use std::io::Write;
 use std::path::Path;
 
 use super::error::LogError;
-use super::log_read::{segment_columns, sensor_columns};
-use crate::sample::Sample;
+use super::log_read::{segment_columns, sensor_columns, BASE_COLUMNS};
+use crate::sample::{BaseJoints, BaseRates, Sample};
 
 /// Writes the header and one row per sample to `w`.
 ///
@@ -73,9 +74,16 @@ fn write_checked<W: Write>(
     };
     let mut wtr = csv::WriterBuilder::new().has_headers(false).from_writer(w);
 
+    // The base columns only where the base moves, so a fixed-base log is as it always was.
+    let with_base = samples
+        .iter()
+        .any(|x| x.base != BaseJoints::default() || x.base_dot != BaseRates::default());
     let mut row: Vec<String> = vec!["t".to_owned()];
     for k in 1..=n {
         row.extend(segment_columns(k));
+    }
+    if with_base {
+        row.extend(BASE_COLUMNS.map(str::to_owned));
     }
     for &s in &present {
         row.extend(sensor_columns(s));
@@ -90,6 +98,11 @@ fn write_checked<W: Write>(
             row.push(number(psi.delta));
             row.push(number(psi_dot.theta_l_dot));
             row.push(number(psi_dot.delta_dot));
+        }
+        if with_base {
+            for v in base_values(sample) {
+                row.push(number(v));
+            }
         }
         for &s in &present {
             match sample.sensors.get(s).copied().flatten() {
@@ -109,6 +122,16 @@ fn write_checked<W: Write>(
         path: destination.to_path_buf(),
         source,
     })
+}
+
+/// The base columns' values of `x`: d, φ, ḋ, φ̇.
+fn base_values(x: &Sample) -> [f64; 4] {
+    [
+        x.base.insertion_m,
+        x.base.roll_rad,
+        x.base_dot.insertion_m_s,
+        x.base_dot.roll_rad_s,
+    ]
 }
 
 /// Shortest text that parses back to exactly `v` (finite).
@@ -157,6 +180,13 @@ fn check(samples: &[Sample], n: usize) -> Result<(), LogError> {
             }
         }
         previous = Some(x.t_s);
+        let base = base_values(x);
+        if base.iter().any(|v| !v.is_finite()) {
+            return Err(invalid(
+                i,
+                format!("base joints {base:?} are not all finite"),
+            ));
+        }
         for (k, (psi, psi_dot)) in x.psi.iter().zip(&x.psi_dot).enumerate() {
             let values = [
                 psi.theta_l,

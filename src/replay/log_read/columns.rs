@@ -17,6 +17,15 @@ pub(crate) fn segment_columns(k: usize) -> [String; 4] {
     ]
 }
 
+/// The 4 columns of the commanded base joints (seed 001's d, φ and their rates; m, rad, m/s,
+/// rad/s), optional as a group: a log without them has a fixed base.
+pub(crate) const BASE_COLUMNS: [&str; 4] = [
+    "base.insertion",
+    "base.roll",
+    "base.insertion_dot",
+    "base.roll_dot",
+];
+
 /// The 7 columns of sensor `s` (0 = base): x, y, z, qw, qx, qy, qz.
 pub(crate) fn sensor_columns(s: usize) -> [String; 7] {
     SENSOR_FIELDS.map(|f| format!("sensor{s}.{f}"))
@@ -29,6 +38,8 @@ pub(super) struct Layout {
     pub(super) segments: Vec<[usize; 4]>,
     /// Per present sensor: its number and its 7 columns (x, y, z, qw, qx, qy, qz).
     pub(super) sensors: Vec<(usize, [usize; 7])>,
+    /// The base joints' 4 columns (d, φ, ḋ, φ̇), if the log has them.
+    pub(super) base: Option<[usize; 4]>,
 }
 
 /// Finds the used columns in the header; returns them and the ignored names.
@@ -103,6 +114,21 @@ pub(super) fn layout(
         }
     }
 
+    let mut found = [None; 4];
+    for (f, name) in found.iter_mut().zip(BASE_COLUMNS) {
+        *f = find(name, &mut used)?;
+    }
+    let base = match found.iter().position(Option::is_none) {
+        None => Some(found.map(|f| f.unwrap_or(0))),
+        Some(_) if found.iter().all(Option::is_none) => None,
+        Some(missing) => {
+            return Err(LogError::MissingColumn {
+                source_name: source_name.to_owned(),
+                column: BASE_COLUMNS[missing].to_owned(),
+            })
+        }
+    };
+
     let mut ignored_columns: Vec<String> = Vec::new();
     let mut seen = HashSet::new();
     for (i, name) in header.iter().enumerate() {
@@ -115,6 +141,7 @@ pub(super) fn layout(
             t,
             segments,
             sensors,
+            base,
         },
         ignored_columns,
     ))

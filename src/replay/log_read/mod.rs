@@ -6,6 +6,8 @@
 //! * `t` (s), strictly increasing;
 //! * for each segment k = 1..=n: `theta_l.k`, `delta.k` (rad), `theta_l_dot.k`, `delta_dot.k`
 //!   (rad/s), all required;
+//! * optionally, as a group: `base.insertion`, `base.roll` (m, rad), `base.insertion_dot`,
+//!   `base.roll_dot` (m/s, rad/s), the commanded base joints (zero without them);
 //! * for each sensor s = 0..=n, optionally: `sensor<s>.x`, `.y`, `.z` (m), `.qw`, `.qx`, `.qy`,
 //!   `.qz` (unit quaternion, tracker frame). A sensor is in the log when all 7 columns are in
 //!   the header; a row leaving all 7 cells empty is a dropout.
@@ -30,7 +32,7 @@ use super::error::LogError;
 use crate::sample::Sample;
 
 use columns::layout;
-pub(crate) use columns::{segment_columns, sensor_columns};
+pub(crate) use columns::{segment_columns, sensor_columns, BASE_COLUMNS};
 use lines::{map_csv_error, Lines};
 use row::Row;
 

@@ -2,7 +2,7 @@
 
 use crate::math::{Iso3, Quat};
 use crate::replay::error::LogError;
-use crate::sample::{Psi, PsiDot, Sample};
+use crate::sample::{BaseJoints, BaseRates, Psi, PsiDot, Sample};
 
 use super::columns::Layout;
 use super::QUATERNION_NORM_TOLERANCE;
@@ -96,12 +96,25 @@ impl Row<'_> {
                 None => *dropouts += 1,
             }
         }
+        let (base, base_dot) = match layout.base {
+            Some(c) => (
+                BaseJoints {
+                    insertion_m: self.required(c[0])?,
+                    roll_rad: self.required(c[1])?,
+                },
+                BaseRates {
+                    insertion_m_s: self.required(c[2])?,
+                    roll_rad_s: self.required(c[3])?,
+                },
+            ),
+            None => Default::default(),
+        };
         Ok(Sample {
             t_s,
             psi,
             psi_dot,
-            base: Default::default(),
-            base_dot: Default::default(),
+            base,
+            base_dot,
             sensors,
             load_cells: Vec::new(),
         })
