@@ -52,7 +52,8 @@ pub struct GuardConfig {
     pub dropout_fault_s: f64,
     /// Largest change of a segment's rigid residual, m.
     pub rigid_tolerance_m: f64,
-    /// The robot's base does not move (no insertion or roll): its sensor must stay put.
+    /// Check the base sensor: on a fixed base it must stay put, on an actuated base (insertion,
+    /// roll) it must follow the commanded base motion.
     pub base_fixed: bool,
     /// Largest movement of the base sensor from where it started, m.
     pub base_tolerance_m: f64,
@@ -390,9 +391,13 @@ impl SensorGuard {
             None if change > tolerance => {
                 let cause = if base {
                     format!(
-                        "the base sensor moved {:.2} mm on a fixed base (bound {:.2} mm): a \
-                         distorted field",
+                        "the base sensor moved {:.2} mm {} (bound {:.2} mm): a distorted field",
                         change * 1e3,
+                        if self.robot.base.is_some() {
+                            "off its commanded motion"
+                        } else {
+                            "on a fixed base"
+                        },
                         tolerance * 1e3
                     )
                 } else {
@@ -448,17 +453,26 @@ impl SensorGuard {
         Some(Vec3::new(chord, 0.0, 0.0))
     }
 
-    /// The base sensor's position, when the base is fixed and the sensor measured.
+    /// The base sensor's position, when the check is on and the sensor measured: on a fixed
+    /// base the position itself, on an actuated base (`[base]`: insertion, roll) its distance
+    /// from where the commanded base motion puts it, Tz(d)·Rz(φ)·offset. Either stays put
+    /// unless the field is distorted (or the base slips against its command).
     fn base_position(&self, sample: &Sample) -> Option<Vec3> {
         if !self.config.base_fixed || !self.mounted.first().copied().unwrap_or(false) {
             return None;
         }
-        sample
+        let p = sample
             .sensors
             .first()
             .copied()
-            .flatten()
-            .map(|p| p.translation.vector)
+            .flatten()?
+            .translation
+            .vector;
+        if self.robot.base.is_none() {
+            return Some(p);
+        }
+        let offset = self.robot.sensor(0).map_or(Iso3::identity(), |m| m.offset);
+        Some(p - (sample.base.pose() * offset).translation.vector)
     }
 }
 
@@ -582,6 +596,8 @@ mod tests {
             t_s,
             psi_dot: vec![PsiDot::default(); psi.len()],
             psi,
+            base: Default::default(),
+            base_dot: Default::default(),
             sensors,
             load_cells: Vec::new(),
         }
@@ -702,6 +718,45 @@ mod tests {
         assert_eq!(f.resumed_s, None);
         let all: Vec<usize> = robot.sensors.iter().map(|m| m.id).collect();
         assert_eq!(masked.last().unwrap(), &all);
+    }
+
+    /// On an actuated base (insertion, roll) the base sensor is judged against the commanded base
+    /// motion: the whole robot inserted 10 mm and rolled 0.8 rad as commanded is no fault, the
+    /// same motion with the command at rest is (the field, or a slipping base), and a sensor
+    /// that drifts off the commanded motion is.
+    #[test]
+    fn an_actuated_base_sensor_must_follow_the_commanded_base_motion() {
+        let text = std::fs::read_to_string("scenes/robots/bajo2012.toml").unwrap();
+        let text = format!("{text}\n[base]\ninsertion_mm = [0.0, 50.0]\nroll = true\n");
+        let robot = Robot::from_toml_str(&text, "bajo2012+base.toml".as_ref()).unwrap();
+        let guarded = |commanded: bool, drift_m_s: f64| {
+            let mut guard = SensorGuard::new(&robot, GuardConfig::default());
+            for i in 0..300 {
+                let t = i as f64 * DT_S;
+                let mut s = sample(&robot, i);
+                let base = crate::sample::BaseJoints {
+                    insertion_m: 0.01 * (t / 3.75),
+                    roll_rad: 0.8 * (t / 3.75),
+                };
+                let pose = base.pose();
+                for p in s.sensors.iter_mut().flatten() {
+                    *p = pose * *p;
+                }
+                s.sensors[0].as_mut().unwrap().translation.vector.y += drift_m_s * t;
+                if commanded {
+                    s.base = base;
+                }
+                guard.check(&s);
+            }
+            guard.faults().to_vec()
+        };
+        assert!(guarded(true, 0.0).is_empty(), "{:?}", guarded(true, 0.0));
+        let resting = guarded(false, 0.0);
+        assert!(!resting.is_empty());
+        let drifting = guarded(true, 2e-3);
+        assert!(!drifting.is_empty());
+        let text = format!("{drifting:?}");
+        assert!(text.contains("off its commanded motion"), "{text}");
     }
 
     #[test]

@@ -114,6 +114,7 @@ mod tests {
             decoupling: None,
             mu: Vec::new(),
             mu_stride: 1,
+            tracking: None,
             incomplete: false,
             contacts: vec![(
                 0.5,

@@ -86,6 +86,9 @@ pub struct TrialResult {
     /// measured on the simulated disks, as the seed's camera measured its robot).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub decoupling: Option<super::Decoupling>,
+    /// Seed 001's tracking error (eq 15) of a task-space trajectory; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<crate::dls::Tracking>,
     /// The run was stopped (Ctrl-C) before the scene's end: everything here is what it saw until
     /// then. Written only when true.
     #[serde(skip_serializing_if = "std::ops::Not::not")]

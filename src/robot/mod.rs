@@ -40,5 +40,6 @@ mod validate;
 
 pub use error::RobotError;
 pub use model::{
-    Actuation, ActuatorKind, Detection, Drive, Robot, Routing, Segment, SensorMount, Skeleton,
+    Actuation, ActuatorKind, BaseSpec, Detection, Drive, Robot, Routing, Segment, SensorMount,
+    Skeleton,
 };

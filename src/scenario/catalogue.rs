@@ -38,6 +38,18 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/desectbot-rod-seg2.toml"),
     ),
     (
+        "desectbot-insert-roll.toml",
+        include_str!("../../scenes/desectbot-insert-roll.toml"),
+    ),
+    (
+        "desectbot-semicircle.toml",
+        include_str!("../../scenes/desectbot-semicircle.toml"),
+    ),
+    (
+        "desectbot-square.toml",
+        include_str!("../../scenes/desectbot-square.toml"),
+    ),
+    (
         "free-motion.toml",
         include_str!("../../scenes/free-motion.toml"),
     ),
