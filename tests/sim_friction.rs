@@ -142,7 +142,7 @@ fn a_sliding_line_loses_tension_by_the_capstan_ratio_and_every_gap_balances_its_
     // the pieces that cross it (the pieces beyond a gap pull their two disks together and
     // put no moment on it), whatever their tensions. The gaps are SCD revolutes: the spring
     // (EI/2p) holds the moment's part along the gap's axis, the joint the rest.
-    let r = robot("desectbot");
+    let r = robot("desectbot-scd");
     let mu = 0.2;
     let mut sim = Simulator::new(&r, with_friction(LineFriction::Coulomb(mu))).unwrap();
     ramp(&mut sim, &r, 40.0, 8.0, 7.0);
@@ -281,7 +281,7 @@ fn the_unit_tension_loops_wider_with_more_friction_and_is_higher_bending_in() {
     // the antagonist (tendon 2) takes up tension and both wind up a common mode (12 N once
     // straight, with ideal tendons too), so the loop is read on the pair's difference, which
     // is what bends the segment.
-    let r = robot("desectbot");
+    let r = robot("desectbot-scd");
     let pair = |t: &[f64]| t[0] - t[2];
     let (u0, d0, _) = loop_at(&r, 0.0);
     let mut last = pair(&u0) - pair(&d0);

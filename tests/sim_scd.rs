@@ -11,7 +11,7 @@ use axode::sim::{SimConfig, Simulator, Snapshot};
 
 fn desectbot() -> Robot {
     let path = format!(
-        "{}/scenes/robots/desectbot.toml",
+        "{}/scenes/robots/desectbot-scd.toml",
         env!("CARGO_MANIFEST_DIR")
     );
     Robot::load(path.as_ref()).unwrap()

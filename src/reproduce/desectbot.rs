@@ -1,6 +1,6 @@
-//! DESectBot (seed 001) beside its paper: the decoupling test of Section IV-B (Table II), with
-//! ideal tendons and with the robot file's friction along the tendons' paths (what the seed
-//! names as its next limit).
+//! DESectBot (seed 001) beside its paper: the decoupling test of Section IV-B (Table II) and the
+//! trajectory following of Section IV-C (eq 15), each with ideal tendons and with the robot
+//! file's friction along the tendons' paths (what the seed names as its next limit).
 
 use super::ReproduceError;
 use crate::results::Decoupling;
@@ -10,6 +10,14 @@ use crate::sim::LineFriction;
 
 /// The scene of the decoupling test.
 pub const DECOUPLING_SCENE: &str = "desectbot-decoupling";
+/// The trajectory-following scenes (Section IV-C) and the seed's mean and max error by eq 15,
+/// mm.
+pub const TRACKING_SCENES: [(&str, f64, f64); 2] = [
+    ("desectbot-square", 1.9, 2.4),
+    ("desectbot-semicircle", 1.5, 2.1),
+];
+/// Seeds of the tracking runs (the seed ran each path once).
+pub const TRACKING_SEEDS: std::ops::RangeInclusive<u64> = 1..=5;
 
 /// The seed's own figures (seed 001, Table II and Section IV-C), transcribed; nothing here is
 /// measured.
@@ -45,6 +53,24 @@ pub struct DecouplingRun {
     pub decoupling: Decoupling,
 }
 
+/// One path of Section IV-C as the seed and axode's runs followed it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TrackingRow {
+    pub scene: String,
+    pub seed_mean_error_mm: f64,
+    pub seed_max_error_mm: f64,
+    /// `"ideal"` or `"robot"` (the robot file's friction along the tendons).
+    pub line_friction: String,
+    pub seeds: Vec<u64>,
+    /// Eq 15 on the sensed tip (as the seed measured it): the mean over seeds of each run's
+    /// mean, and the largest max.
+    pub mean_error_mm: f64,
+    pub max_error_mm: f64,
+    /// The same on the simulated tip (what the tracker's distortion hides from eq 15).
+    pub true_mean_error_mm: f64,
+    pub true_max_error_mm: f64,
+}
+
 /// One row of Table II beside axode's runs: the coupling at one commanded bend, degrees, each
 /// case (proximal actuated, distal actuated) as the seed and each run measured it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -65,7 +91,50 @@ pub struct DesectbotSummary {
     pub decoupling: Vec<DecouplingRun>,
     /// Table II row by row.
     pub rows: Vec<CouplingRow>,
+    /// The square and the semicircle, each with ideal tendons and with friction.
+    pub tracking: Vec<TrackingRow>,
 }
+
+fn run_tracking(catalogue: &Catalogue) -> Result<Vec<TrackingRow>, ReproduceError> {
+    let mut rows = Vec::new();
+    for (name, seed_mean, seed_max) in TRACKING_SCENES {
+        let scene = load(catalogue, name)?;
+        for (label, friction) in FRICTIONS {
+            let mut s = scene.clone();
+            s.physics.line_friction = Some(friction);
+            let runs: Vec<crate::dls::Tracking> = TRACKING_SEEDS
+                .map(|seed| {
+                    let r = run_scenario(&s, 0, seed).map_err(|source| ReproduceError::Run {
+                        name: s.name.clone(),
+                        trial: 0,
+                        source: Box::new(source),
+                    })?;
+                    Ok(r.tracking)
+                })
+                .collect::<Result<Vec<_>, ReproduceError>>()?
+                .into_iter()
+                .flatten()
+                .collect();
+            let n = runs.len().max(1) as f64;
+            rows.push(TrackingRow {
+                scene: name.into(),
+                seed_mean_error_mm: seed_mean,
+                seed_max_error_mm: seed_max,
+                line_friction: label.into(),
+                seeds: TRACKING_SEEDS.collect(),
+                mean_error_mm: runs.iter().map(|t| t.mean_error_mm).sum::<f64>() / n,
+                max_error_mm: runs.iter().map(|t| t.max_error_mm).fold(0.0, f64::max),
+                true_mean_error_mm: runs.iter().map(|t| t.true_mean_error_mm).sum::<f64>() / n,
+                true_max_error_mm: runs.iter().map(|t| t.true_max_error_mm).fold(0.0, f64::max),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// Ideal tendons, then the robot file's friction along their paths.
+const FRICTIONS: [(&str, LineFriction); 2] =
+    [("ideal", LineFriction::Off), ("robot", LineFriction::Robot)];
 
 /// Table II's rows with each run's coupling at the same bend and case.
 fn coupling_rows(runs: &[DecouplingRun]) -> Vec<CouplingRow> {
@@ -98,7 +167,7 @@ fn coupling_rows(runs: &[DecouplingRun]) -> Vec<CouplingRow> {
 pub fn run_desectbot(catalogue: &Catalogue) -> Result<DesectbotSummary, ReproduceError> {
     let scene = load(catalogue, DECOUPLING_SCENE)?;
     let mut decoupling = Vec::new();
-    for (name, friction) in [("ideal", LineFriction::Off), ("robot", LineFriction::Robot)] {
+    for (name, friction) in FRICTIONS {
         let mut s = scene.clone();
         s.physics.line_friction = Some(friction);
         let r = run_scenario(&s, 0, s.seed).map_err(|source| ReproduceError::Run {
@@ -119,6 +188,7 @@ pub fn run_desectbot(catalogue: &Catalogue) -> Result<DesectbotSummary, Reproduc
         scene: DECOUPLING_SCENE.into(),
         rows: coupling_rows(&decoupling),
         decoupling,
+        tracking: run_tracking(catalogue)?,
     })
 }
 

@@ -126,6 +126,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/robots/bajo2012.toml"),
     ),
     (
+        "robots/desectbot-scd.toml",
+        include_str!("../../scenes/robots/desectbot-scd.toml"),
+    ),
+    (
         "robots/desectbot.toml",
         include_str!("../../scenes/robots/desectbot.toml"),
     ),
