@@ -10,15 +10,21 @@
 //!   so criterion's `thrpt` line gives samples per second and `time / 561` is the per-sample
 //!   cost. A sample feeds all three segments, so the per-segment cost is the per-sample cost
 //!   divided by 3. Building the pipeline is in the untimed setup.
+//! * `fit_per_sample/{streaming,refit}`: the default 0.6 s quadratic fit alone over segment 2's
+//!   relative poses of the same log: the streaming [`SavitzkyGolay`] against the reference
+//!   [`SavitzkyGolayRefit`] it replaced (time / 561 is one fit's cost per sample).
 //! * `localize_window/segment2`: Algorithm 2 ([`localize`]) on a 0.5 s window at 80 Hz (41
 //!   instants) of segment 2 (7 disks, 8 candidates), with sensed ISA points from the segment's
 //!   own constrained model at the true contact plus a sub-millimetre perturbation.
 
-use axode::estimate::EstimatorConfig;
+use axode::estimate::{
+    EstimatorConfig, FitMode, RelativePose, SavitzkyGolay, SavitzkyGolayRefit, TwistEstimator,
+    DEFAULT_ORDER, DEFAULT_WINDOW_S,
+};
 use axode::kinematics::{expected_isa, ConstrainedSegment};
 use axode::localize::{localize, Aggregate, WindowSample};
 use axode::math::Vec3;
-use axode::pipeline::{Pipeline, PipelineConfig};
+use axode::pipeline::{Pipeline, PipelineConfig, SegmentSensors};
 use axode::robot::Robot;
 use axode::sample::Sample;
 use axode::synth::{synthesize, ContactSpec, NoiseSpec, SynthConfig};
@@ -96,6 +102,37 @@ fn bench_pipeline(c: &mut Criterion) {
     group.finish();
 }
 
+fn bench_fit(c: &mut Criterion) {
+    let robot = robot();
+    let samples = synthetic_log(&robot);
+    let sensors = SegmentSensors::of(&robot, CONTACT_SEGMENT);
+    let poses: Vec<RelativePose> = samples
+        .iter()
+        .filter_map(|s| sensors.relative(s).map(|(_, r)| r))
+        .collect();
+    let pass = |mut est: Box<dyn TwistEstimator>| {
+        for p in &poses {
+            black_box(est.push(black_box(p)));
+        }
+        est
+    };
+    let streaming = || -> Box<dyn TwistEstimator> {
+        Box::new(SavitzkyGolay::new(DEFAULT_WINDOW_S, DEFAULT_ORDER, FitMode::Causal).unwrap())
+    };
+    let refit = || -> Box<dyn TwistEstimator> {
+        Box::new(SavitzkyGolayRefit::new(DEFAULT_WINDOW_S, DEFAULT_ORDER, FitMode::Causal).unwrap())
+    };
+    let mut group = c.benchmark_group("fit_per_sample");
+    group.throughput(Throughput::Elements(poses.len() as u64));
+    group.bench_function("streaming", |b| {
+        b.iter_batched(streaming, pass, BatchSize::SmallInput)
+    });
+    group.bench_function("refit", |b| {
+        b.iter_batched(refit, pass, BatchSize::SmallInput)
+    });
+    group.finish();
+}
+
 fn bench_localize(c: &mut Criterion) {
     let robot = robot();
     let samples = synthetic_log(&robot);
@@ -170,6 +207,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_pipeline, bench_localize
+    targets = bench_pipeline, bench_fit, bench_localize
 }
 criterion_main!(benches);

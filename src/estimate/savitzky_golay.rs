@@ -1,120 +1,133 @@
-//! A local polynomial (Savitzky–Golay) fit on SE(3) over a window in seconds.
+//! A local polynomial (Savitzky–Golay) fit on SE(3) over a window in seconds, streamed: each
+//! sample updates sliding power sums ([`PowerSums`]) instead of refitting the window.
 //!
-//! Position components are fitted directly; orientation is fitted in the tangent space at the
-//! sample nearest the evaluation instant, φ_j = log(R_j·R_refᵀ), and mapped back exactly:
-//! R(t) = exp(φ(t))·R_ref, ω = J_l(φ)·φ̇. The fit uses the real sample times, so irregular
-//! sampling and dropouts need no resampling.
+//! Position components are fitted directly; orientation in the tangent space at an anchor
+//! rotation R_a, ψ_j = log(R_j·R_aᵀ), mapped back exactly: R(t) = exp(ψ(t))·R_a,
+//! ω = J_l(ψ)·ψ̇. The fit uses the real sample times, so irregular sampling and dropouts need
+//! no resampling; which samples a window holds, when it is full and where it is evaluated are
+//! the refit's ([`FitWindow`]).
+//!
+//! The anchor is the newest sample at the last rebuild; a rebuild (every [`REBUILD_WINDOWS`]
+//! of a window, and when a non-finite sample has left the window) takes the newest sample as
+//! the anchor and the time origin and sums the window afresh, so the rounding of the sliding
+//! updates never accumulates beyond one rebuild period, however long the stream. The reference
+//! refit ([`super::SavitzkyGolayRefit`]) fits in the tangent space at the sample nearest the
+//! evaluation instant instead: the two charts differ by the second-order terms of the
+//! Baker–Campbell–Hausdorff formula in the rotation across the chart's distance, so the
+//! estimates agree to within a tolerance rather than bit for bit (`tests/estimate.rs` states
+//! and tests it); they are equal for a rotation about a fixed axis.
 
-use super::{EstimatorError, RelativePose, SensedTwist, TwistEstimator};
-use crate::math::{so3_exp, so3_left_jacobian, so3_log, Vec3};
+use super::power_sums::{PowerSums, CHANNELS};
+use super::{EstimatorError, FitMode, FitWindow, RelativePose, SensedTwist, TwistEstimator};
+use crate::math::{so3_exp, so3_left_jacobian, so3_log, Mat3, Vec3};
 use crate::screw::Twist;
-use nalgebra::DMatrix;
 use std::collections::VecDeque;
 
-/// Where in its window the fit is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FitMode {
-    /// At the newest sample: no look-ahead, but the end of a polynomial fit is its noisiest point.
-    Causal,
-    /// At the window's centre: the least noisy point, at a look-ahead of half the window.
-    #[serde(alias = "centered")]
-    Centred,
-}
+/// Windows between rebuilds: each costs one logarithm per sample of the window, so half a
+/// window adds two per sample and keeps the anchor within half a window of the newest sample
+/// (the refit's chart, for a causal fit). A quarter window halved the chart's difference from
+/// the refit's (ω 1e-5 against 2e-5 rad/s); a whole window doubled it.
+pub const REBUILD_WINDOWS: f64 = 0.5;
 
 /// A streaming Savitzky–Golay twist estimator.
 #[derive(Debug, Clone)]
 pub struct SavitzkyGolay {
-    window_s: f64,
-    order: usize,
-    mode: FitMode,
-    buffer: VecDeque<RelativePose>,
+    window: FitWindow,
+    buffer: VecDeque<Entry>,
+    sums: PowerSums,
+    anchor: Option<Anchor>,
+    /// Poses in the buffer with a non-finite value.
+    non_finite: usize,
+    /// A non-finite value went into the sums: they are rebuilt once `non_finite` is 0.
+    poisoned: bool,
 }
 
-/// A window counts as full once the samples span this fraction of it (a dropout at its edge
-/// must not stall the estimator).
-const MIN_COVERAGE: f64 = 0.9;
+/// The chart and time origin the sums are kept in.
+#[derive(Debug, Clone, Copy)]
+struct Anchor {
+    t_s: f64,
+    r_g_in_b: Mat3,
+    r_g_in_b_t: Mat3,
+}
+
+/// One sample of the window with what it adds to the sums.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    pose: RelativePose,
+    /// (t − t_anchor)/W.
+    u: f64,
+    /// p and ψ = log(R·R_aᵀ).
+    x: [f64; CHANNELS],
+}
+
+impl Anchor {
+    fn of(pose: &RelativePose) -> Self {
+        Self {
+            t_s: pose.t_s,
+            r_g_in_b: pose.r_g_in_b,
+            r_g_in_b_t: pose.r_g_in_b.transpose(),
+        }
+    }
+
+    fn entry(&self, pose: &RelativePose, window_s: f64) -> Entry {
+        let psi = so3_log(&(pose.r_g_in_b * self.r_g_in_b_t));
+        let p = pose.p_g_in_b;
+        Entry {
+            pose: *pose,
+            u: (pose.t_s - self.t_s) / window_s,
+            x: [p.x, p.y, p.z, psi.x, psi.y, psi.z],
+        }
+    }
+}
+
+fn is_finite(pose: &RelativePose) -> bool {
+    pose.p_g_in_b.iter().all(|x| x.is_finite()) && pose.r_g_in_b.iter().all(|x| x.is_finite())
+}
+
+fn entry_is_finite(e: &Entry) -> bool {
+    e.u.is_finite() && e.x.iter().all(|x| x.is_finite())
+}
 
 impl SavitzkyGolay {
     pub fn new(window_s: f64, order: usize, mode: FitMode) -> Result<Self, EstimatorError> {
-        if !(window_s.is_finite() && window_s > 0.0) {
-            return Err(EstimatorError::BadWindow { window_s });
-        }
-        if !(1..=4).contains(&order) {
-            return Err(EstimatorError::BadOrder { order });
-        }
         Ok(Self {
-            window_s,
-            order,
-            mode,
+            window: FitWindow::new(window_s, order, mode)?,
             buffer: VecDeque::new(),
+            sums: PowerSums::new(order),
+            anchor: None,
+            non_finite: 0,
+            poisoned: false,
         })
     }
 
-    /// Evaluation instant for a window whose newest sample is at `t_new`.
-    fn eval_time(&self, t_new: f64) -> f64 {
-        match self.mode {
-            FitMode::Causal => t_new,
-            FitMode::Centred => t_new - 0.5 * self.window_s,
+    /// Takes `pose` as the anchor and sums the window afresh.
+    fn rebuild(&mut self, pose: &RelativePose) {
+        let anchor = Anchor::of(pose);
+        let w = self.window.window_s;
+        self.sums.clear();
+        self.poisoned = false;
+        for e in self.buffer.iter_mut() {
+            *e = anchor.entry(&e.pose, w);
+            self.sums.add(e.u, &e.x);
+            self.poisoned |= !entry_is_finite(e);
         }
+        self.anchor = Some(anchor);
     }
 
-    fn fit(&self, t_e: f64) -> Option<SensedTwist> {
-        let m = self.buffer.len();
-        if m < self.order + 2 {
-            return None;
-        }
-        let reference = self
-            .buffer
-            .iter()
-            .min_by(|a, b| (a.t_s - t_e).abs().total_cmp(&(b.t_s - t_e).abs()))?;
-        let r_ref_t = reference.r_g_in_b.transpose();
-        // Least squares by the normal equations: (VᵀV)c = VᵀX with V the Vandermonde matrix in
-        // normalised time s = (t − t_e)/W ∈ [−1, 1], where VᵀV (at most 5 × 5) is well
-        // conditioned; Cholesky fails only for fewer distinct times than coefficients.
-        let w = self.window_s;
-        let n = self.order + 1;
-        let mut gram = DMatrix::<f64>::zeros(n, n);
-        let mut rhs = DMatrix::<f64>::zeros(n, 6);
-        let mut powers = [0.0; 5];
-        for sample in &self.buffer {
-            let s = (sample.t_s - t_e) / w;
-            powers[0] = 1.0;
-            for i in 1..n {
-                powers[i] = powers[i - 1] * s;
-            }
-            let phi = so3_log(&(sample.r_g_in_b * r_ref_t));
-            let x = [
-                sample.p_g_in_b.x,
-                sample.p_g_in_b.y,
-                sample.p_g_in_b.z,
-                phi.x,
-                phi.y,
-                phi.z,
-            ];
-            for i in 0..n {
-                for j in 0..n {
-                    gram[(i, j)] += powers[i] * powers[j];
-                }
-                for (c, xc) in x.iter().enumerate() {
-                    rhs[(i, c)] += powers[i] * xc;
-                }
-            }
-        }
-        let coef = gram.cholesky()?.solve(&rhs);
-        let row =
-            |i: usize, c0: usize| Vec3::new(coef[(i, c0)], coef[(i, c0 + 1)], coef[(i, c0 + 2)]);
-        let phi = row(0, 3);
-        let phi_dot = row(1, 3) / w;
-        let newest = self.buffer.back()?.t_s;
+    fn fit(&self, anchor: &Anchor, t_e: f64, available_s: f64) -> Option<SensedTwist> {
+        let w = self.window.window_s;
+        let fit = self.sums.fit_at((t_e - anchor.t_s) / w)?;
+        let (x, dx) = (fit.value, fit.derivative);
+        let psi = Vec3::new(x[3], x[4], x[5]);
+        let psi_dot = Vec3::new(dx[3], dx[4], dx[5]) / w;
         Some(SensedTwist {
             t_s: t_e,
-            available_s: newest,
-            p_g_in_b: row(0, 0),
-            r_g_in_b: so3_exp(&phi) * reference.r_g_in_b,
+            available_s,
+            p_g_in_b: Vec3::new(x[0], x[1], x[2]),
+            r_g_in_b: so3_exp(&psi) * anchor.r_g_in_b,
             twist: Twist {
-                v: row(1, 0) / w,
-                omega: so3_left_jacobian(&phi) * phi_dot,
+                v: Vec3::new(dx[0], dx[1], dx[2]) / w,
+                omega: so3_left_jacobian(&psi) * psi_dot,
             },
         })
     }
@@ -125,43 +138,53 @@ impl TwistEstimator for SavitzkyGolay {
         if let Some(last) = self.buffer.back() {
             // Negated on purpose: a NaN instant is rejected too.
             #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            if !(pose.t_s > last.t_s) {
+            if !(pose.t_s > last.pose.t_s) {
                 return None;
             }
         }
-        self.buffer.push_back(*pose);
-        let t_e = self.eval_time(pose.t_s);
-        let half = match self.mode {
-            FitMode::Causal => self.window_s,
-            FitMode::Centred => 0.5 * self.window_s,
-        };
-        // Keep samples in [t_e − half, newest], with a hair of slack for float sample times.
-        let oldest_kept = t_e - half - 1e-9 * self.window_s;
-        while self.buffer.front().is_some_and(|s| s.t_s < oldest_kept) {
+        let t_e = self.window.eval_time(pose.t_s);
+        let oldest_kept = self.window.oldest_kept(t_e);
+        while let Some(old) = self.buffer.front().filter(|e| e.pose.t_s < oldest_kept) {
+            let old = *old;
+            self.sums.remove(old.u, &old.x);
+            self.non_finite -= usize::from(!is_finite(&old.pose));
             self.buffer.pop_front();
         }
-        let span = pose.t_s - self.buffer.front()?.t_s;
-        if span < MIN_COVERAGE * self.window_s {
+        self.non_finite += usize::from(!is_finite(pose));
+        let due = match &self.anchor {
+            None => true,
+            Some(a) => pose.t_s - a.t_s >= REBUILD_WINDOWS * self.window.window_s,
+        };
+        match self.anchor {
+            Some(anchor) if !due && !(self.poisoned && self.non_finite == 0) => {
+                let e = anchor.entry(pose, self.window.window_s);
+                self.sums.add(e.u, &e.x);
+                self.poisoned |= !entry_is_finite(&e);
+                self.buffer.push_back(e);
+            }
+            _ => {
+                // Placeholder entry: the rebuild computes it.
+                self.buffer.push_back(Entry {
+                    pose: *pose,
+                    u: 0.0,
+                    x: [0.0; CHANNELS],
+                });
+                self.rebuild(pose);
+            }
+        }
+        let span = pose.t_s - self.buffer.front()?.pose.t_s;
+        if !self.window.is_full(self.buffer.len(), span) {
             return None;
         }
-        self.fit(t_e)
+        let anchor = self.anchor?;
+        self.fit(&anchor, t_e, pose.t_s)
     }
 
     fn delay_s(&self, _dt_s: f64) -> f64 {
-        match self.mode {
-            FitMode::Causal => 0.0,
-            FitMode::Centred => 0.5 * self.window_s,
-        }
+        self.window.delay_s()
     }
 
     fn describe(&self) -> String {
-        let mode = match self.mode {
-            FitMode::Causal => "causal",
-            FitMode::Centred => "centred",
-        };
-        format!(
-            "savitzky-golay({mode}, order {}, {:.3} s)",
-            self.order, self.window_s
-        )
+        self.window.describe()
     }
 }

@@ -25,7 +25,7 @@
 //! read relative motion over windows shorter than the masked stretch, so an offset that stays
 //! is a change of the static distortion to them.
 
-use crate::kinematics::{end_disk_in_base, psi_from_end_disk};
+use crate::kinematics::{psi_from_end_disk, ConstrainedSegment};
 use crate::math::{Iso3, Vec3};
 use crate::robot::Robot;
 use crate::sample::Sample;
@@ -443,8 +443,13 @@ impl SensorGuard {
         seg.end?;
         let (_, rel) = seg.relative(sample)?;
         let sensed = psi_from_end_disk(&rel.r_g_in_b).or_delta(0.0);
-        let arc = end_disk_in_base(&self.robot.segments[seg.segment - 1], sensed);
-        let chord = rel.p_g_in_b.norm() - arc.translation.vector.norm();
+        // The arc's end-disk position alone (`end_disk_in_base`'s translation, without the
+        // iterative fit of its rotation to a quaternion, which was an eighth of a pipeline's
+        // time).
+        let arc = ConstrainedSegment::free(self.robot.segments[seg.segment - 1].length_m)
+            .ok()?
+            .end_disk(sensed);
+        let chord = rel.p_g_in_b.norm() - arc.p_g_in_b.norm();
         Some(Vec3::new(chord, 0.0, 0.0))
     }
 

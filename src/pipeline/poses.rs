@@ -1,7 +1,9 @@
 //! What every per-segment method reads of a sample: the segment's base and end-disk poses from
 //! their sensors, their relative pose (eqs 23–24), and the commanded ψ, ψ̇ at an instant.
 
-use crate::estimate::{disk_pose_from_sensor, relative_pose, EstimatorConfig, RelativePose};
+#[cfg(doc)]
+use crate::estimate::disk_pose_from_sensor;
+use crate::estimate::{relative_pose, EstimatorConfig, RelativePose};
 use crate::math::Iso3;
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
@@ -11,7 +13,9 @@ use std::collections::VecDeque;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentSensors {
     pub segment: usize,
-    /// Sensor k − 1 (the base disk) and k (the end disk), with their mount offsets.
+    /// Sensor k − 1 (the base disk) and k (the end disk), each with the inverse of its mount
+    /// offset (the disk's pose in the sensor's frame: T_disk = T_sensor · offset⁻¹, inverted
+    /// once here rather than on every sample).
     pub base: Option<(usize, Iso3)>,
     pub end: Option<(usize, Iso3)>,
     /// Sensor 0, on the robot's base.
@@ -20,7 +24,7 @@ pub struct SegmentSensors {
 
 impl SegmentSensors {
     pub fn of(robot: &Robot, k: usize) -> Self {
-        let mount = |id: usize| robot.sensor(id).map(|m| (id, m.offset));
+        let mount = |id: usize| robot.sensor(id).map(|m| (id, m.offset.inverse()));
         Self {
             segment: k,
             base: mount(k - 1),
@@ -45,8 +49,8 @@ impl SegmentSensors {
 
     /// The end disk's pose in the tracker frame, or `None` on a dropout.
     pub fn end_pose(&self, sample: &Sample) -> Option<Iso3> {
-        let (id, offset) = self.end?;
-        sensor_disk_pose(sample, id, &offset)
+        let (id, offset_inverse) = self.end?;
+        sensor_disk_pose(sample, id, &offset_inverse)
     }
 
     /// The robot base's pose in the tracker frame (the tracker frame itself without sensor 0).
@@ -66,18 +70,19 @@ impl SegmentSensors {
 /// robot's base, taken as the tracker frame); `None` on a dropout.
 fn mounted_pose_or_origin(sample: &Sample, mount: Option<(usize, Iso3)>) -> Option<Iso3> {
     match mount {
-        Some((id, offset)) => sensor_disk_pose(sample, id, &offset),
+        Some((id, offset_inverse)) => sensor_disk_pose(sample, id, &offset_inverse),
         None => Some(Iso3::identity()),
     }
 }
 
-fn sensor_disk_pose(sample: &Sample, id: usize, offset: &Iso3) -> Option<Iso3> {
+/// [`disk_pose_from_sensor`] with the offset's inverse given: the same product.
+fn sensor_disk_pose(sample: &Sample, id: usize, offset_inverse: &Iso3) -> Option<Iso3> {
     sample
         .sensors
         .get(id)
         .copied()
         .flatten()
-        .map(|s| disk_pose_from_sensor(&s, offset))
+        .map(|s| s * offset_inverse)
 }
 
 /// Recent commanded (t, ψ_k, ψ̇_k) of one segment, to read them at the instant an estimate
@@ -87,6 +92,14 @@ pub struct CommandHistory {
     segment: usize,
     history_s: f64,
     buf: VecDeque<(f64, Psi, PsiDot)>,
+    /// NaN instants and adjacent pairs out of order in `buf`: while there are none, [`Self::at`]
+    /// finds its instant by bisection, otherwise by the scan whose answer bisection reproduces.
+    irregular: usize,
+}
+
+/// Whether `b` may follow `a` in a bisectable history (neither NaN, not earlier).
+fn in_order(a: f64, b: f64) -> bool {
+    a <= b
 }
 
 impl CommandHistory {
@@ -96,6 +109,7 @@ impl CommandHistory {
             segment: k,
             history_s,
             buf: VecDeque::new(),
+            irregular: 0,
         }
     }
 
@@ -111,21 +125,42 @@ impl CommandHistory {
 
     pub fn push(&mut self, sample: &Sample) {
         let i = self.segment - 1;
-        self.buf
-            .push_back((sample.t_s, sample.psi[i], sample.psi_dot[i]));
+        let t = sample.t_s;
+        self.irregular += usize::from(t.is_nan());
+        if let Some(back) = self.buf.back() {
+            self.irregular += usize::from(!in_order(back.0, t));
+        }
+        self.buf.push_back((t, sample.psi[i], sample.psi_dot[i]));
         while self
             .buf
             .front()
             .is_some_and(|c| c.0 < sample.t_s - self.history_s)
         {
-            self.buf.pop_front();
+            let Some((gone, ..)) = self.buf.pop_front() else {
+                break;
+            };
+            self.irregular -= usize::from(gone.is_nan());
+            if let Some(next) = self.buf.front() {
+                self.irregular -= usize::from(!in_order(gone, next.0));
+            }
         }
     }
 
     /// Commanded ψ, ψ̇ at `t_s` by linear interpolation (exact at a sample).
     pub fn at(&self, t_s: f64) -> Option<(Psi, PsiDot)> {
         let buf = &self.buf;
-        let after = buf.iter().position(|c| c.0 >= t_s)?;
+        let after = if self.irregular == 0 && !t_s.is_nan() {
+            let n = buf.len();
+            // A causal fit asks for the newest instant: answered without a search.
+            let newest_first = n > 0 && buf[n - 1].0 == t_s && (n == 1 || buf[n - 2].0 < t_s);
+            if newest_first {
+                Some(n - 1)
+            } else {
+                Some(buf.partition_point(|c| c.0 < t_s)).filter(|&i| i < n)
+            }
+        } else {
+            buf.iter().position(|c| c.0 >= t_s)
+        }?;
         let (t1, p1, d1) = buf[after];
         if t1 == t_s || after == 0 {
             return (t1 - t_s <= 1e-12).then_some((p1, d1));

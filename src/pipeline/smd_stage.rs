@@ -25,12 +25,30 @@ impl SmdStage {
         estimator: &EstimatorConfig,
         detector: SmdDetector,
     ) -> Result<Self, PipelineError> {
-        Ok(Self {
-            sensors: SegmentSensors::of(robot, k),
-            estimator: estimator.build()?,
+        Ok(Self::with_estimator(
+            robot,
+            k,
+            estimator.build()?,
+            CommandHistory::for_estimator(k, estimator),
             detector,
-            commanded: CommandHistory::for_estimator(k, estimator),
-        })
+        ))
+    }
+
+    /// Segment `k` with an estimator built elsewhere (the reference refit, in the tests that
+    /// compare the streaming fit with it) and its commanded history.
+    pub fn with_estimator(
+        robot: &Robot,
+        k: usize,
+        estimator: Box<dyn TwistEstimator>,
+        commanded: CommandHistory,
+        detector: SmdDetector,
+    ) -> Self {
+        Self {
+            sensors: SegmentSensors::of(robot, k),
+            estimator,
+            detector,
+            commanded,
+        }
     }
 
     /// Takes the next sample; the detector's step on the estimate it gave, if it gave one (a
