@@ -106,12 +106,10 @@ impl PowerSums {
         }
         let mut gram = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
         let mut rhs = [[0.0; CHANNELS]; MAX_ORDER + 1];
-        for i in 0..n {
-            for j in 0..n {
-                gram[i][j] = moments[i + j];
-            }
-            for c in 0..CHANNELS {
-                rhs[i][c] = shifted(&power, i, |m| self.weighted[m][c]);
+        for (i, (row, out)) in gram.iter_mut().zip(rhs.iter_mut()).enumerate().take(n) {
+            row[..n].copy_from_slice(&moments[i..i + n]);
+            for (c, value) in out.iter_mut().enumerate() {
+                *value = shifted(&power, i, |m| self.weighted[m][c]);
             }
         }
         cholesky_solve(&mut gram, &mut rhs, n)?;
@@ -153,6 +151,7 @@ fn cholesky_solve(
             a[i][j] = (a[i][j] - (0..j).map(|k| a[i][k] * a[j][k]).sum::<f64>()) * inv_diag[j];
         }
     }
+    #[allow(clippy::needless_range_loop)] // b's rows are read across channels
     for c in 0..CHANNELS {
         for i in 0..n {
             b[i][c] = (b[i][c] - (0..i).map(|k| a[i][k] * b[k][c]).sum::<f64>()) * inv_diag[i];

@@ -155,8 +155,9 @@ impl TwistEstimator for SavitzkyGolay {
             None => true,
             Some(a) => pose.t_s - a.t_s >= REBUILD_WINDOWS * self.window.window_s,
         };
+        let clean_again = self.poisoned && self.non_finite == 0;
         match self.anchor {
-            Some(anchor) if !due && !(self.poisoned && self.non_finite == 0) => {
+            Some(anchor) if !due && !clean_again => {
                 let e = anchor.entry(pose, self.window.window_s);
                 self.sums.add(e.u, &e.x);
                 self.poisoned |= !entry_is_finite(&e);
