@@ -1,7 +1,9 @@
 //! Algorithm 1: detection by the screw motion deviation μ_k (eq 25).
 
 use super::{Detection, DetectionWindow, DetectorStep, SegmentDetector, SegmentObservation};
-use crate::kinematics::{expected_isa, ConstrainedSegment, KinematicsError};
+#[cfg(doc)]
+use crate::kinematics::expected_isa;
+use crate::kinematics::{ConstrainedSegment, KinematicsError};
 use crate::screw::{isa, smd};
 
 /// Algorithm 1 for one segment: μ_k = ‖r_k(σ = 0) − r̄_k‖ against ε_k, gated by the model's
@@ -40,8 +42,10 @@ impl SmdDetector {
 
 impl SegmentDetector for SmdDetector {
     fn observe(&mut self, obs: &SegmentObservation) -> DetectorStep {
-        let omega_model = self.model.twist(obs.psi, obs.psi_dot).omega.norm();
-        let isa_expected = expected_isa(&self.model, obs.psi, obs.psi_dot);
+        // `expected_isa`'s own twist, computed once for the gate and the axis.
+        let twist_model = self.model.twist(obs.psi, obs.psi_dot);
+        let omega_model = twist_model.omega.norm();
+        let isa_expected = isa(&self.model.end_disk(obs.psi).p_g_in_b, &twist_model);
         let isa_sensed = isa(&obs.sensed.p_g_in_b, &obs.sensed.twist);
         let score = isa_expected
             .zip(isa_sensed)

@@ -201,12 +201,24 @@ impl SensorGuard {
     /// and the faults that opened (`true`) or closed (`false`)
     /// on it, by index into [`Self::faults`].
     pub fn check(&mut self, sample: &Sample) -> (Sample, Vec<(usize, bool)>) {
-        let t = sample.t_s;
         let mut out = sample.clone();
+        let changes = self.check_into(sample, &mut out);
+        (out, changes)
+    }
+
+    /// [`Self::check`] into `out`, whose vectors are reused (a stream's samples all have one
+    /// shape, so after the first nothing is allocated).
+    pub fn check_into(&mut self, sample: &Sample, out: &mut Sample) -> Vec<(usize, bool)> {
+        let t = sample.t_s;
+        out.t_s = t;
+        out.psi.clone_from(&sample.psi);
+        out.psi_dot.clone_from(&sample.psi_dot);
+        out.sensors.clone_from(&sample.sensors);
+        out.load_cells.clone_from(&sample.load_cells);
         let mut changes = Vec::new();
         if !t.is_finite() || self.last_t_s.is_some_and(|last| t <= last) {
             // No time to judge motion by: the methods decide what to do with it.
-            return (out, changes);
+            return changes;
         }
         self.last_t_s = Some(t);
         for id in 0..self.tracks.len().min(out.sensors.len()) {
@@ -216,7 +228,7 @@ impl SensorGuard {
             out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], &mut changes);
         }
         for idx in 0..self.rigid.len() {
-            self.check_consistency(idx, &out, &mut changes);
+            self.check_consistency(idx, out, &mut changes);
         }
         for r in &self.rigid {
             if let Some(i) = r.fault {
@@ -227,7 +239,7 @@ impl SensorGuard {
                 }
             }
         }
-        (out, changes)
+        changes
     }
 
     /// The intervals segment `k` was not monitored because of a fault, up to `end_s` for one

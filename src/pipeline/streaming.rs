@@ -150,7 +150,11 @@ impl Pipeline {
                 expected: self.lines,
             });
         }
-        let (guarded, changes) = self.guard.check(sample);
+        let guarded = match &mut self.guarded {
+            Some(g) => g,
+            None => self.guarded.insert(sample.clone()),
+        };
+        let changes = self.guard.check_into(sample, guarded);
         let mut events: Vec<PipelineEvent> = changes
             .into_iter()
             .map(|(i, opened)| {
@@ -162,7 +166,9 @@ impl Pipeline {
                 }
             })
             .collect();
-        let sample = &*self.guarded.insert(guarded);
+        let Some(sample) = self.guarded.as_ref() else {
+            unreachable!("the guarded sample was just written");
+        };
         if let Some(loc) = &mut self.localizer {
             loc.push(sample)?;
             for slot in 0..n {
