@@ -302,18 +302,9 @@ impl TipTwist {
         hold_s: f64,
         scoring: Scoring,
     ) -> Self {
-        let n = robot.n_segments();
-        let mount = |id: usize| robot.sensor(id).map(|m| (id, m.offset));
         Self {
             robot: robot.clone(),
-            // The whole robot as one "segment" from the base (sensor 0, or the tracker frame)
-            // to the tip (sensor n).
-            sensors: SegmentSensors {
-                segment: 1,
-                base: mount(0),
-                end: mount(n),
-                robot_base: mount(0),
-            },
+            sensors: SegmentSensors::whole_robot(robot),
             estimator,
             model_fit,
             commands: VecDeque::new(),

@@ -25,7 +25,7 @@
 //! read relative motion over windows shorter than the masked stretch, so an offset that stays
 //! is a change of the static distortion to them.
 
-use crate::kinematics::{end_disk_in_base, psi_from_end_disk};
+use crate::kinematics::{psi_from_end_disk, ConstrainedSegment};
 use crate::math::{Iso3, Vec3};
 use crate::robot::Robot;
 use crate::sample::Sample;
@@ -202,12 +202,24 @@ impl SensorGuard {
     /// and the faults that opened (`true`) or closed (`false`)
     /// on it, by index into [`Self::faults`].
     pub fn check(&mut self, sample: &Sample) -> (Sample, Vec<(usize, bool)>) {
-        let t = sample.t_s;
         let mut out = sample.clone();
+        let changes = self.check_into(sample, &mut out);
+        (out, changes)
+    }
+
+    /// [`Self::check`] into `out`, whose vectors are reused (a stream's samples all have one
+    /// shape, so after the first nothing is allocated).
+    pub fn check_into(&mut self, sample: &Sample, out: &mut Sample) -> Vec<(usize, bool)> {
+        let t = sample.t_s;
+        out.t_s = t;
+        out.psi.clone_from(&sample.psi);
+        out.psi_dot.clone_from(&sample.psi_dot);
+        out.sensors.clone_from(&sample.sensors);
+        out.load_cells.clone_from(&sample.load_cells);
         let mut changes = Vec::new();
         if !t.is_finite() || self.last_t_s.is_some_and(|last| t <= last) {
             // No time to judge motion by: the methods decide what to do with it.
-            return (out, changes);
+            return changes;
         }
         self.last_t_s = Some(t);
         for id in 0..self.tracks.len().min(out.sensors.len()) {
@@ -217,7 +229,7 @@ impl SensorGuard {
             out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], &mut changes);
         }
         for idx in 0..self.rigid.len() {
-            self.check_consistency(idx, &out, &mut changes);
+            self.check_consistency(idx, out, &mut changes);
         }
         for r in &self.rigid {
             if let Some(i) = r.fault {
@@ -228,7 +240,7 @@ impl SensorGuard {
                 }
             }
         }
-        (out, changes)
+        changes
     }
 
     /// The intervals segment `k` was not monitored because of a fault, up to `end_s` for one
@@ -448,8 +460,13 @@ impl SensorGuard {
         seg.end?;
         let (_, rel) = seg.relative(sample)?;
         let sensed = psi_from_end_disk(&rel.r_g_in_b).or_delta(0.0);
-        let arc = end_disk_in_base(&self.robot.segments[seg.segment - 1], sensed);
-        let chord = rel.p_g_in_b.norm() - arc.translation.vector.norm();
+        // The arc's end-disk position alone (`end_disk_in_base`'s translation, without the
+        // iterative fit of its rotation to a quaternion, which was an eighth of a pipeline's
+        // time).
+        let arc = ConstrainedSegment::free(self.robot.segments[seg.segment - 1].length_m)
+            .ok()?
+            .end_disk(sensed);
+        let chord = rel.p_g_in_b.norm() - arc.p_g_in_b.norm();
         Some(Vec3::new(chord, 0.0, 0.0))
     }
 
