@@ -77,9 +77,9 @@ fn main() -> anyhow::Result<()> {
                 noise[1].to_degrees()
             )
         };
-        let (mut lo, mut hi) = (0.0, 4.0);
+        let (mut lo, mut hi) = (0.0, 32.0);
         if largest(&base, &method(lo), first, last, false)? > 1.0 {
-            for _ in 0..10 {
+            for _ in 0..12 {
                 let mid = 0.5 * (lo + hi);
                 if largest(&base, &method(mid), first, last, false)? > 1.0 {
                     lo = mid;

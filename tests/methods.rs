@@ -660,3 +660,25 @@ fn smd_cusum_needs_a_calibration_of_the_robot_and_the_window() {
         assert_eq!(s.at(10.0), (s.mean_m[last], s.std_m[last]));
     }
 }
+
+#[test]
+fn tip_twist_sees_a_distal_contact_with_the_tip_sensor_alone_and_names_the_distal_segment() {
+    // DESectBot as built: one sensor, at the tip. At twice the trajectory's speed a rod at
+    // segment 2 moves the tip off its commanded twist well past the free-motion envelope
+    // (20 of 20 report seeds, docs/methods.md); the paper's Algorithm 1 monitors nothing.
+    let methods = [parse("tip-twist"), parse("paper")];
+    let fast = axode::sweep::GridPoint::parse_assignments(&["speed=2".to_string()]).unwrap();
+    let s = fast.apply(&scene("desectbot-rod-seg2")).unwrap();
+    let r = run_methods(&s, &methods, 0, 1, &mut NoObserver).unwrap();
+    let tip = &r.methods[0].results.segments;
+    assert!(tip[1].detected, "segment 2: {tip:?}");
+    assert!(!tip[0].detected, "the blame is the distal segment's");
+    let contact_s = r.ground_truth[0].first_contact_s;
+    assert!(tip[1].detected_at_s.unwrap() > contact_s);
+    assert!(r.methods[1].results.segments.iter().all(|s| !s.monitored));
+    // Without a calibration of the robot it refuses to build, naming the example to run.
+    let err = Pipeline::of_method(&robot(), &parse("tip-twist"), &PipelineConfig::default())
+        .err()
+        .expect("bajo2012 is not calibrated for tip-twist");
+    assert!(err.to_string().contains("calibrate_tip_twist"), "{err}");
+}

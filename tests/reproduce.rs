@@ -229,7 +229,10 @@ fn check_desectbot(summary: &Summary, md: &str) {
     assert!(md.contains("| 40 | 1.15 | 1.05 |"), "Table II's 40° row");
     assert_eq!(d.tracking.len(), 4, "two paths, with and without friction");
     for t in &d.tracking {
-        assert!(t.mean_error_mm > 0.0 && t.mean_error_mm <= t.max_error_mm, "{t:?}");
+        assert!(
+            t.mean_error_mm > 0.0 && t.mean_error_mm <= t.max_error_mm,
+            "{t:?}"
+        );
         // The seed's 5 mm tolerance for marking (Section IV-C).
         assert!(t.max_error_mm < 5.0, "{t:?}");
     }

@@ -287,9 +287,22 @@ fn the_catalogue_meets_its_expectations() {
         }
         checked += 1;
     }
-    // Every scene but the studies without expectations (noisy-axode, desectbot-contact, and
-    // desectbot-square and -semicircle, which report their tracking error).
-    assert_eq!(checked, entries.len() - 4, "{entries:?}");
+    // Every scene but the studies without expectations: noisy-axode, desectbot-contact, the
+    // DESectBot scenes that report tracking or decoupling (docs/scenarios.md).
+    let studies = [
+        "noisy-axode",
+        "desectbot-contact",
+        "desectbot-square",
+        "desectbot-semicircle",
+        "desectbot-decoupling",
+    ];
+    let unchecked: Vec<&str> = entries
+        .iter()
+        .map(|e| e.name.as_str())
+        .filter(|n| scene(n).expect == axode::scenario::Expect::default())
+        .collect();
+    assert_eq!(unchecked, studies, "{entries:?}");
+    assert_eq!(checked, entries.len() - studies.len());
 }
 
 /// The bounds are the worst latency over 30 seeds plus 0.25 s, so a detector only half a second

@@ -158,12 +158,23 @@ struct Scales {
     controller: &'static [f64],
 }
 
-const CALIBRATION: &[Scales] = &[Scales {
-    robot: "bajo2012",
-    force_n: &[3.1912e-2, 1.4646e-2, 1.3518e-2],
-    derivative_n_s: &[4.4443e-2, 1.4481e-2, 6.5898e-3],
-    controller: &[1.7493, 7.7875e-1, 1.4165e-1],
-}];
+const CALIBRATION: &[Scales] = &[
+    Scales {
+        robot: "bajo2012",
+        force_n: &[3.1912e-2, 1.4646e-2, 1.3518e-2],
+        derivative_n_s: &[4.4443e-2, 1.4481e-2, 6.5898e-3],
+        controller: &[1.7493, 7.7875e-1, 1.4165e-1],
+    },
+    // `-- desectbot-free 101 130` (2026-12-17, ball skeleton). The controller criterion is 0
+    // throughout: with the tip sensor alone no segment's ψ_c is sensed, so eq 13's tracking
+    // error is never known; an infinite scale keeps it from ever detecting.
+    Scales {
+        robot: "desectbot",
+        force_n: &[8.3782e-1, 6.3660e-1],
+        derivative_n_s: &[2.2806, 1.3345],
+        controller: &[f64::INFINITY, f64::INFINITY],
+    },
+];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Criterion {
@@ -179,27 +190,31 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         _ => Criterion::Force,
     };
     let robot = ctx.robot;
-    let scales = CALIBRATION
-        .iter()
-        .find(|s| s.robot == robot.name)
-        .ok_or_else(|| MethodError::Invalid {
-            method: KASTNER.name.into(),
-            message: format!(
-                "no free-motion calibration for robot {:?} (calibrated: {}); run \
-                 examples/calibrate_kastner.rs",
-                robot.name,
-                CALIBRATION
-                    .iter()
-                    .map(|s| s.robot)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        })?;
-    let per_segment: &[f64] = match (params.bool("calibrated").unwrap_or(true), criterion) {
-        (false, _) => &[],
-        (true, Criterion::Force) => scales.force_n,
-        (true, Criterion::Derivative) => scales.derivative_n_s,
-        (true, Criterion::Controller) => scales.controller,
+    let calibrated = params.bool("calibrated").unwrap_or(true);
+    let per_segment: &[f64] = if calibrated {
+        let scales = CALIBRATION
+            .iter()
+            .find(|s| s.robot == robot.name)
+            .ok_or_else(|| MethodError::Invalid {
+                method: KASTNER.name.into(),
+                message: format!(
+                    "no free-motion calibration for robot {:?} (calibrated: {}); run \
+                     examples/calibrate_kastner.rs",
+                    robot.name,
+                    CALIBRATION
+                        .iter()
+                        .map(|s| s.robot)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })?;
+        match criterion {
+            Criterion::Force => scales.force_n,
+            Criterion::Derivative => scales.derivative_n_s,
+            Criterion::Controller => scales.controller,
+        }
+    } else {
+        &[]
     };
     let config = Config {
         criterion,

@@ -31,7 +31,7 @@ use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
 use crate::screw::Twist;
 
-const DEFAULT_LEVEL: f64 = 1.5;
+const DEFAULT_LEVEL: f64 = 1.2;
 const DEFAULT_WINDOW_S: f64 = 0.6;
 const DEFAULT_HOLD_S: f64 = 0.2;
 
@@ -44,9 +44,9 @@ pub static TIP_TWIST: MethodInfo = MethodInfo {
         ParamSpec {
             name: "level",
             kind: ParamKind::Float(Bound::Positive),
-            default: "1.5",
-            help: "the score that counts as a contact, in units of the largest free-motion \
-                   residual on calibration seeds (with calibrated = false: m/s or rad/s)",
+            default: "1.2",
+            help: "the score that counts as a contact: 1 is the free-motion envelope of the \
+                   calibration seeds (chosen: 20 % above it)",
         },
         ParamSpec {
             name: "window_s",
@@ -65,6 +65,14 @@ pub static TIP_TWIST: MethodInfo = MethodInfo {
             kind: ParamKind::Choice(&["both", "linear", "angular"]),
             default: "both",
             help: "which residual scores: the larger of both (normalised), or one alone",
+        },
+        ParamSpec {
+            name: "blame",
+            kind: ParamKind::Choice(&["distal", "fit"]),
+            default: "distal",
+            help: "which segment a detection names: the most distal (the tip's own; chosen on \
+                   calibration seeds, docs/methods.md), or the one whose commanded motion best \
+                   explains the missing motion (fit)",
         },
         ParamSpec {
             name: "model",
@@ -127,13 +135,12 @@ pub struct Scales {
 }
 
 pub const CALIBRATION: &[Scales] = &[Scales {
+    // `-- desectbot-free 101 130` (2026-12-17, ball skeleton).
     robot: "desectbot",
-    noise_m_s: 3.8522e-3,
-    noise_rad_s: 3.9303e-2,
-    slope_linear: 0.6211,
-    // The bisection's upper end: the angular residual reaches more than 4× the model's rate
-    // where the model's tip hardly turns (docs/scenarios.md, "Contact sensing on DESectBot").
-    slope_angular: 4.0,
+    noise_m_s: 3.8539e-3,
+    noise_rad_s: 3.9857e-2,
+    slope_linear: 0.7031,
+    slope_angular: 8.2656,
 }];
 
 /// How a residual becomes a score: each component against the free-motion envelope
@@ -221,6 +228,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         _ => Some(build_fit()?),
     };
     let hold_s = params.f64("hold_s").unwrap_or(DEFAULT_HOLD_S);
+    let blame_fit = params.choice("blame") == Some("fit");
     Ok(Built {
         detector: Box::new(TipTwist::new(
             robot,
@@ -229,6 +237,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
             params.f64("level").unwrap_or(DEFAULT_LEVEL),
             hold_s,
             scoring,
+            blame_fit,
         )),
         localizer: None,
         pipeline: None,
@@ -283,6 +292,8 @@ struct TipTwist {
     hold_s: f64,
     level: f64,
     scoring: Scoring,
+    /// Name the segment by the fit of the missing motion (else the most distal).
+    blame_fit: bool,
     /// The estimates of the last hold, for the blame.
     recent: VecDeque<Entry>,
     /// The segment a detection blamed.
@@ -301,6 +312,7 @@ impl TipTwist {
         level: f64,
         hold_s: f64,
         scoring: Scoring,
+        blame_fit: bool,
     ) -> Self {
         Self {
             robot: robot.clone(),
@@ -312,6 +324,7 @@ impl TipTwist {
             hold_s,
             level,
             scoring,
+            blame_fit,
             recent: VecDeque::new(),
             blamed: None,
             records: RecordLog::new(),
@@ -450,7 +463,11 @@ impl Detector for TipTwist {
             psi_dot: psi_dot[last - 1],
         });
         if let Some(WindowEvent::Detected(detection)) = event {
-            let segment = self.blame(detection.window_start_t_s);
+            let segment = if self.blame_fit {
+                self.blame(detection.window_start_t_s)
+            } else {
+                self.robot.n_segments()
+            };
             self.blamed = Some(segment);
             events.push(PipelineEvent::Detected { segment, detection });
         }
