@@ -1178,17 +1178,25 @@ fn stream_samples(case: &StreamCase) -> Vec<Sample> {
     out
 }
 
-/// Every registered method, built with its defaults on the bajo2012 robot.
+/// Every registered method, built with its defaults on the bajo2012 robot (uncalibrated, for
+/// a method calibrated only for other robots, such as `tip-twist` for DESectBot).
 fn pipelines() -> Vec<Pipeline> {
     METHODS
         .iter()
         .map(|info| {
-            Pipeline::of_method(
-                robot(),
-                &MethodConfig::default_of(info),
-                &PipelineConfig::default(),
-            )
-            .unwrap_or_else(|e| panic!("{} does not build with its defaults: {e}", info.name))
+            let build =
+                |m: &MethodConfig| Pipeline::of_method(robot(), m, &PipelineConfig::default());
+            build(&MethodConfig::default_of(info))
+                .or_else(
+                    |e| match e.to_string().contains("no free-motion calibration") {
+                        true => build(
+                            &MethodConfig::parse(&format!("{}:calibrated=false", info.name))
+                                .expect("a method without a calibration takes calibrated=false"),
+                        ),
+                        false => Err(e),
+                    },
+                )
+                .unwrap_or_else(|e| panic!("{} does not build with its defaults: {e}", info.name))
         })
         .collect()
 }
