@@ -18,6 +18,7 @@ fn options(out: PathBuf, tiered: bool) -> Options {
         tiered,
         // Kastner's wall with the full report only (2 seeds per cell: 64 trials).
         kastner_wall: tiered,
+        desectbot: tiered,
         progress: false,
     }
 }
@@ -208,7 +209,10 @@ fn check_wall(summary: &Summary, dir: &Path, md: &str) {
 
 /// DESectBot's decoupling test: both runs, every step of Table II, the seed's row beside.
 fn check_desectbot(summary: &Summary, md: &str) {
-    let d = &summary.desectbot;
+    let d = summary
+        .desectbot
+        .as_ref()
+        .expect("the DESectBot section ran");
     let frictions: Vec<&str> = d
         .decoupling
         .iter()
@@ -331,7 +335,6 @@ fn a_reduced_reproduce_writes_a_complete_deterministic_report_within_bounds() {
         "tables",
         "a3a4",
         "trials",
-        "desectbot",
     ] {
         assert_eq!(ja[key], jb[key], "summary.json's {key} differs");
     }

@@ -2,6 +2,8 @@
 //! trajectory following of Section IV-C (eq 15), each with ideal tendons and with the robot
 //! file's friction along the tendons' paths (what the seed names as its next limit).
 
+use rayon::prelude::*;
+
 use super::ReproduceError;
 use crate::results::Decoupling;
 use crate::run::run_scenario;
@@ -102,8 +104,11 @@ fn run_tracking(catalogue: &Catalogue) -> Result<Vec<TrackingRow>, ReproduceErro
         for (label, friction) in FRICTIONS {
             let mut s = scene.clone();
             s.physics.line_friction = Some(friction);
-            let runs: Vec<crate::dls::Tracking> = TRACKING_SEEDS
-                .map(|seed| {
+            let seeds: Vec<u64> = TRACKING_SEEDS.collect();
+            // In parallel, collected in seed order: the same bytes on any number of threads.
+            let runs: Vec<crate::dls::Tracking> = seeds
+                .par_iter()
+                .map(|&seed| {
                     let r = run_scenario(&s, 0, seed).map_err(|source| ReproduceError::Run {
                         name: s.name.clone(),
                         trial: 0,

@@ -44,6 +44,8 @@ pub struct Options {
     /// Also run Kastner et al.'s wall experiment (seed 004, `sweeps/kastner-wall.toml`) with
     /// every method, `trials` seeds per cell (default its ten).
     pub kastner_wall: bool,
+    /// Also run DESectBot's decoupling test and trajectory following (seed 001).
+    pub desectbot: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
 }
@@ -92,8 +94,9 @@ pub struct Summary {
     /// Kastner et al.'s wall experiment, when it was run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kastner_wall: Option<super::kastner_wall::WallSummary>,
-    /// DESectBot's decoupling test (seed 001), always run.
-    pub desectbot: super::desectbot::DesectbotSummary,
+    /// DESectBot's decoupling test and trajectory following (seed 001), when they were run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub desectbot: Option<super::desectbot::DesectbotSummary>,
 }
 
 /// Figs 7–11 and Tables III–V run with the tiered controller (Section VII).
@@ -153,7 +156,11 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
     } else {
         None
     };
-    let desectbot = super::desectbot::run_desectbot(&options.scenes)?;
+    let desectbot = if options.desectbot {
+        Some(super::desectbot::run_desectbot(&options.scenes)?)
+    } else {
+        None
+    };
     let groups = contact_scene_groups(&runs);
     let leaders: Vec<String> = groups.iter().map(|(n, _)| n.clone()).collect();
     let a3a4_rows = a3a4::measure_all(&runs, &leaders);
@@ -174,7 +181,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
             ours: t,
         }),
         kastner_wall: wall.as_ref(),
-        desectbot: &desectbot,
+        desectbot: desectbot.as_ref(),
     });
     let report = out.join("report.md");
     write_file(&report, &render::render(&report_view))?;

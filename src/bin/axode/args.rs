@@ -93,6 +93,10 @@ pub struct ReproduceArgs {
     /// `--trials` seeds per cell, default ten: 320 trials, about 2½ minutes on 2 cores).
     #[arg(long)]
     pub no_kastner_wall: bool,
+    /// Skip DESectBot's decoupling test and trajectory following (seed 001; 22 runs, about
+    /// 10 s on 2 cores in a release build).
+    #[arg(long)]
+    pub no_desectbot: bool,
     #[command(flatten)]
     pub scenes: ScenesArg,
 }

@@ -33,8 +33,8 @@ pub struct ReportView {
     pub tiered: Option<TieredView>,
     /// Kastner et al.'s wall experiment, when it was run.
     pub kastner_wall: Option<WallSummary>,
-    /// DESectBot's decoupling test beside seed 001's Table II.
-    pub desectbot: crate::reproduce::desectbot::DesectbotSummary,
+    /// DESectBot's decoupling test and trajectory following beside seed 001's, when run.
+    pub desectbot: Option<crate::reproduce::desectbot::DesectbotSummary>,
     /// Every image written, relative to the output directory.
     pub images: Vec<String>,
     pub runs: usize,
@@ -217,7 +217,7 @@ pub struct Inputs<'a> {
     pub images: &'a [String],
     pub tiered: Option<TieredInputs<'a>>,
     pub kastner_wall: Option<&'a WallSummary>,
-    pub desectbot: &'a crate::reproduce::desectbot::DesectbotSummary,
+    pub desectbot: Option<&'a crate::reproduce::desectbot::DesectbotSummary>,
 }
 
 /// What was read off the tiered runs.
@@ -252,7 +252,7 @@ impl ReportView {
                 .as_ref()
                 .map(|t| tiered::view(i.runs, i.figures, i.repeatability, i.ours, t)),
             kastner_wall: i.kastner_wall.cloned(),
-            desectbot: i.desectbot.clone(),
+            desectbot: i.desectbot.cloned(),
             images: i.images.to_vec(),
             runs: i.runs.runs.len(),
         }

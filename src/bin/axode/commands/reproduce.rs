@@ -12,6 +12,7 @@ pub fn reproduce(args: ReproduceArgs) -> Result<()> {
         trials: args.trials.map(|t| t as usize),
         tiered: !args.open_loop_only,
         kastner_wall: !args.no_kastner_wall,
+        desectbot: !args.no_desectbot,
         progress: true,
     };
     let summary = axode::reproduce::reproduce(&options)?;
