@@ -290,11 +290,11 @@ fn the_catalogue_meets_its_expectations() {
     // Every scene but the studies without expectations: noisy-axode, desectbot-contact, the
     // DESectBot scenes that report tracking or decoupling (docs/scenarios.md).
     let studies = [
-        "noisy-axode",
         "desectbot-contact",
-        "desectbot-square",
-        "desectbot-semicircle",
         "desectbot-decoupling",
+        "desectbot-semicircle",
+        "desectbot-square",
+        "noisy-axode",
     ];
     let unchecked: Vec<&str> = entries
         .iter()

@@ -714,7 +714,17 @@ fn every_registered_method_builds_with_its_defaults_and_runs_a_log() {
                 info.name
             );
         }
-        let mut p = Pipeline::of_method(&robot, &config, &PipelineConfig::default())
+        // A method calibrated only for other robots (tip-twist: DESectBot) runs uncalibrated.
+        let build = |m: &MethodConfig| Pipeline::of_method(&robot, m, &PipelineConfig::default());
+        let mut p = build(&config)
+            .or_else(
+                |e| match e.to_string().contains("no free-motion calibration") {
+                    true => build(
+                        &MethodConfig::parse(&format!("{}:calibrated=false", info.name)).unwrap(),
+                    ),
+                    false => Err(e),
+                },
+            )
             .unwrap_or_else(|e| panic!("{} does not build with its defaults: {e}", info.name));
         assert_eq!(p.method().name, info.name);
         if info.needs_load_cells {
