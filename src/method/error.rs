@@ -27,3 +27,23 @@ pub enum MethodError {
     #[error("method {method}: {message}")]
     Invalid { method: String, message: String },
 }
+
+impl MethodError {
+    /// `method` has free-motion scales for the robots in `calibrated` only, and `robot` is not
+    /// one of them: what to run to calibrate it (`examples/<example>.rs`).
+    pub(crate) fn uncalibrated<'a>(
+        method: &str,
+        robot: &str,
+        calibrated: impl Iterator<Item = &'a str>,
+        example: &str,
+    ) -> Self {
+        MethodError::Invalid {
+            method: method.into(),
+            message: format!(
+                "no free-motion calibration for robot {robot:?} (calibrated: {}); run \
+                 examples/{example}.rs",
+                calibrated.collect::<Vec<_>>().join(", ")
+            ),
+        }
+    }
+}

@@ -158,6 +158,8 @@ struct Scales {
     controller: &'static [f64],
 }
 
+// DESectBot's 0.63660 N is a measurement that happens to read like 2/π.
+#[allow(clippy::approx_constant)]
 const CALIBRATION: &[Scales] = &[
     Scales {
         robot: "bajo2012",
@@ -195,18 +197,13 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         let scales = CALIBRATION
             .iter()
             .find(|s| s.robot == robot.name)
-            .ok_or_else(|| MethodError::Invalid {
-                method: KASTNER.name.into(),
-                message: format!(
-                    "no free-motion calibration for robot {:?} (calibrated: {}); run \
-                     examples/calibrate_kastner.rs",
-                    robot.name,
-                    CALIBRATION
-                        .iter()
-                        .map(|s| s.robot)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
+            .ok_or_else(|| {
+                MethodError::uncalibrated(
+                    KASTNER.name,
+                    &robot.name,
+                    CALIBRATION.iter().map(|s| s.robot),
+                    "calibrate_kastner",
+                )
             })?;
         match criterion {
             Criterion::Force => scales.force_n,

@@ -188,18 +188,13 @@ fn scoring(robot: &Robot, params: &Params) -> Result<Scoring, MethodError> {
     let c = CALIBRATION
         .iter()
         .find(|s| s.robot == robot.name)
-        .ok_or_else(|| MethodError::Invalid {
-            method: TIP_TWIST.name.into(),
-            message: format!(
-                "no free-motion calibration for robot {:?} (calibrated: {}); run \
-                 examples/calibrate_tip_twist.rs",
-                robot.name,
-                CALIBRATION
-                    .iter()
-                    .map(|s| s.robot)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
+        .ok_or_else(|| {
+            MethodError::uncalibrated(
+                TIP_TWIST.name,
+                &robot.name,
+                CALIBRATION.iter().map(|s| s.robot),
+                "calibrate_tip_twist",
+            )
         })?;
     Ok(Scoring {
         noise: [c.noise_m_s, c.noise_rad_s],
@@ -269,6 +264,19 @@ pub fn model_tip_twist(robot: &Robot, psi: &[Psi], psi_dot: &[PsiDot]) -> Twist 
         v: (plus.translation.vector - minus.translation.vector) / (2.0 * H_S),
         omega: so3_log(&(r(&plus) * r(&minus).transpose())) / (2.0 * H_S),
     }
+}
+
+/// `psi_dot` with every segment but the one at index `k` still.
+fn segment_only(psi_dot: &[PsiDot], k: usize) -> Vec<PsiDot> {
+    (0..psi_dot.len())
+        .map(|j| {
+            if j == k {
+                psi_dot[j]
+            } else {
+                PsiDot::default()
+            }
+        })
+        .collect()
 }
 
 /// One estimate's residual and the tip twist of each segment's own commanded motion.
@@ -418,18 +426,7 @@ impl Detector for TipTwist {
         };
         let score = self.scoring.of(&residual, &model_perp);
         let per_segment = (0..psi.len())
-            .map(|k| {
-                let only: Vec<PsiDot> = (0..psi.len())
-                    .map(|j| {
-                        if j == k {
-                            psi_dot[j]
-                        } else {
-                            PsiDot::default()
-                        }
-                    })
-                    .collect();
-                model_tip_twist(&self.robot, &psi, &only)
-            })
+            .map(|k| model_tip_twist(&self.robot, &psi, &segment_only(&psi_dot, k)))
             .collect();
         self.recent.push_back(Entry {
             t_s: est.t_s,
@@ -558,18 +555,7 @@ mod tests {
         );
         assert!((omega - twist.omega).norm() < 2e-3 * twist.omega.norm());
         // Linear in ψ̇: the segments' own twists add up to the whole.
-        let only = |k: usize| {
-            let d: Vec<PsiDot> = (0..2)
-                .map(|j| {
-                    if j == k {
-                        psi_dot[j]
-                    } else {
-                        PsiDot::default()
-                    }
-                })
-                .collect();
-            model_tip_twist(&robot, &psi, &d)
-        };
+        let only = |k: usize| model_tip_twist(&robot, &psi, &segment_only(&psi_dot, k));
         let (u1, u2) = (only(0), only(1));
         assert!((u1.v + u2.v - twist.v).norm() < 1e-6 * twist.v.norm());
         assert!((u1.omega + u2.omega - twist.omega).norm() < 1e-6 * twist.omega.norm());
