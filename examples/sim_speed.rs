@@ -13,6 +13,7 @@ fn main() {
         &robot,
         SimConfig {
             dt_s: a[0],
+            solver_iterations: a.get(2).map_or(1, |&n| n as usize),
             ..SimConfig::default()
         },
     )

@@ -9,6 +9,8 @@ mod contacts;
 mod convert;
 mod error;
 mod line_friction;
+#[cfg(test)]
+mod mass_matrix_tests;
 mod obstacle;
 mod placement;
 mod shape;

@@ -1,0 +1,137 @@
+//! The vendored Rapier's composite-rigid-body mass matrix (vendor/rapier3d-f64/AXODE.md)
+//! against two independent routes: the published per-link quadratic forms, and Σ JᵀAJ summed
+//! here from the public body Jacobians and mass properties.
+
+use super::build::{build, Built};
+use super::config::SimConfig;
+use crate::robot::Robot;
+use nalgebra::{DMatrix, LU};
+use rapier3d_f64::prelude::*;
+
+fn robot(name: &str) -> Robot {
+    Robot::load(format!("scenes/robots/{name}.toml").as_ref()).expect("shipped robot")
+}
+
+/// The chain's multibody (every disk hangs from one).
+fn multibody(b: &mut Built) -> &mut Multibody {
+    let handle = b.joints[1].expect("gap 1 has a joint");
+    b.world
+        .multibody_joints
+        .get_mut(handle)
+        .expect("in the set")
+        .0
+}
+
+/// The matrix an LU decomposition was made of: P⁻¹ L U.
+fn matrix(lu: &LU<f64, nalgebra::Dyn, nalgebra::Dyn>) -> DMatrix<f64> {
+    let (p, l, u) = lu.clone().unpack();
+    let mut m = l * u;
+    p.inv_permute_rows(&mut m);
+    m
+}
+
+/// The chain bent by `bend` rad in every coordinate (alternating in sign and size) and
+/// moving at `rate` rad/s (likewise), one step taken so that Rapier builds its matrices.
+fn bent_and_moving(
+    robot: &Robot,
+    config: &SimConfig,
+    by_quadform: bool,
+    bend: f64,
+    rate: f64,
+) -> Built {
+    let mut b = build(robot, config).expect("builds");
+    let mb = multibody(&mut b);
+    mb.set_mass_matrix_by_quadform(by_quadform);
+    let n = mb.ndofs();
+    let wave = |i: usize| ((i as f64) * 1.7).sin();
+    let disp: Vec<f64> = (0..n).map(|i| bend * wave(i)).collect();
+    mb.apply_displacements(&disp);
+    for (i, v) in mb.generalized_velocity_mut().iter_mut().enumerate() {
+        *v = rate * wave(i + 3);
+    }
+    b.world.step();
+    b
+}
+
+fn relative_gap(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).amax() / a.amax()
+}
+
+#[test]
+fn composite_and_quadform_mass_matrices_agree_to_rounding() {
+    let cases = [
+        ("bajo2012", SimConfig::default()),
+        ("desectbot", SimConfig::default()),
+        ("desectbot-scd", SimConfig::default()),
+    ];
+    for (name, config) in cases {
+        let r = robot(name);
+        let mut composite = bent_and_moving(&r, &config, false, 0.05, 2.0);
+        let mut quadform = bent_and_moving(&r, &config, true, 0.05, 2.0);
+        let (c, q) = (multibody(&mut composite), multibody(&mut quadform));
+        let (mc, mq) = (
+            matrix(c.inv_augmented_mass()),
+            matrix(q.inv_augmented_mass()),
+        );
+        let gap = relative_gap(&mq, &mc);
+        assert!(
+            gap < 1e-12,
+            "{name}: mass matrices differ by {gap:e} of the largest entry"
+        );
+        // With the gyroscopic and Coriolis terms (not symmetric).
+        let (ac, aq) = (
+            matrix(c.acc_inv_augmented_mass()),
+            matrix(q.acc_inv_augmented_mass()),
+        );
+        assert!(
+            (&aq - aq.transpose()).amax() > 1e-9 * aq.amax(),
+            "{name}: moving, not symmetric"
+        );
+        let gap = relative_gap(&aq, &ac);
+        assert!(
+            gap < 1e-12,
+            "{name}: accelerated matrices differ by {gap:e}"
+        );
+    }
+}
+
+#[test]
+fn the_composite_mass_matrix_is_the_sum_of_the_links_jt_a_j() {
+    // At rest with no damping, armature or spring (a ball chain gets its springs from the
+    // simulator, not the build), the step leaves the bent chain where it is and the mass matrix
+    // is Σ_i J_iᵀ diag(m_i, I_i) J_i over the links' public Jacobians.
+    let config = SimConfig {
+        gap_damping_s: 0.0,
+        armature_time_s: 0.0,
+        ..SimConfig::default()
+    };
+    let mut b = bent_and_moving(&robot("bajo2012"), &config, false, 0.08, 0.0);
+    let handle = b.joints[1].expect("gap 1 has a joint");
+    let mb = b.world.multibody_joints.get(handle).expect("in the set").0;
+    let n = mb.ndofs();
+    let mut expected = DMatrix::zeros(n, n);
+    for (i, &h) in b.bodies.iter().enumerate() {
+        let j = mb.body_jacobian(i);
+        let mprops = b.world.bodies[h].mass_properties();
+        let mut a = DMatrix::zeros(6, 6);
+        let mass = mprops.effective_mass();
+        for axis in 0..3 {
+            a[(axis, axis)] = mass[axis];
+        }
+        let i = mprops.effective_angular_inertia(); // symmetric: its upper triangle
+        let upper = [
+            [i.m11, i.m12, i.m13],
+            [i.m12, i.m22, i.m23],
+            [i.m13, i.m23, i.m33],
+        ];
+        for (r, row) in upper.iter().enumerate() {
+            for (c, &v) in row.iter().enumerate() {
+                a[(3 + r, 3 + c)] = v;
+            }
+        }
+        expected += j.transpose() * a * j;
+    }
+    let got = matrix(mb.inv_augmented_mass());
+    let gap = relative_gap(&expected, &got);
+    assert!(gap < 1e-12, "differs by {gap:e} of the largest entry");
+}
