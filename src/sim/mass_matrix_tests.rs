@@ -105,7 +105,7 @@ fn the_composite_mass_matrix_is_the_sum_of_the_links_jt_a_j() {
         armature_time_s: 0.0,
         ..SimConfig::default()
     };
-    let mut b = bent_and_moving(&robot("bajo2012"), &config, false, 0.08, 0.0);
+    let b = bent_and_moving(&robot("bajo2012"), &config, false, 0.08, 0.0);
     let handle = b.joints[1].expect("gap 1 has a joint");
     let mb = b.world.multibody_joints.get(handle).expect("in the set").0;
     let n = mb.ndofs();
