@@ -88,6 +88,12 @@ pub struct TaskPath {
 }
 
 impl TaskPath {
+    /// The seed's eq (15) error of a tip at `p` (in {W}, m) at `t_s`: its distance from the
+    /// target in the x–y plane the paths are drawn in, mm.
+    pub fn error_mm(&self, t_s: f64, p: &Vec3) -> f64 {
+        (p - self.target_at(t_s)).xy().norm() * 1e3
+    }
+
     /// The target at `t_s`, m.
     pub fn target_at(&self, t_s: f64) -> Vec3 {
         let (Some(first), Some(last)) = (self.points.first(), self.points.last()) else {
@@ -359,7 +365,7 @@ struct ErrorSum {
 
 impl ErrorSum {
     fn push(&mut self, path: &TaskPath, t_s: f64, p: &Vec3) {
-        let mm = (p - path.target_at(t_s)).xy().norm() * 1e3;
+        let mm = path.error_mm(t_s, p);
         self.sum_mm += mm;
         self.max_mm = self.max_mm.max(mm);
         self.samples += 1;

@@ -2,6 +2,7 @@
 //! these in time order; every method defaults to doing nothing, so an observer implements only
 //! what it needs. The core knows nothing of who listens (Rerun, a report, a test).
 
+use crate::dls::TaskPath;
 use crate::pipeline::{PipelineEvent, SmdRecord};
 use crate::results::GroundTruth;
 use crate::robot::Robot;
@@ -15,6 +16,8 @@ pub trait RunObserver {
     /// Before the first step (scenario time 0): the robot and the obstacles as placed (empty
     /// for a replay).
     fn start(&mut self, robot: &Robot, obstacles: &[Obstacle]) {}
+    /// Right after `start`, in a scene with a task-space trajectory: the tip target's path.
+    fn task_path(&mut self, path: &TaskPath) {}
     /// After every physics step; `snapshot.t_s` is scenario time, the disk poses are true
     /// poses in {W}. Never called in a replay.
     fn physics_step(&mut self, snapshot: &Snapshot) {}

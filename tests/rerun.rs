@@ -335,7 +335,9 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
     assert!(localized, "single-seg2 localizes a contact");
     assert!(c.has("world/contacts/estimate"));
 
-    // One method: nothing under `methods/`, no methods column.
+    // One method: nothing under `methods/`, no methods column; joint-space: no task paths.
+    assert!(!c.has_under("world/task"), "{:?}", c.entities.keys());
+    assert!(!c.blueprint_names().iter().any(|n| n.contains("tracking")));
     assert!(!c.has_under("methods"), "{:?}", c.entities.keys());
     assert!(!c.blueprint_names().iter().any(|n| n.contains("method")));
 
@@ -347,6 +349,47 @@ fn a_run_records_robot_obstacles_sensors_axodes_contacts_and_one_smd_value_per_r
             .unwrap_or_else(|| panic!("{path}"));
         assert!(c.has(entity), "{entity}");
     }
+}
+
+/// A task-space scene (seed 001's square) records its target path once, the sensed tip's path
+/// at every tip sample and the tip's tracking error beside it, in a plot of its own.
+#[test]
+fn a_task_space_run_records_the_target_path_and_the_sensed_tip_path() {
+    let path = format!(
+        "{}/scenes/desectbot-square.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut scenario = Scenario::load(path.as_ref()).unwrap();
+    scenario.duration_s = 2.0;
+    let (mut sink, storage) = memory_sink();
+    let result = run_scenario_observed(&scenario, 0, scenario.seed, &mut sink).unwrap();
+    let c = finish(sink, &storage);
+    let paths = [
+        "world/task/target",
+        "world/task/waypoints",
+        "world/task/sensed_tip",
+        "plots/tracking_error_mm",
+    ];
+    assert_eq!(c.missing(&paths), Vec::<&str>::new());
+    // The target is static; the sensed path grows at the tip sensor's instants (2 of the
+    // sensor's), and every instant has its error.
+    assert!(c.times_ns("world/task/target").is_empty());
+    let tip = c.times_ns("world/task/sensed_tip");
+    assert_eq!(
+        tip,
+        c.times_ns("world/sensors/2"),
+        "at the tip sensor's instants"
+    );
+    let samples = result.results.source.samples;
+    assert!(
+        tip.len() > samples / 2 && tip.len() <= samples,
+        "{} of {samples}",
+        tip.len()
+    );
+    assert_eq!(c.scalars("plots/tracking_error_mm"), tip.len() as u64);
+    assert!(c
+        .blueprint_names()
+        .contains(&"tip tracking error [mm]".to_string()));
 }
 
 /// Two methods on the same samples: each has its score and threshold per segment and its

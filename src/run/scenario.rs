@@ -188,6 +188,9 @@ pub(super) fn run_trial(
             })?;
     }
     observer.start(robot, obstacles);
+    if let Trajectory::TaskSpace(path) = &scenario.trajectory {
+        observer.task_path(path);
+    }
 
     let preset = &scenario.sensors.tracker;
     let mut trackers =

@@ -26,11 +26,13 @@ mod pipeline;
 mod series;
 mod shapes;
 mod style;
+mod task;
 mod viewer;
 mod world;
 
 pub use open::{open, Opened, RerunTarget, DEFAULT_CONNECT_URL, VIEWER_INSTALL_HINT};
 
+use crate::dls::TaskPath;
 use crate::math::Iso3;
 use crate::observe::RunObserver;
 use crate::pipeline::{PipelineEvent, SmdRecord};
@@ -119,6 +121,8 @@ pub struct RerunSink {
     finished: bool,
     /// The viewer streamed to, if any: it may go away without failing the recording.
     viewer: Option<viewer::ViewerLink>,
+    /// A task-space scene's target and sensed tip paths (`task.rs`).
+    task: Option<task::TaskPaths>,
 }
 
 impl RerunSink {
@@ -149,6 +153,7 @@ impl RerunSink {
             error: None,
             finished: false,
             viewer: None,
+            task: None,
         }
     }
 
@@ -226,6 +231,7 @@ impl RerunSink {
             robot,
             &self.methods.shown(),
             self.first_method.as_deref(),
+            self.task.is_some(),
         );
         self.keep(r);
     }
@@ -268,6 +274,22 @@ impl RunObserver for RerunSink {
         self.keep(r);
     }
 
+    fn task_path(&mut self, path: &TaskPath) {
+        let Some(robot) = &self.robot else {
+            return;
+        };
+        // The tip sensor sits on the last segment's end disk: its id, and its index in a
+        // tracker sample, is that segment's.
+        let tip = robot.n_segments();
+        if !robot.sensors.iter().any(|m| m.id == tip) {
+            return;
+        }
+        match task::TaskPaths::start(&self.rec, path, tip) {
+            Ok(t) => self.task = Some(t),
+            Err(e) => self.keep(Err(e)),
+        }
+    }
+
     fn physics_step(&mut self, snapshot: &Snapshot) {
         if !self.simulated {
             self.simulated = true;
@@ -306,6 +328,11 @@ impl RunObserver for RerunSink {
                         .and_then(|()| self.once.axes(&self.rec, path))
                         .and_then(|()| self.tracks.pose(&self.rec, path, sample.t_s, p));
                 }
+            }
+        }
+        if let Some(task) = &mut self.task {
+            if let Some(Some(p)) = sample.poses.get(task.tip_sensor()) {
+                r = r.and_then(|()| task.tip(&self.rec, sample.t_s, &p.translation.vector));
             }
         }
         self.keep(r);

@@ -1,5 +1,5 @@
 //! The layout a recording opens with: the 3-D world on the left, one μ_k/ε_k plot per segment
-//! and the event log on the right (with several methods, a third column "methods": one plot per
+//! and the event log on the right (a task-space scene adds its tip tracking error there; with several methods, a third column "methods": one plot per
 //! segment with every method's score against its threshold, and the methods' events); in the
 //! 3-D view the robot, the obstacles and the contacts
 //! show the present (Rerun's default, the latest value at the time cursor) and each segment's
@@ -106,6 +106,7 @@ pub fn send(
     robot: &Robot,
     methods: &[Shown],
     first: Option<&str>,
+    tracking: bool,
 ) -> Result<(), RerunError> {
     let n = robot.n_segments();
     // The paper's score is μ_k against ε_k, in m; another method's is its own.
@@ -139,6 +140,13 @@ pub fn send(
         })
         .collect();
     right.push(Horizontal::new(posteriors).into());
+    if tracking {
+        right.push(
+            TimeSeriesView::new("tip tracking error [mm]")
+                .with_origin(super::task::ERROR_PLOT)
+                .into(),
+        );
+    }
     let world: ContainerLike = Spatial3DView::new("world").with_origin(WORLD).into();
     let world_id = view_id(&world)?;
     let (root, legends) = if methods.is_empty() {
