@@ -6,8 +6,8 @@ use axode::math::{Vec3, THETA_0};
 use axode::robot::{Drive, Robot};
 use axode::sample::Psi;
 use axode::sim::{
-    gap_angles_rad, settle_shape, Divergence, Obstacle, ObstacleShape, SimConfig, SimError,
-    Simulator,
+    calibrated_lengths_m, gap_angles_rad, settle_shape, Divergence, Obstacle, ObstacleShape,
+    SimConfig, SimError, Simulator,
 };
 
 fn robot(name: &str) -> Robot {
@@ -184,6 +184,51 @@ fn identical_inputs_give_bit_identical_snapshots() {
         sim.snapshot()
     };
     assert_eq!(run(), run());
+}
+
+#[test]
+fn the_commanded_lengths_are_the_calibrated_map_of_the_command() {
+    // The simulator computes the commanded lengths on the layout and paths it built once; the
+    // public map rebuilds both from the robot file: the same bits, on central routing with
+    // tube exits (bajo2012, push-pull backbones) and on offset routing (DESectBot's tendons on
+    // segment 2).
+    for (name, psi) in [
+        (
+            "bajo2012",
+            psi_deg(&[(70.0, 20.0), (80.0, -40.0), (60.0, 100.0)]),
+        ),
+        ("desectbot", psi_deg(&[(60.0, 30.0), (75.0, -120.0)])),
+    ] {
+        let robot = robot(name);
+        let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+        let commanded = |sim: &Simulator| -> Vec<f64> {
+            sim.snapshot()
+                .actuators
+                .iter()
+                .map(|a| a.commanded_m)
+                .collect()
+        };
+        let straight = vec![
+            Psi {
+                theta_l: THETA_0,
+                delta: 0.0
+            };
+            robot.n_segments()
+        ];
+        assert_eq!(
+            commanded(&sim),
+            calibrated_lengths_m(&robot, &straight),
+            "{name}"
+        );
+        sim.set_command(&psi).unwrap();
+        let want = calibrated_lengths_m(&robot, &psi);
+        assert_eq!(commanded(&sim), want, "{name}");
+        assert_ne!(
+            want,
+            calibrated_lengths_m(&robot, &straight),
+            "{name}: a bent command"
+        );
+    }
 }
 
 #[test]

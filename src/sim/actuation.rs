@@ -115,9 +115,18 @@ pub fn equal_gap_poses(robot: &Robot, layout: &Layout, psi: &[Psi]) -> Vec<Iso3>
 /// eq (13) alone, made for a continuous backbone, misses by a degree on a chain of disks.
 pub fn calibrated_lengths_m(robot: &Robot, psi: &[Psi]) -> Vec<f64> {
     let layout = Layout::new(robot);
-    let poses = equal_gap_poses(robot, &layout, psi);
-    actuator_paths(robot, &layout)
-        .iter()
-        .map(|p| p.length_m(&layout, &poses))
-        .collect()
+    calibrated_lengths_on_m(robot, &layout, &actuator_paths(robot, &layout), psi)
+}
+
+/// [`calibrated_lengths_m`] on the `layout` and `paths` of `robot` built once (the simulator
+/// keeps both): the same lengths, without rebuilding both at every commanded step (that was
+/// 30 % of a command's cost; docs/measurements.md, "Whole-trial throughput").
+pub(super) fn calibrated_lengths_on_m(
+    robot: &Robot,
+    layout: &Layout,
+    paths: &[ActuatorPath],
+    psi: &[Psi],
+) -> Vec<f64> {
+    let poses = equal_gap_poses(robot, layout, psi);
+    paths.iter().map(|p| p.length_m(layout, &poses)).collect()
 }

@@ -1,7 +1,7 @@
 //! One loop drives the immutable robot and the mutable world: actuator servos, spring
 //! re-anchoring, a Rapier step, health checks.
 
-use super::actuation::{actuator_paths, calibrated_lengths_m, ActuatorPath};
+use super::actuation::{actuator_paths, calibrated_lengths_on_m, ActuatorPath};
 use super::build::{build, Layout};
 use super::config::{LineFriction, SimConfig};
 use super::contacts::{touching, ContactTruth};
@@ -91,7 +91,7 @@ impl Simulator {
                 delta: 0.0,
             })
             .collect();
-        let commanded_m = calibrated_lengths_m(robot, &straight);
+        let commanded_m = calibrated_lengths_on_m(robot, &built.layout, &paths, &straight);
         let n = paths.len();
         let shadow = match config.actuation_yield {
             Some(_) => Some(Box::new(Simulator::new(
@@ -176,7 +176,7 @@ impl Simulator {
                 expected: self.robot.n_segments(),
             });
         }
-        self.commanded_m = calibrated_lengths_m(&self.robot, psi);
+        self.commanded_m = calibrated_lengths_on_m(&self.robot, &self.layout, &self.paths, psi);
         if let Some(shadow) = &mut self.shadow {
             shadow.set_command(psi)?;
         }
