@@ -15,7 +15,8 @@ pub struct ActuatorPath {
     pub segment: usize,
     pub index: usize,
     pub drive: Drive,
-    /// Hole position in the disk frame: radius and angle (the same in every disk it passes).
+    /// Hole position in the disk frame: radius and angle (the same in every disk it passes),
+    /// fixed when the path is built (`hole_local` reads them through `hole_xy_m`).
     pub radius_m: f64,
     pub angle_rad: f64,
     /// Global disks it passes, from the first one it leaves (top face) to the end disk it is
@@ -24,17 +25,18 @@ pub struct ActuatorPath {
     /// The disk where it leaves the central tube of the proximal segments (central routing
     /// beyond segment 1): its tension also pulls that disk along −z there.
     pub tube_exit: Option<usize>,
+    /// The hole in the disk plane, (r·cos φ, r·sin φ) of `radius_m` and `angle_rad` as built, m:
+    /// every piece reads it at every step, and its sine and cosine, recomputed there, were
+    /// 0.4 % of a trial's instructions (docs/measurements.md, "Whole-trial throughput").
+    hole_xy_m: (f64, f64),
 }
 
 impl ActuatorPath {
     /// The hole's position in disk g's frame, on its top (`true`) or bottom face.
     pub fn hole_local(&self, layout: &Layout, g: usize, top: bool) -> Vec3 {
         let half = 0.5 * layout.height_m[g];
-        Vec3::new(
-            self.radius_m * self.angle_rad.cos(),
-            self.radius_m * self.angle_rad.sin(),
-            if top { half } else { -half },
-        )
+        let (x, y) = self.hole_xy_m;
+        Vec3::new(x, y, if top { half } else { -half })
     }
 
     /// The straight pieces across the gaps: (lower disk, its top hole, upper disk, its bottom
@@ -75,14 +77,16 @@ pub fn actuator_paths(robot: &Robot, layout: &Layout) -> Vec<ActuatorPath> {
         };
         let last = layout.global(k, seg.disks);
         for index in 0..a.count {
+            let (radius_m, angle_rad) = (a.pitch_radius_m, a.angle_rad(index));
             paths.push(ActuatorPath {
                 segment: k,
                 index,
                 drive: a.drive,
-                radius_m: a.pitch_radius_m,
-                angle_rad: a.angle_rad(index),
+                radius_m,
+                angle_rad,
                 disks: (first..=last).collect(),
                 tube_exit,
+                hole_xy_m: (radius_m * angle_rad.cos(), radius_m * angle_rad.sin()),
             });
         }
     }
@@ -129,4 +133,33 @@ pub(super) fn calibrated_lengths_on_m(
 ) -> Vec<f64> {
     let poses = equal_gap_poses(robot, layout, psi);
     paths.iter().map(|p| p.length_m(layout, &poses)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{actuator_paths, Layout};
+    use crate::math::Vec3;
+    use crate::robot::Robot;
+
+    #[test]
+    fn a_hole_is_where_its_radius_and_angle_put_it() {
+        // The hole kept from the path's radius and angle against the closed form r(cos φ, sin φ),
+        // on the disk's top and bottom faces, bit for bit, on every path of both robots.
+        for name in ["bajo2012", "desectbot"] {
+            let robot = Robot::load(format!("scenes/robots/{name}.toml").as_ref()).unwrap();
+            let layout = Layout::new(&robot);
+            let paths = actuator_paths(&robot, &layout);
+            assert!(paths.len() >= 6, "{name}: {} paths", paths.len());
+            for p in &paths {
+                for &g in &p.disks {
+                    let half = 0.5 * layout.height_m[g];
+                    let (r, phi) = (p.radius_m, p.angle_rad);
+                    for (top, z) in [(true, half), (false, -half)] {
+                        let want = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+                        assert_eq!(p.hole_local(&layout, g, top), want, "{name} {p:?} disk {g}");
+                    }
+                }
+            }
+        }
+    }
 }
