@@ -9,7 +9,9 @@ use axode::observe::NoObserver;
 use axode::pipeline::{Pipeline, PipelineConfig, PipelineError};
 use axode::replay::read_log;
 use axode::robot::Robot;
-use axode::run::{run_methods, run_stream_observed, StreamRun, StreamSource, TrialResult};
+use axode::run::{
+    run_methods, run_stream_observed, run_stream_until, StreamRun, StreamSource, TrialResult,
+};
 use axode::scenario::{Catalogue, Scenario};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -104,6 +106,72 @@ fn replay(methods: &[MethodConfig]) -> StreamRun {
         &mut NoObserver,
     )
     .unwrap()
+}
+
+/// Sets its flag once it has seen `after` samples go through the first method (as Ctrl-C would).
+struct StopAfter<'a> {
+    after: usize,
+    seen: usize,
+    flag: &'a std::sync::atomic::AtomicBool,
+}
+
+impl axode::observe::RunObserver for StopAfter<'_> {
+    fn pipeline_step(
+        &mut self,
+        _sample: &axode::sample::Sample,
+        _records: &[(usize, axode::pipeline::SmdRecord)],
+    ) {
+        self.seen += 1;
+        if self.seen == self.after {
+            self.flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+}
+
+#[test]
+fn a_stopped_replay_scores_the_samples_it_saw_and_says_incomplete() {
+    let whole = replay(&[]);
+    assert!(!whole.incomplete);
+    assert!(!whole.to_json().contains("incomplete"));
+
+    let robot = robot();
+    let log = read_log(&Path::new(ROOT).join(LOG), robot.n_segments()).unwrap();
+    let flag = std::sync::atomic::AtomicBool::new(false);
+    let mut stop = StopAfter {
+        after: 100,
+        seen: 0,
+        flag: &flag,
+    };
+    let source = StreamSource {
+        robot_file: ROBOT.to_string(),
+        log_file: Some(LOG.to_string()),
+        dropouts: log.dropouts,
+    };
+    let cut = run_stream_until(
+        &robot,
+        &log.samples,
+        &PipelineConfig::default(),
+        &[],
+        source,
+        |_| {},
+        &mut stop,
+        &flag,
+    )
+    .unwrap();
+    assert!(cut.incomplete);
+    assert_eq!(cut.results.source.samples, 100, "stopped before sample 101");
+    assert!(log.samples.len() > 100);
+    let doc: Value = serde_json::from_str(&cut.to_json()).unwrap();
+    assert_eq!(doc["incomplete"], true, "{doc}");
+    // What it saw is scored as the whole pass scored it up to then: the same records.
+    for k in 1..=robot.n_segments() {
+        let (a, b) = (
+            cut.pipeline.records(k).since(0),
+            whole.pipeline.records(k).since(0),
+        );
+        assert!(!a.is_empty() && a.len() < b.len(), "segment {k}");
+        assert!(a == &b[..a.len()], "segment {k}: the records differ");
+    }
 }
 
 fn one_trial(name: &str, methods: &[MethodConfig], seed: u64) -> TrialResult {

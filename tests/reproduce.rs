@@ -20,7 +20,24 @@ fn options(out: PathBuf, tiered: bool) -> Options {
         kastner_wall: tiered,
         desectbot: tiered,
         progress: false,
+        stop: None,
     }
+}
+
+#[test]
+fn a_stopped_reproduce_writes_no_report_and_says_why() {
+    let out = tempfile::tempdir().unwrap();
+    let mut o = options(out.path().join("report"), false);
+    o.stop = Some(std::sync::Arc::new(std::sync::atomic::AtomicBool::new(
+        true,
+    )));
+    let err = reproduce(&o).unwrap_err();
+    assert!(
+        matches!(err, axode::reproduce::ReproduceError::Interrupted),
+        "{err}"
+    );
+    assert!(err.to_string().contains("Ctrl-C"), "{err}");
+    assert!(!out.path().join("report/report.md").exists());
 }
 
 fn check_png(path: &Path) {

@@ -63,4 +63,6 @@ pub enum ReproduceError {
         path: String,
         source: std::io::Error,
     },
+    #[error("interrupted (Ctrl-C): the report was not written (it needs every run)")]
+    Interrupted,
 }

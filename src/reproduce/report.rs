@@ -30,7 +30,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// What to run and where to write.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Options {
     /// Directory for report.md, the figures, summary.json and runs/ (created).
     pub out_dir: PathBuf,
@@ -48,6 +48,21 @@ pub struct Options {
     pub desectbot: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Ctrl-C (`axode reproduce`): once set, no further run starts and [`reproduce`] ends with
+    /// [`ReproduceError::Interrupted`] before writing the report.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl Options {
+    /// Whether the run was told to stop; an error to return if so.
+    fn check_stop(&self) -> Result<(), ReproduceError> {
+        match &self.stop {
+            Some(flag) if flag.load(std::sync::atomic::Ordering::Relaxed) => {
+                Err(ReproduceError::Interrupted)
+            }
+            _ => Ok(()),
+        }
+    }
 }
 
 /// One of Figs 7–10, in numbers.
@@ -132,7 +147,9 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
         options.trials,
         options.tiered,
         options.progress,
+        options.stop.as_deref(),
     )?;
+    options.check_stop()?;
     let mut images = Vec::new();
     let figs = smd_figures(&runs, Variant::AsScene, out, &mut images)?;
     let repeatability = fig11(&runs, Variant::AsScene, out, &mut images)?;
@@ -151,6 +168,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
     };
     let wall = if options.kastner_wall {
         let w = super::kastner_wall::run_wall(&options.scenes, options.trials, options.progress)?;
+        options.check_stop()?;
         write_file(&out.join(WALL_CSV), &super::kastner_wall::cells_csv(&w))?;
         Some(w)
     } else {
@@ -161,6 +179,7 @@ pub fn reproduce(options: &Options) -> Result<Summary, ReproduceError> {
     } else {
         None
     };
+    options.check_stop()?;
     let groups = contact_scene_groups(&runs);
     let leaders: Vec<String> = groups.iter().map(|(n, _)| n.clone()).collect();
     let a3a4_rows = a3a4::measure_all(&runs, &leaders);

@@ -201,6 +201,7 @@ pub fn run_all(
     trials_override: Option<usize>,
     tiered: bool,
     progress: bool,
+    stop: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<Runs, ReproduceError> {
     let (scenes, localize_scenes) = load_scenes(catalogue)?;
     let plan = plan(&scenes, &localize_scenes, trials_override, tiered);
@@ -208,7 +209,15 @@ pub fn run_all(
         prefix: "reproduce".into(),
         unit: "runs",
     });
-    let results: Vec<Result<Run, ReproduceError>> = par_map_progress(&plan.jobs, bar, run_job);
+    // Once stopped, the runs not started are skipped (the report needs them all).
+    let stopped = || stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed));
+    let results: Vec<Result<Run, ReproduceError>> = par_map_progress(&plan.jobs, bar, |job| {
+        if stopped() {
+            Err(ReproduceError::Interrupted)
+        } else {
+            run_job(job)
+        }
+    });
     let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(Runs {
         scenes,

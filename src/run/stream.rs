@@ -7,6 +7,7 @@ use crate::pipeline::{Pipeline, PipelineConfig, PipelineError, PipelineEvent};
 use crate::results::{Results, SourceInfo};
 use crate::robot::Robot;
 use crate::sample::Sample;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Where the samples came from, for the results document.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,16 +23,25 @@ pub struct StreamRun {
     pub pipeline: Pipeline,
     pub results: Results,
     pub methods: Vec<Results>,
+    /// Stopped before the stream's end ([`run_stream_until`]): the results are of the samples
+    /// up to then (`results.source.samples` of them).
+    pub incomplete: bool,
 }
 
 impl StreamRun {
     /// The results document: the first method's, with `methods: [...]` when methods were named.
+    /// A stopped pass says so (`"incomplete": true`); a whole one has no such key.
     pub fn to_json(&self) -> String {
-        if self.methods.is_empty() {
+        if self.methods.is_empty() && !self.incomplete {
             return self.results.to_json();
         }
         let mut doc = serde_json::to_value(&self.results).expect("results are plain data");
-        doc["methods"] = serde_json::to_value(&self.methods).expect("results are plain data");
+        if !self.methods.is_empty() {
+            doc["methods"] = serde_json::to_value(&self.methods).expect("results are plain data");
+        }
+        if self.incomplete {
+            doc["incomplete"] = serde_json::Value::Bool(true);
+        }
         let mut s = serde_json::to_string_pretty(&doc).expect("results are plain data");
         s.push('\n');
         s
@@ -67,12 +77,36 @@ pub fn run_stream_observed(
     config: &PipelineConfig,
     methods: &[MethodConfig],
     source: StreamSource,
+    on_event: impl FnMut(&PipelineEvent),
+    observer: &mut dyn RunObserver,
+) -> Result<StreamRun, PipelineError> {
+    let never = AtomicBool::new(false);
+    run_stream_until(
+        robot, samples, config, methods, source, on_event, observer, &never,
+    )
+}
+
+/// [`run_stream_observed`] that stops before the next sample once `stop` is set (Ctrl-C in
+/// `axode replay`): the results are of the samples consumed, the run marked incomplete.
+#[allow(clippy::too_many_arguments)]
+pub fn run_stream_until(
+    robot: &Robot,
+    samples: &[Sample],
+    config: &PipelineConfig,
+    methods: &[MethodConfig],
+    source: StreamSource,
     mut on_event: impl FnMut(&PipelineEvent),
     observer: &mut dyn RunObserver,
+    stop: &AtomicBool,
 ) -> Result<StreamRun, PipelineError> {
     let mut pipelines = build_pipelines(robot, methods, config)?;
     observer.start(robot, &[]);
+    let mut consumed = 0;
     for sample in samples {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        consumed += 1;
         for (i, pipeline) in pipelines.iter_mut().enumerate() {
             let before: Vec<usize> = (1..=robot.n_segments())
                 .map(|k| pipeline.records(k).total())
@@ -97,9 +131,9 @@ pub fn run_stream_observed(
         robot: robot.name.clone(),
         robot_file: source.robot_file,
         log_file: source.log_file,
-        samples: samples.len(),
+        samples: consumed,
         dropouts: source.dropouts,
-        sample_period_s: median_period_s(samples),
+        sample_period_s: median_period_s(&samples[..consumed]),
     };
     let all: Vec<Results> = pipelines
         .iter()
@@ -111,6 +145,7 @@ pub fn run_stream_observed(
         pipeline,
         results,
         methods: if methods.is_empty() { Vec::new() } else { all },
+        incomplete: consumed < samples.len(),
     })
 }
 /// The median spacing of sample times (0 for fewer than two samples).

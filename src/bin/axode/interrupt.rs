@@ -1,6 +1,7 @@
-//! Ctrl-C for the commands that simulate for long (`run`, `sweep`): the first sets a flag that
-//! the library's run loop and sweep read between steps, so the run ends with what it has
-//! written and marked incomplete; the second ends the process at once (exit status 130), for a
+//! Ctrl-C for the commands that run for long (`run`, `sweep`, `replay`, `reproduce`): the first
+//! sets a flag that the library's run loop, sweep and replay read between steps or samples, so
+//! the run ends with what it has written and marked incomplete (`reproduce` starts no further
+//! run and writes no report, which needs them all); the second ends the process at once (exit status 130), for a
 //! run that does not stop. The handler lives here only: the library just reads the flag.
 
 use std::sync::atomic::{AtomicBool, Ordering};

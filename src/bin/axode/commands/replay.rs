@@ -5,7 +5,7 @@ use axode::observe::{NoObserver, RunObserver};
 use axode::pipeline::PipelineEvent;
 use axode::replay::read_log;
 use axode::robot::Robot;
-use axode::run::{run_stream_observed, StreamSource};
+use axode::run::{run_stream_until, StreamSource};
 
 use super::{check_outputs, write_output};
 use crate::args::ReplayArgs;
@@ -62,7 +62,8 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
         Some(r) => r,
         None => &mut no_viewer,
     };
-    let run = run_stream_observed(
+    let stop = crate::interrupt::on_ctrl_c()?;
+    let run = run_stream_until(
         &robot,
         &log.samples,
         &config,
@@ -70,7 +71,9 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
         source,
         on_event,
         observer,
+        &stop,
     )?;
+    let interrupted = crate::interrupt::interrupted(&stop) && run.incomplete;
     if run.methods.is_empty() {
         print!("{}", run.results.to_text());
     }
@@ -81,6 +84,13 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
     // The results first: a recording that fails to finish leaves them written.
     if let Some(path) = &args.json {
         write_output(path, &run.to_json(), "results")?;
+    }
+    if interrupted {
+        anyhow::bail!(
+            "interrupted: {} of {} samples replayed; what was done is written, marked incomplete",
+            run.results.source.samples,
+            log.samples.len()
+        );
     }
     recording::finish(recorder, &args.rerun)
 }

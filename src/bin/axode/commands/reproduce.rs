@@ -14,6 +14,7 @@ pub fn reproduce(args: ReproduceArgs) -> Result<()> {
         kastner_wall: !args.no_kastner_wall,
         desectbot: !args.no_desectbot,
         progress: true,
+        stop: Some(crate::interrupt::on_ctrl_c()?),
     };
     let summary = axode::reproduce::reproduce(&options)?;
     println!(
