@@ -1,6 +1,7 @@
 //! Rerun recordings of a run or a replay: the robot, the obstacles, the sensors, the true and
 //! localized contacts, the axodes (each sample's expected and sensed screw axis) and μ_k(t)
-//! against ε_k, on one timeline `sim_time` (s), everything in {W} = {B_1} in metres.
+//! against ε_k (and, in a task-space scene, the target and sensed tip paths: `task.rs`), on one
+//! timeline `sim_time` (s), everything in {W} = {B_1} in metres.
 //!
 //! The only module that imports `rerun`. [`RerunSink`] is a [`RunObserver`]: it never changes a
 //! run, and it writes to a [`::rerun::RecordingStream`] it is given ([`open`] builds one from
