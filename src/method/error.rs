@@ -28,22 +28,25 @@ pub enum MethodError {
     Invalid { method: String, message: String },
 }
 
-impl MethodError {
-    /// `method` has free-motion scales for the robots in `calibrated` only, and `robot` is not
-    /// one of them: what to run to calibrate it (`examples/<example>.rs`).
-    pub(crate) fn uncalibrated<'a>(
-        method: &str,
-        robot: &str,
-        calibrated: impl Iterator<Item = &'a str>,
-        example: &str,
-    ) -> Self {
-        MethodError::Invalid {
+/// `method`'s free-motion calibration for `robot` in `table` (`robot_of` names each entry's
+/// robot); without one, an error naming the robots it has and what to run to calibrate
+/// another (`examples/<example>.rs`).
+pub(crate) fn calibration_for<'t, T>(
+    table: &'t [T],
+    robot_of: impl Fn(&T) -> &str,
+    method: &str,
+    robot: &str,
+    example: &str,
+) -> Result<&'t T, MethodError> {
+    table
+        .iter()
+        .find(|entry| robot_of(entry) == robot)
+        .ok_or_else(|| MethodError::Invalid {
             method: method.into(),
             message: format!(
                 "no free-motion calibration for robot {robot:?} (calibrated: {}); run \
                  examples/{example}.rs",
-                calibrated.collect::<Vec<_>>().join(", ")
+                table.iter().map(&robot_of).collect::<Vec<_>>().join(", ")
             ),
-        }
-    }
+        })
 }

@@ -20,6 +20,7 @@
 
 use std::collections::VecDeque;
 
+use super::error::calibration_for;
 use super::force_filter::ForceDerivative;
 use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
@@ -194,17 +195,13 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     let robot = ctx.robot;
     let calibrated = params.bool("calibrated").unwrap_or(true);
     let per_segment: &[f64] = if calibrated {
-        let scales = CALIBRATION
-            .iter()
-            .find(|s| s.robot == robot.name)
-            .ok_or_else(|| {
-                MethodError::uncalibrated(
-                    KASTNER.name,
-                    &robot.name,
-                    CALIBRATION.iter().map(|s| s.robot),
-                    "calibrate_kastner",
-                )
-            })?;
+        let scales = calibration_for(
+            CALIBRATION,
+            |s| s.robot,
+            KASTNER.name,
+            &robot.name,
+            "calibrate_kastner",
+        )?;
         match criterion {
             Criterion::Force => scales.force_n,
             Criterion::Derivative => scales.derivative_n_s,

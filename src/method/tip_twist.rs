@@ -18,6 +18,7 @@
 
 use std::collections::VecDeque;
 
+use super::error::calibration_for;
 use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
 use crate::estimate::{relative_pose, EstimatorConfig, FitMode, TwistEstimator};
@@ -185,17 +186,13 @@ fn scoring(robot: &Robot, params: &Params) -> Result<Scoring, MethodError> {
             used,
         });
     }
-    let c = CALIBRATION
-        .iter()
-        .find(|s| s.robot == robot.name)
-        .ok_or_else(|| {
-            MethodError::uncalibrated(
-                TIP_TWIST.name,
-                &robot.name,
-                CALIBRATION.iter().map(|s| s.robot),
-                "calibrate_tip_twist",
-            )
-        })?;
+    let c = calibration_for(
+        CALIBRATION,
+        |s| s.robot,
+        TIP_TWIST.name,
+        &robot.name,
+        "calibrate_tip_twist",
+    )?;
     Ok(Scoring {
         noise: [c.noise_m_s, c.noise_rad_s],
         slope: [c.slope_linear, c.slope_angular],

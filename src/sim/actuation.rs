@@ -16,9 +16,9 @@ pub struct ActuatorPath {
     pub index: usize,
     pub drive: Drive,
     /// Hole position in the disk frame: radius and angle (the same in every disk it passes),
-    /// fixed when the path is built (`hole_local` reads them through `hole_xy_m`).
-    pub radius_m: f64,
-    pub angle_rad: f64,
+    /// fixed when the path is built; private, so that `hole_xy_m` cannot go stale.
+    radius_m: f64,
+    angle_rad: f64,
     /// Global disks it passes, from the first one it leaves (top face) to the end disk it is
     /// fixed to (bottom face).
     pub disks: Vec<usize>,
@@ -32,6 +32,16 @@ pub struct ActuatorPath {
 }
 
 impl ActuatorPath {
+    /// The hole's radius from the disk centre, m.
+    pub fn radius_m(&self) -> f64 {
+        self.radius_m
+    }
+
+    /// The hole's angle in the disk frame, rad.
+    pub fn angle_rad(&self) -> f64 {
+        self.angle_rad
+    }
+
     /// The hole's position in disk g's frame, on its top (`true`) or bottom face.
     pub fn hole_local(&self, layout: &Layout, g: usize, top: bool) -> Vec3 {
         let half = 0.5 * layout.height_m[g];

@@ -107,7 +107,7 @@ impl Simulator {
             .iter()
             .map(|p| {
                 let seg = &robot.segments[p.segment - 1];
-                seg.bending_stiffness_n_m2 / seg.length_m / (p.radius_m * p.radius_m)
+                seg.bending_stiffness_n_m2 / seg.length_m / (p.radius_m() * p.radius_m())
             })
             .collect();
         let friction = paths
