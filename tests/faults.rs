@@ -152,6 +152,39 @@ fn pose_residual_re_registers_a_jumped_sensor_and_detects_nothing() {
     }
 }
 
+/// DESectBot's tip sensor reseated mid-motion at 25 Hz: within the motion check's reach (16 mm
+/// of acceleration at that rate), so it is the command check that sees it (the sensor moved
+/// 5 mm more than the commanded model's tip in one sample); masked, trusted again with its new
+/// offset, and `tip-twist` (which took it for a contact before the check) detects nothing.
+#[test]
+fn a_jump_at_25_hz_is_off_the_commanded_motion_and_no_contact() {
+    let methods = [MethodConfig::parse("tip-twist").unwrap()];
+    for (start_s, seed) in [(1.0, 3), (1.5, 4), (2.0, 5)] {
+        let mut s = scene("desectbot-free");
+        s.sensors.faults = vec![FaultSpec {
+            sensor: Some(2),
+            start_s: Some(start_s),
+            ..FaultSpec::drawn(FaultKind::Jump)
+        }];
+        let trial = run_methods(&s, &methods, 0, seed, &mut NoObserver).unwrap();
+        let doc = &trial.methods[0].results;
+        assert_eq!(
+            doc.sensor_faults.len(),
+            1,
+            "{start_s}: {:?}",
+            doc.sensor_faults
+        );
+        let f = &doc.sensor_faults[0];
+        assert!(f.cause.contains("off the commanded motion"), "{}", f.cause);
+        assert!((f.since_s - start_s).abs() <= 0.04 + 1e-9, "{}", f.since_s);
+        assert!(f.resumed_s.is_some(), "{start_s}: trusted again");
+        assert!(
+            doc.segments.iter().all(|seg| !seg.detected),
+            "{start_s}: a jump detected as a contact"
+        );
+    }
+}
+
 /// A base that moves as commanded is no fault: DESectBot inserted 20 mm and rolled 90° with
 /// its base sensor mounted keeps every sensor watched (the guard once kept the first sample's
 /// commanded base and called the motion a distorted field).

@@ -9,6 +9,10 @@
 //!   from its last two accepted poses by more than an acceleration bound allows (a contact
 //!   *stops* a disk: tens of mm/s lost over tens of ms, ≲ 2 m/s²), nor turn faster than a
 //!   rate bound, beyond the tracker's jitter;
+//! - **command**: a contact holds a disk back and does not push it on, so within one sample a
+//!   sensor cannot move (or bend) more relative to the commanded model's move than that move
+//!   itself, plus a dynamic allowance and the jitter ([`breaks_command`]). At a low rate (25 Hz)
+//!   the acceleration bound spans centimetres; this one still sees a reseated sensor;
 //! - **rigid**: the two sensors of one segment sit on one inextensible backbone, so the end
 //!   disk's position in the base disk's frame follows from its orientation (the arc of eqs
 //!   4–5 through the sensed ψ, [`psi_from_end_disk`]); a contact bends the segment away from
@@ -30,7 +34,7 @@
 //! read relative motion over windows shorter than the masked stretch, so an offset that stays
 //! is a change of the static distortion to them.
 
-use crate::kinematics::{psi_from_end_disk, ConstrainedSegment};
+use crate::kinematics::{end_disks_in_world, psi_from_end_disk, ConstrainedSegment};
 use crate::math::{Iso3, Vec3};
 use crate::robot::Robot;
 use crate::sample::Sample;
@@ -172,6 +176,8 @@ struct Track {
     fault: Option<usize>,
     recovering: Vec<(f64, Iso3)>,
     steady_since_s: Option<f64>,
+    /// Its last pose the command check compares with: (t, measured, the commanded model's).
+    last_commanded: Option<(f64, Iso3, Iso3)>,
 }
 
 /// What the guard keeps of one consistency check (a segment's rigid distance, or the base's
@@ -269,11 +275,15 @@ impl SensorGuard {
             return changes;
         }
         self.last_t_s = Some(t);
+        let ends =
+            (psi.len() == self.robot.n_segments()).then(|| end_disks_in_world(&self.robot, psi));
+        let base_pose = base.pose();
         for id in 0..self.tracks.len().min(out.sensors.len()) {
             if !self.mounted[id] {
                 continue;
             }
-            out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], &mut changes);
+            let model = self.model_sensor_pose(id, &base_pose, ends.as_deref());
+            out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], model, &mut changes);
         }
         for idx in 0..self.rigid.len() {
             self.check_consistency(idx, out, &mut changes);
@@ -353,11 +363,23 @@ impl SensorGuard {
         changes.push((i, false));
     }
 
+    /// Where the constant-curvature model puts sensor `id` for the commanded ψ and base
+    /// (`ends`: the end disks in the base's frame), if it has a disk there.
+    fn model_sensor_pose(&self, id: usize, base: &Iso3, ends: Option<&[Iso3]>) -> Option<Iso3> {
+        let offset = self.robot.sensor(id)?.offset;
+        let disk = match id {
+            0 => Iso3::identity(),
+            k => *ends?.get(k - 1)?,
+        };
+        Some(base * disk * offset)
+    }
+
     fn check_sensor(
         &mut self,
         id: usize,
         t: f64,
         measured: Option<Iso3>,
+        model: Option<Iso3>,
         changes: &mut Vec<(usize, bool)>,
     ) -> Option<Iso3> {
         let c = self.config;
@@ -382,9 +404,16 @@ impl SensorGuard {
             }
             return None;
         }
+        // The disk's axis in the sensor's frame.
+        let axis = self
+            .robot
+            .sensor(id)
+            .map_or(Vec3::z(), |m| m.offset.rotation.inverse() * Vec3::z());
         let track = &mut self.tracks[id];
+        let off_command = breaks_command(&c, track.last_commanded, t, &pose, model, &axis);
+        track.last_commanded = model.map(|m| (t, pose, m));
         let Some(i) = track.fault else {
-            return match breaks_motion(&c, &track.accepted, t, &pose) {
+            return match breaks_motion(&c, &track.accepted, t, &pose).or(off_command) {
                 None => {
                     push2(&mut track.accepted, (t, pose));
                     Some(pose)
@@ -399,7 +428,8 @@ impl SensorGuard {
             };
         };
         // Trusted again after a steady stretch.
-        let steady = breaks_motion(&c, &track.recovering, t, &pose).is_none();
+        let steady =
+            breaks_motion(&c, &track.recovering, t, &pose).is_none() && off_command.is_none();
         push2(&mut track.recovering, (t, pose));
         if !steady || track.recovering.len() < 2 {
             track.steady_since_s = None;
@@ -674,6 +704,79 @@ fn breaks_motion(c: &GuardConfig, track: &[(f64, Iso3)], t: f64, pose: &Iso3) ->
     })
 }
 
+/// Norm bound on a 3-vector of independent normals of unit variance: exceeded with
+/// probability ~6e-8 (the χ distribution with 3 degrees of freedom).
+const K_NORM: f64 = 6.0;
+
+/// How far a disk may move beyond its commanded move within one sample (springing back from
+/// an impact, a lagging disk catching up), m: twice the largest excess in fault-free runs of
+/// the catalogue (seeds 101..103 at 0.5, 1 and 2×: 0.48 mm, bajo2012's disks rebounding from
+/// their obstacles at 80 Hz; DESectBot's closed loops 0.19 mm at 25 Hz), outside
+/// `kastner-wall-x`'s slip at 2×, which the motion check already reports.
+const A_DYN_M: f64 = 1.0e-3;
+
+/// How far a disk may bend beyond its commanded bend within one sample, rad: twice the largest
+/// excess in the same runs (4.5°, `desectbot-square`'s tip at 2×, which turns faster than
+/// its command while the closed loop corrects it), so it stops only a sensor turned in its
+/// holder; a reseated sensor's jump is told by its position.
+const B_DYN_RAD: f64 = 9.0 * std::f64::consts::PI / 180.0;
+
+/// Why `pose` at `t` cannot follow the last one compared with the command (`last`: its time,
+/// pose, and the model's pose then) when the model puts the sensor at `model` now, if it
+/// cannot: a contact holds a disk back, so over one sample the sensor's move relative to the
+/// model's (each in its own body frame, which the tracker's registration does not change) is
+/// at most the model's move, plus what dynamics add and the jitter of two poses.
+fn breaks_command(
+    c: &GuardConfig,
+    last: Option<(f64, Iso3, Iso3)>,
+    t: f64,
+    pose: &Iso3,
+    model: Option<Iso3>,
+    axis: &Vec3,
+) -> Option<String> {
+    let (t_last, last_pose, last_model) = last?;
+    let model = model?;
+    let dt = t - t_last;
+    // Over a longer gap the lag between command and disk can change by more than the bound
+    // (and a gap that long is a fault of its own).
+    if dt > c.dropout_fault_s + 1e-9 || dt <= 0.0 {
+        return None;
+    }
+    let moved = last_pose.inverse() * pose;
+    let commanded = last_model.inverse() * model;
+    let off = commanded.inverse() * moved;
+    let off_m = off.translation.vector.norm();
+    let cmd_m = commanded.translation.vector.norm();
+    // Bending only: the model's frames carry a torsion convention about the disk's axis that a
+    // real disk need not follow (see tip-twist), and the backbone is softest in torsion.
+    let bend = |r: &crate::math::Quat| {
+        let w = r.scaled_axis();
+        (w - axis * axis.dot(&w)).norm()
+    };
+    let off_rad = bend(&off.rotation);
+    let cmd_rad = bend(&commanded.rotation);
+    let jit_m = K_NORM * 2f64.sqrt() * c.jitter_position_m;
+    let jit_rad = K_NORM * 2f64.sqrt() * c.jitter_rotation_rad;
+    let bound_m = cmd_m + A_DYN_M + jit_m;
+    let bound_rad = cmd_rad + B_DYN_RAD + jit_rad;
+    if off_m > bound_m {
+        return Some(format!(
+            "moved {:.2} mm off the commanded motion in {:.1} ms (bound {:.2} mm)",
+            off_m * 1e3,
+            dt * 1e3,
+            bound_m * 1e3
+        ));
+    }
+    (off_rad > bound_rad).then(|| {
+        format!(
+            "turned {:.2}° off the commanded motion in {:.1} ms (bound {:.2}°)",
+            off_rad.to_degrees(),
+            dt * 1e3,
+            bound_rad.to_degrees()
+        )
+    })
+}
+
 /// Keeps the last two.
 fn push2(track: &mut Vec<(f64, Iso3)>, item: (f64, Iso3)) {
     if track.len() == 2 {
@@ -697,10 +800,14 @@ mod tests {
 
     /// The robot bending smoothly at 10°/s per segment, its sensors where the arcs put them.
     fn sample(robot: &Robot, i: usize) -> Sample {
-        let t_s = i as f64 * DT_S;
+        sample_bending(robot, i as f64 * DT_S, 10.0)
+    }
+
+    /// The robot at `t_s` bending at `deg_s` per segment, its sensors where the arcs put them.
+    fn sample_bending(robot: &Robot, t_s: f64, deg_s: f64) -> Sample {
         let psi: Vec<Psi> = (0..robot.n_segments())
             .map(|k| Psi {
-                theta_l: THETA_0 - (10.0 * t_s).to_radians(),
+                theta_l: THETA_0 - (deg_s * t_s).to_radians(),
                 delta: 0.3 * k as f64,
             })
             .collect();
@@ -796,6 +903,53 @@ mod tests {
             faults[0].cause
         );
         assert!(faults[0].resumed_s.is_some());
+    }
+
+    /// At 25 Hz (DESectBot's Aurora) a reseated sensor's 5 mm is inside what the motion check
+    /// allows for an impact (its acceleration's reach alone is 16 mm), but not inside what the
+    /// command allows: the disk moved 5 mm more than commanded within one sample. A robot that
+    /// stops short of its command (held back, as by a contact) is no fault.
+    #[test]
+    fn a_jump_at_25_hz_is_off_the_commanded_motion_and_falling_behind_is_not() {
+        let robot = robot();
+        let dt_s = 1.0 / 25.0;
+        let c = GuardConfig::for_tracker(&TrackerPreset::aurora());
+        assert!(position_bound(&c, dt_s, dt_s) > 5e-3);
+        let guarded = |change: &dyn Fn(usize, &mut Sample)| {
+            let mut guard = SensorGuard::new(&robot, c);
+            for i in 0..150 {
+                let mut s = sample_bending(&robot, i as f64 * dt_s, 10.0);
+                change(i, &mut s);
+                guard.check(&s);
+            }
+            guard.faults().to_vec()
+        };
+        assert!(guarded(&|_, _| {}).is_empty());
+        let jumped = guarded(&|i, s| {
+            if i >= 60 {
+                let p = s.sensors[3].as_mut().unwrap();
+                p.translation.vector += Vec3::new(3.0, -4.0, 0.0) * 1e-3;
+            }
+        });
+        assert_eq!(jumped.len(), 1, "{jumped:?}");
+        assert_eq!(jumped[0].since_s, 60.0 * dt_s);
+        assert!(
+            jumped[0].cause.contains("off the commanded motion"),
+            "{}",
+            jumped[0].cause
+        );
+        assert!(
+            jumped[0].resumed_s.is_some(),
+            "its offset stays: trusted again"
+        );
+        // Every sensor stops where it was at sample 60 while the command goes on.
+        let stopped = guarded(&|i, s| {
+            if i >= 60 {
+                let held = sample_bending(&robot, 60.0 * dt_s, 10.0);
+                s.sensors = held.sensors;
+            }
+        });
+        assert!(stopped.is_empty(), "{stopped:?}");
     }
 
     #[test]
