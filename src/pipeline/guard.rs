@@ -34,10 +34,10 @@
 //! read relative motion over windows shorter than the masked stretch, so an offset that stays
 //! is a change of the static distortion to them.
 
-use crate::kinematics::{end_disks_in_world, psi_from_end_disk, ConstrainedSegment};
-use crate::math::{Iso3, Vec3};
+use crate::kinematics::{psi_from_end_disk, ConstrainedSegment};
+use crate::math::{so3_log, Iso3, Mat3, Vec3};
 use crate::robot::Robot;
-use crate::sample::Sample;
+use crate::sample::{BaseJoints, Psi, Sample};
 use crate::sensors::TrackerPreset;
 
 use super::SegmentSensors;
@@ -176,8 +176,8 @@ struct Track {
     fault: Option<usize>,
     recovering: Vec<(f64, Iso3)>,
     steady_since_s: Option<f64>,
-    /// Its last pose the command check compares with: (t, measured, the commanded model's).
-    last_commanded: Option<(f64, Iso3, Iso3)>,
+    /// Its last pose the command check compares with, and the command then.
+    last_commanded: Option<Commanded>,
 }
 
 /// What the guard keeps of one consistency check (a segment's rigid distance, or the base's
@@ -209,6 +209,10 @@ pub struct SensorGuard {
     indicator: Indicator,
     faults: Vec<SensorFault>,
     last_t_s: Option<f64>,
+    /// Each segment's free arc, and each sensor slot's mounting offset and its disk's axis in
+    /// the sensor's frame.
+    arcs: Vec<Option<ConstrainedSegment>>,
+    mounts: Vec<Option<(Frame, Vec3)>>,
 }
 
 impl SensorGuard {
@@ -228,6 +232,19 @@ impl SensorGuard {
             indicator: Indicator::default(),
             faults: Vec::new(),
             last_t_s: None,
+            arcs: robot
+                .segments
+                .iter()
+                .map(|seg| ConstrainedSegment::free(seg.length_m).ok())
+                .collect(),
+            mounts: (0..slots)
+                .map(|id| {
+                    robot.sensor(id).map(|m| {
+                        let axis = m.offset.rotation.inverse() * Vec3::z();
+                        (Frame::of(&m.offset), axis)
+                    })
+                })
+                .collect(),
         }
     }
 
@@ -275,15 +292,12 @@ impl SensorGuard {
             return changes;
         }
         self.last_t_s = Some(t);
-        let ends =
-            (psi.len() == self.robot.n_segments()).then(|| end_disks_in_world(&self.robot, psi));
-        let base_pose = base.pose();
         for id in 0..self.tracks.len().min(out.sensors.len()) {
             if !self.mounted[id] {
                 continue;
             }
-            let model = self.model_sensor_pose(id, &base_pose, ends.as_deref());
-            out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], model, &mut changes);
+            let command = (psi.as_slice(), base);
+            out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], command, &mut changes);
         }
         for idx in 0..self.rigid.len() {
             self.check_consistency(idx, out, &mut changes);
@@ -363,15 +377,90 @@ impl SensorGuard {
         changes.push((i, false));
     }
 
-    /// Where the constant-curvature model puts sensor `id` for the commanded ψ and base
-    /// (`ends`: the end disks in the base's frame), if it has a disk there.
-    fn model_sensor_pose(&self, id: usize, base: &Iso3, ends: Option<&[Iso3]>) -> Option<Iso3> {
-        let offset = self.robot.sensor(id)?.offset;
-        let disk = match id {
-            0 => Iso3::identity(),
-            k => *ends?.get(k - 1)?,
-        };
-        Some(base * disk * offset)
+    /// Where the constant-curvature model puts sensor `id` for the commanded ψ and base, if
+    /// ψ is one per segment and the sensor sits on a disk.
+    fn model_sensor_pose(&self, id: usize, psi: &[Psi], base: &BaseJoints) -> Option<Frame> {
+        if psi.len() != self.arcs.len() {
+            return None;
+        }
+        let (offset, _) = self.mounts.get(id)?.as_ref()?;
+        let mut pose = Frame::of(&base.pose());
+        for (arc, &p) in self.arcs.iter().zip(psi).take(id) {
+            let end = arc.as_ref()?.end_disk(p);
+            pose = pose.then(&Frame {
+                r: end.r_g_in_b,
+                p: end.p_g_in_b,
+            });
+        }
+        Some(pose.then(offset))
+    }
+
+    /// Why `pose` at `t` cannot follow sensor `id`'s last pose under the command that moved
+    /// the model between them, if it cannot: a contact holds a disk back, so over one sample
+    /// the sensor's move relative to the model's (each in its own body frame, which the
+    /// tracker's registration does not change) is at most the model's move, plus what
+    /// dynamics add and the jitter of two poses.
+    fn breaks_command(
+        &self,
+        id: usize,
+        t: f64,
+        pose: &Iso3,
+        (psi, base): (&[Psi], &BaseJoints),
+    ) -> Option<String> {
+        let c = &self.config;
+        let last = self.tracks[id].last_commanded.as_ref()?;
+        let dt = t - last.t_s;
+        // Over a longer gap the lag between command and disk can change by more than the
+        // bound (and a gap that long is a fault of its own).
+        if dt > c.dropout_fault_s + 1e-9 || dt <= 0.0 {
+            return None;
+        }
+        let moved = last.pose.inverse() * pose;
+        let jit_m = K_NORM * 2f64.sqrt() * c.jitter_position_m;
+        let jit_rad = K_NORM * 2f64.sqrt() * c.jitter_rotation_rad;
+        // |off| ≤ |moved| + |commanded| for either part, so a sensor that moved less than the
+        // allowances cannot break the bound, whatever the model did: the model is worked out
+        // only for the few samples that could.
+        if moved.translation.vector.norm() <= A_DYN_M + jit_m
+            && moved.rotation.angle() <= B_DYN_RAD + jit_rad
+        {
+            return None;
+        }
+        let then = self.model_sensor_pose(id, &last.psi, &last.base)?;
+        let commanded = then.to(&self.model_sensor_pose(id, psi, base)?);
+        let off = commanded.to(&Frame::of(&moved));
+        let off_m = off.p.norm();
+        let cmd_m = commanded.p.norm();
+        let bound_m = cmd_m + A_DYN_M + jit_m;
+        if off_m > bound_m {
+            return Some(format!(
+                "moved {:.2} mm off the commanded motion in {:.1} ms (bound {:.2} mm)",
+                off_m * 1e3,
+                dt * 1e3,
+                bound_m * 1e3
+            ));
+        }
+        // Bending only: the model's frames carry a torsion convention about the disk's axis
+        // that a real disk need not follow (see tip-twist), and the backbone is softest in
+        // torsion. (sin θ·n from the skew part: within 1.2 % of θ·n up to 15°, never over it.)
+        let axis = self.mounts[id].map_or(Vec3::z(), |(_, axis)| axis);
+        let r = off.r;
+        let w = 0.5
+            * Vec3::new(
+                r[(2, 1)] - r[(1, 2)],
+                r[(0, 2)] - r[(2, 0)],
+                r[(1, 0)] - r[(0, 1)],
+            );
+        let off_rad = (w - axis * axis.dot(&w)).norm();
+        let bound_rad = so3_log(&commanded.r).norm() + B_DYN_RAD + jit_rad;
+        (off_rad > bound_rad).then(|| {
+            format!(
+                "turned {:.2}° off the commanded motion in {:.1} ms (bound {:.2}°)",
+                off_rad.to_degrees(),
+                dt * 1e3,
+                bound_rad.to_degrees()
+            )
+        })
     }
 
     fn check_sensor(
@@ -379,7 +468,7 @@ impl SensorGuard {
         id: usize,
         t: f64,
         measured: Option<Iso3>,
-        model: Option<Iso3>,
+        command: (&[Psi], &BaseJoints),
         changes: &mut Vec<(usize, bool)>,
     ) -> Option<Iso3> {
         let c = self.config;
@@ -404,14 +493,26 @@ impl SensorGuard {
             }
             return None;
         }
-        // The disk's axis in the sensor's frame.
-        let axis = self
-            .robot
-            .sensor(id)
-            .map_or(Vec3::z(), |m| m.offset.rotation.inverse() * Vec3::z());
+        let off_command = self.breaks_command(id, t, &pose, command);
         let track = &mut self.tracks[id];
-        let off_command = breaks_command(&c, track.last_commanded, t, &pose, model, &axis);
-        track.last_commanded = model.map(|m| (t, pose, m));
+        let (psi, base) = command;
+        match &mut track.last_commanded {
+            Some(last) => {
+                last.t_s = t;
+                last.pose = pose;
+                last.psi.clear();
+                last.psi.extend_from_slice(psi);
+                last.base = *base;
+            }
+            None => {
+                track.last_commanded = Some(Commanded {
+                    t_s: t,
+                    pose,
+                    psi: psi.to_vec(),
+                    base: *base,
+                })
+            }
+        }
         let Some(i) = track.fault else {
             return match breaks_motion(&c, &track.accepted, t, &pose).or(off_command) {
                 None => {
@@ -721,60 +822,48 @@ const A_DYN_M: f64 = 1.0e-3;
 /// holder; a reseated sensor's jump is told by its position.
 const B_DYN_RAD: f64 = 9.0 * std::f64::consts::PI / 180.0;
 
-/// Why `pose` at `t` cannot follow the last one compared with the command (`last`: its time,
-/// pose, and the model's pose then) when the model puts the sensor at `model` now, if it
-/// cannot: a contact holds a disk back, so over one sample the sensor's move relative to the
-/// model's (each in its own body frame, which the tracker's registration does not change) is
-/// at most the model's move, plus what dynamics add and the jitter of two poses.
-fn breaks_command(
-    c: &GuardConfig,
-    last: Option<(f64, Iso3, Iso3)>,
-    t: f64,
-    pose: &Iso3,
-    model: Option<Iso3>,
-    axis: &Vec3,
-) -> Option<String> {
-    let (t_last, last_pose, last_model) = last?;
-    let model = model?;
-    let dt = t - t_last;
-    // Over a longer gap the lag between command and disk can change by more than the bound
-    // (and a gap that long is a fault of its own).
-    if dt > c.dropout_fault_s + 1e-9 || dt <= 0.0 {
-        return None;
+/// A sensor's last pose the command check compares with, and the command at it.
+#[derive(Debug, Clone)]
+struct Commanded {
+    t_s: f64,
+    pose: Iso3,
+    psi: Vec<Psi>,
+    base: BaseJoints,
+}
+
+/// A rigid pose as a rotation matrix and a translation, as the constant-curvature model gives
+/// it: fitting each of its rotations to a quaternion (what an `Iso3` needs) cost the guard
+/// more than all its other checks together.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Frame {
+    r: Mat3,
+    p: Vec3,
+}
+
+impl Frame {
+    fn of(pose: &Iso3) -> Self {
+        Self {
+            r: pose.rotation.to_rotation_matrix().into_inner(),
+            p: pose.translation.vector,
+        }
     }
-    let moved = last_pose.inverse() * pose;
-    let commanded = last_model.inverse() * model;
-    let off = commanded.inverse() * moved;
-    let off_m = off.translation.vector.norm();
-    let cmd_m = commanded.translation.vector.norm();
-    // Bending only: the model's frames carry a torsion convention about the disk's axis that a
-    // real disk need not follow (see tip-twist), and the backbone is softest in torsion.
-    let bend = |r: &crate::math::Quat| {
-        let w = r.scaled_axis();
-        (w - axis * axis.dot(&w)).norm()
-    };
-    let off_rad = bend(&off.rotation);
-    let cmd_rad = bend(&commanded.rotation);
-    let jit_m = K_NORM * 2f64.sqrt() * c.jitter_position_m;
-    let jit_rad = K_NORM * 2f64.sqrt() * c.jitter_rotation_rad;
-    let bound_m = cmd_m + A_DYN_M + jit_m;
-    let bound_rad = cmd_rad + B_DYN_RAD + jit_rad;
-    if off_m > bound_m {
-        return Some(format!(
-            "moved {:.2} mm off the commanded motion in {:.1} ms (bound {:.2} mm)",
-            off_m * 1e3,
-            dt * 1e3,
-            bound_m * 1e3
-        ));
+
+    /// `self · other`.
+    fn then(&self, other: &Frame) -> Frame {
+        Frame {
+            r: self.r * other.r,
+            p: self.p + self.r * other.p,
+        }
     }
-    (off_rad > bound_rad).then(|| {
-        format!(
-            "turned {:.2}° off the commanded motion in {:.1} ms (bound {:.2}°)",
-            off_rad.to_degrees(),
-            dt * 1e3,
-            bound_rad.to_degrees()
-        )
-    })
+
+    /// `self⁻¹ · other`: `other` in this frame.
+    fn to(&self, other: &Frame) -> Frame {
+        let rt = self.r.transpose();
+        Frame {
+            r: rt * other.r,
+            p: rt * (other.p - self.p),
+        }
+    }
 }
 
 /// Keeps the last two.
@@ -950,6 +1039,13 @@ mod tests {
             }
         });
         assert!(stopped.is_empty(), "{stopped:?}");
+        // Fast enough that the model's every move is over the allowances (the check then
+        // works the model out): following it is still no fault.
+        let mut guard = SensorGuard::new(&robot, c);
+        for i in 0..50 {
+            guard.check(&sample_bending(&robot, i as f64 * dt_s, 60.0));
+        }
+        assert!(guard.faults().is_empty(), "{:?}", guard.faults());
     }
 
     #[test]
