@@ -43,6 +43,11 @@ pub enum GridKey {
     /// `fault`: a tracker fault of one class with everything else drawn (`"none"` keeps the
     /// scene's own faults; any other replaces them).
     Fault,
+    /// `fault_mm`: the position size of the point's sized faults (a jump's step, a metal
+    /// object's peak distortion), mm; applied after `fault`, and nothing to a point without one.
+    FaultMm,
+    /// `fault_deg`: their rotation size, degrees.
+    FaultDeg,
 }
 
 /// One value of a grid axis.
@@ -67,7 +72,7 @@ pub struct GridPoint(pub Vec<(GridKey, GridValue)>);
 
 impl GridKey {
     /// Every key, in the order columns are written.
-    pub const ALL: [GridKey; 14] = [
+    pub const ALL: [GridKey; 16] = [
         GridKey::HitSegment,
         GridKey::HitDisk,
         GridKey::HitAtS,
@@ -82,6 +87,8 @@ impl GridKey {
         GridKey::Controller,
         GridKey::TipPayloadG,
         GridKey::Fault,
+        GridKey::FaultMm,
+        GridKey::FaultDeg,
     ];
 
     /// The key as a spec writes it (`hit_disk`).
@@ -101,6 +108,8 @@ impl GridKey {
             GridKey::Controller => "controller",
             GridKey::TipPayloadG => "tip_payload_g",
             GridKey::Fault => "fault",
+            GridKey::FaultMm => "fault_mm",
+            GridKey::FaultDeg => "fault_deg",
         }
     }
 
@@ -123,7 +132,9 @@ impl GridKey {
             | GridKey::LoadCells
             | GridKey::LineFriction
             | GridKey::TipPayloadG
-            | GridKey::Fault => true,
+            | GridKey::Fault
+            | GridKey::FaultMm
+            | GridKey::FaultDeg => true,
             // A task-space trajectory has its own controller (damped least squares).
             GridKey::Controller => !matches!(scenario.trajectory, Trajectory::TaskSpace(_)),
             GridKey::Friction | GridKey::Compliance => !scenario.obstacles.is_empty(),
@@ -139,7 +150,9 @@ impl GridKey {
             | GridKey::JitterMm
             | GridKey::JitterDeg
             | GridKey::Friction
-            | GridKey::TipPayloadG => ValueKind::NonNegative,
+            | GridKey::TipPayloadG
+            | GridKey::FaultMm
+            | GridKey::FaultDeg => ValueKind::NonNegative,
             GridKey::Preset => ValueKind::Preset,
             GridKey::Compliance => ValueKind::Compliance,
             GridKey::LoadCells => ValueKind::LoadCells,
@@ -532,6 +545,21 @@ impl GridPoint {
                         s.sensors.faults = vec![FaultSpec::drawn(kind)];
                     }
                 }
+                GridKey::FaultMm | GridKey::FaultDeg => {
+                    let size = float(key, value).map_err(err)?;
+                    let sized = s
+                        .sensors
+                        .faults
+                        .iter_mut()
+                        .filter(|f| matches!(f.kind, FaultKind::Jump | FaultKind::Metal));
+                    for f in sized {
+                        if key == GridKey::FaultMm {
+                            f.magnitude_mm = Some(size);
+                        } else {
+                            f.magnitude_deg = Some(size);
+                        }
+                    }
+                }
                 GridKey::Controller => {
                     let GridValue::Text(name) = value else {
                         return Err(err(format!("must be {}", key.kind().expected())));
@@ -849,7 +877,9 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
                 "line_friction",
                 "controller",
                 "tip_payload_g",
-                "fault"
+                "fault",
+                "fault_mm",
+                "fault_deg"
             ]
         );
         for k in GridKey::ALL {
@@ -1032,6 +1062,30 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
         );
     }
 
+    /// `fault_mm` and `fault_deg` size the faults `fault` drew (applied after it, whatever the
+    /// order written), only the sized classes, and nothing where there is none.
+    #[test]
+    fn fault_sizes_apply_to_the_points_jump_and_metal_faults() {
+        let base = scene("free-motion");
+        let s = point(&["fault_mm=2", "fault=jump", "fault_deg=1.2"])
+            .apply(&base)
+            .unwrap();
+        assert_eq!(
+            s.sensors.faults,
+            [FaultSpec {
+                magnitude_mm: Some(2.0),
+                magnitude_deg: Some(1.2),
+                ..FaultSpec::drawn(FaultKind::Jump)
+            }]
+        );
+        let nan = point(&["fault=nan", "fault_mm=2"]).apply(&base).unwrap();
+        assert_eq!(nan.sensors.faults, [FaultSpec::drawn(FaultKind::Nan)]);
+        let none = point(&["fault_mm=2"]).apply(&base).unwrap();
+        assert_eq!(none.sensors.faults, base.sensors.faults);
+        let items = ["fault_mm=-1".to_string()];
+        assert!(GridPoint::parse_assignments(&items).is_err());
+    }
+
     #[test]
     fn a_scenes_own_overrides_stay_on_top_of_a_new_preset() {
         let mut s = scene("single-seg1");
@@ -1179,6 +1233,8 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
             "controller= tiered",
             "tip_payload_g=20",
             "fault= jump ",
+            "fault_mm=2",
+            "fault_deg=1.5",
         ];
         let p = point(&items);
         // In GridKey::ALL order, the preset in its canonical spelling.
@@ -1203,7 +1259,9 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
                 "0.15",
                 "tiered",
                 "20",
-                "jump"
+                "jump",
+                "2",
+                "1.5"
             ]
         );
         let again: Vec<String> = GridKey::ALL

@@ -674,6 +674,8 @@ methods = [
   { name = "paper", epsilon_mm = [4, 6.5, 8.0], q_s = 0.5, gate = true, mode = "x" },
 ]
 [grid]
+fault_deg = [1]
+fault_mm = [2, 5]
 fault = ["none", " jump"]
 tip_payload_g = [0, 20]
 controller = ["open-loop", "tiered"]
