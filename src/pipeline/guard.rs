@@ -11,8 +11,9 @@
 //!   rate bound, beyond the tracker's jitter;
 //! - **command**: a contact holds a disk back and does not push it on, so within one sample a
 //!   sensor cannot move (or bend) more relative to the commanded model's move than that move
-//!   itself, plus a dynamic allowance and the jitter ([`breaks_command`]). At a low rate (25 Hz)
-//!   the acceleration bound spans centimetres; this one still sees a reseated sensor;
+//!   itself, plus a dynamic allowance and the jitter (`SensorGuard::breaks_command`). At a low
+//!   rate (25 Hz) the acceleration bound spans centimetres; this one still sees a reseated
+//!   sensor;
 //! - **rigid**: the two sensors of one segment sit on one inextensible backbone, so the end
 //!   disk's position in the base disk's frame follows from its orientation (the arc of eqs
 //!   4–5 through the sensed ψ, [`psi_from_end_disk`]); a contact bends the segment away from
