@@ -66,6 +66,17 @@ impl BaseJoints {
             &crate::math::rot_z(self.roll_rad),
         )
     }
+
+    /// `pose` (in {B_1}) carried into {W} by these joints, [`Self::pose`]` · pose`; `pose`
+    /// itself, bit for bit, on a fixed base (so a fixed base's placements and drawings are what
+    /// they always were).
+    pub fn carry(&self, pose: Iso3) -> Iso3 {
+        if *self == Self::default() {
+            pose
+        } else {
+            self.pose() * pose
+        }
+    }
 }
 
 /// The rates of the base joints, ḋ in m/s and φ̇ in rad/s.

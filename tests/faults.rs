@@ -176,7 +176,12 @@ fn a_jump_at_25_hz_is_off_the_commanded_motion_and_no_contact() {
         );
         let f = &doc.sensor_faults[0];
         assert!(f.cause.contains("off the commanded motion"), "{}", f.cause);
-        assert!((f.since_s - start_s).abs() <= 0.04 + 1e-9, "{}", f.since_s);
+        // Within one sample of DESectBot's 25 Hz tracker.
+        assert!(
+            (f.since_s - start_s).abs() <= 1.0 / 25.0 + 1e-9,
+            "{}",
+            f.since_s
+        );
         assert!(f.resumed_s.is_some(), "{start_s}: trusted again");
         assert!(
             doc.segments.iter().all(|seg| !seg.detected),

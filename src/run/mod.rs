@@ -19,6 +19,4 @@ pub use parallel::{par_map_progress, run_trials, run_trials_until, run_trials_wi
 pub use scenario::{
     run_methods, run_methods_until, run_scenario, run_scenario_observed, trial_seed, RunError,
 };
-pub use stream::{
-    median_period_s, run_stream, run_stream_observed, run_stream_until, StreamRun, StreamSource,
-};
+pub use stream::{run_stream, run_stream_observed, run_stream_until, StreamRun, StreamSource};

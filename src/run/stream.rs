@@ -3,7 +3,7 @@
 use super::methods::{build_pipelines, new_records};
 use crate::method::MethodConfig;
 use crate::observe::{NoObserver, RunObserver};
-use crate::pipeline::{Pipeline, PipelineConfig, PipelineError, PipelineEvent};
+use crate::pipeline::{Decimated, Pipeline, PipelineConfig, PipelineError, PipelineEvent};
 use crate::results::{Results, SourceInfo};
 use crate::robot::Robot;
 use crate::sample::Sample;
@@ -159,37 +159,26 @@ pub fn run_stream_until<S: Borrow<Sample>>(
     })
 }
 
-/// The median spacing of sample times (0 for fewer than two samples).
-pub fn median_period_s(samples: &[Sample]) -> f64 {
-    let times: Vec<f64> = samples.iter().map(|s| s.t_s).collect();
-    median_spacing_s(&times)
-}
-
 /// Spacings kept by [`SpacingMedian`] before it thins them: 13.6 min of samples at 80 Hz.
-const KEPT_SPACINGS: usize = 1 << 16;
+const KEPT_SPACINGS: usize = (1 << 16) - 1;
 
 /// The median spacing of increasing instants fed one at a time, in bounded memory: exactly
-/// [`median_spacing_s`] of all of them up to [`KEPT_SPACINGS`] spacings; past that the median of
-/// every `stride`-th spacing (the stride doubling each time the store fills), a systematic
+/// the median of all of them up to [`KEPT_SPACINGS`] spacings; past that the median of
+/// the spacings a [`Decimated`] series keeps (every `stride`-th and the newest), a systematic
 /// sample of at least half of [`KEPT_SPACINGS`] spacings spread over the whole run. A tracker's
 /// spacings are its period with jitter and the odd dropout, so the two medians differ by less
 /// than the jitter.
 #[derive(Debug, Clone)]
 pub struct SpacingMedian {
-    spacings: Vec<f64>,
+    spacings: Decimated<f64>,
     last_s: Option<f64>,
-    /// Spacings seen (kept or not).
-    seen: usize,
-    stride: usize,
 }
 
 impl Default for SpacingMedian {
     fn default() -> Self {
         Self {
-            spacings: Vec::new(),
+            spacings: Decimated::with_capacity(KEPT_SPACINGS),
             last_s: None,
-            seen: 0,
-            stride: 1,
         }
     }
 }
@@ -198,45 +187,33 @@ impl SpacingMedian {
     /// Takes the next instant, s.
     pub fn push(&mut self, t_s: f64) {
         if let Some(last) = self.last_s.replace(t_s) {
-            if self.seen % self.stride == 0 {
-                self.spacings.push(t_s - last);
-            }
-            self.seen += 1;
-            if self.spacings.len() >= KEPT_SPACINGS {
-                self.stride *= 2;
-                let mut i = 0;
-                self.spacings.retain(|_| {
-                    i += 1;
-                    i % 2 == 1
-                });
-            }
+            self.spacings.push(t_s - last, |_, _| {});
         }
     }
 
-    /// The median spacing so far (0 for fewer than two instants), as [`median_spacing_s`].
+    /// The median spacing so far (0 for fewer than two instants).
     pub fn median_s(&self) -> f64 {
-        let mut dt = self.spacings.clone();
-        if dt.is_empty() {
-            return 0.0;
-        }
-        dt.sort_by(f64::total_cmp);
-        dt[dt.len() / 2]
+        median_s(self.spacings.kept().to_vec())
     }
 }
 
-/// The median spacing of increasing instants (0 for fewer than two).
-pub fn median_spacing_s(times: &[f64]) -> f64 {
-    let mut dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    if dt.is_empty() {
+/// The upper median of `values` (0 for none).
+fn median_s(mut values: Vec<f64>) -> f64 {
+    if values.is_empty() {
         return 0.0;
     }
-    dt.sort_by(f64::total_cmp);
-    dt[dt.len() / 2]
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The median spacing of increasing instants (0 for fewer than two).
+    fn median_spacing_s(times: &[f64]) -> f64 {
+        median_s(times.windows(2).map(|w| w[1] - w[0]).collect())
+    }
 
     #[test]
     fn the_running_median_is_the_exact_one_until_it_thins_and_stays_bounded_after() {
@@ -255,8 +232,8 @@ mod tests {
                 );
             }
         }
-        assert!(m.spacings.len() < KEPT_SPACINGS);
-        assert!(m.stride > 1);
+        assert!(m.spacings.kept().len() <= KEPT_SPACINGS);
+        assert!(m.spacings.stride() > 1);
         assert!((m.median_s() - median_spacing_s(&times)).abs() < 1e-9);
     }
 }

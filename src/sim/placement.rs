@@ -39,17 +39,6 @@ impl FreePath for OnBase<'_> {
     }
 }
 
-/// `pose` (in {B_1}) in the world {W} for base joints `base`: T_1b^w·pose (seed 001's eq 6),
-/// and `pose` itself, bit for bit, for a base at d = 0, φ = 0 (a fixed base's placement is
-/// what it always was).
-fn on_base(base: &BaseJoints, pose: Iso3) -> Iso3 {
-    if *base == BaseJoints::default() {
-        pose
-    } else {
-        base.pose() * pose
-    }
-}
-
 /// Disk `disk` of `segment` in {W} on the free path at `t_s`.
 pub fn disk_on_path(
     robot: &Robot,
@@ -59,7 +48,7 @@ pub fn disk_on_path(
     t_s: f64,
 ) -> Iso3 {
     let (base, psi) = path.at(t_s);
-    on_base(&base, disk_in_world(robot, &psi, segment, disk))
+    base.carry(disk_in_world(robot, &psi, segment, disk))
 }
 
 /// The free model's pose of disk `disk` of `segment` at `at_s` along `path`, and its

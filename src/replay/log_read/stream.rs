@@ -28,10 +28,8 @@ pub struct LogStream<R: Read> {
     n: usize,
     record: csv::StringRecord,
     previous_t: Option<f64>,
-    sensors_present: Vec<usize>,
-    ignored_columns: Vec<String>,
-    dropouts: usize,
-    samples: usize,
+    /// What the log has held so far.
+    summary: LogSummary,
     done: bool,
 }
 
@@ -92,38 +90,40 @@ impl<R: Read> LogStream<R> {
         let (layout, ignored_columns) = layout(&header, header_line, source_name, n_segments)?;
         Ok(LogStream {
             rdr,
-            sensors_present: layout.sensors.iter().map(|(s, _)| *s).collect(),
+            summary: LogSummary {
+                samples: 0,
+                sensors_present: layout.sensors.iter().map(|(s, _)| *s).collect(),
+                ignored_columns,
+                dropouts: 0,
+            },
             header,
             layout,
             source_name: source_name.to_owned(),
             n: n_segments,
             record: csv::StringRecord::new(),
             previous_t: None,
-            ignored_columns,
-            dropouts: 0,
-            samples: 0,
             done: false,
         })
     }
 
     /// The sensors (0..=n) whose 7 columns are in the header, ascending.
     pub fn sensors_present(&self) -> &[usize] {
-        &self.sensors_present
+        &self.summary.sensors_present
     }
 
     /// Header names the reader does not use, in header order, each once (the CLI warns).
     pub fn ignored_columns(&self) -> &[String] {
-        &self.ignored_columns
+        &self.summary.ignored_columns
     }
 
     /// Sensor samples skipped so far: (row, present sensor) pairs left empty.
     pub fn dropouts(&self) -> usize {
-        self.dropouts
+        self.summary.dropouts
     }
 
     /// Samples yielded so far.
     pub fn samples(&self) -> usize {
-        self.samples
+        self.summary.samples
     }
 
     /// The next sample, `None` after the last (or after an error).
@@ -133,11 +133,11 @@ impl<R: Read> LogStream<R> {
         }
         let sample = self.read_row();
         match &sample {
-            Some(Ok(_)) => self.samples += 1,
+            Some(Ok(_)) => self.summary.samples += 1,
             Some(Err(_)) => self.done = true,
             None => {
                 self.done = true;
-                if self.samples == 0 {
+                if self.summary.samples == 0 {
                     return Some(Err(LogError::NoSamples {
                         source_name: self.source_name.clone(),
                     }));
@@ -152,12 +152,7 @@ impl<R: Read> LogStream<R> {
         while let Some(sample) = self.next_sample() {
             sample?;
         }
-        Ok(LogSummary {
-            samples: self.samples,
-            sensors_present: self.sensors_present,
-            ignored_columns: self.ignored_columns,
-            dropouts: self.dropouts,
-        })
+        Ok(self.summary)
     }
 
     fn read_row(&mut self) -> Option<Result<Sample, LogError>> {
@@ -196,7 +191,7 @@ impl<R: Read> LogStream<R> {
                 }));
             }
         }
-        Some(row.sample(t_s, &self.layout, self.n, &mut self.dropouts))
+        Some(row.sample(t_s, &self.layout, self.n, &mut self.summary.dropouts))
     }
 }
 

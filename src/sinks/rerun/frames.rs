@@ -56,12 +56,11 @@ pub fn world_from_tracker(robot: &Robot, sample: &Sample) -> Iso3 {
         .sensor(0)
         .and_then(|m| {
             let s = sample.sensors.first().copied().flatten()?;
-            let tracker_in_base = disk_pose_from_sensor(&s, &m.offset).inverse();
-            Some(if sample.base == BaseJoints::default() {
-                tracker_in_base
-            } else {
-                sample.base.pose() * tracker_in_base
-            })
+            Some(
+                sample
+                    .base
+                    .carry(disk_pose_from_sensor(&s, &m.offset).inverse()),
+            )
         })
         .unwrap_or_else(Iso3::identity)
 }
