@@ -3,8 +3,9 @@
 //! uncalibrated, and prints each segment's largest value of each criterion with the gate open.
 //!
 //! `cargo run --release --no-default-features --example calibrate_kastner -- [SCENE]
-//! [FIRST_SEED LAST_SEED]` (defaults: free-motion 101 130; speeds 0.5, 1, 2). The seeds must be
-//! ones no reported figure uses.
+//! [FIRST_SEED LAST_SEED [LINES]]` (defaults: free-motion 101 130 off; speeds 0.5, 1, 2). The
+//! seeds must be ones no reported figure uses. LINES `robot` turns the scene's line friction on
+//! and gives the method's model the same (`line_friction = robot`, `CALIBRATION_LINE_FRICTION`).
 
 use axode::method::MethodConfig;
 use axode::run::run_trials_with;
@@ -19,20 +20,28 @@ fn main() -> anyhow::Result<()> {
     let scene = args.first().map_or("free-motion", String::as_str);
     let first: u64 = args.get(1).map_or(Ok(101), |s| s.parse())?;
     let last: u64 = args.get(2).map_or(Ok(130), |s| s.parse())?;
+    let lines = args.get(3).map_or("off", String::as_str);
+    anyhow::ensure!(
+        matches!(lines, "off" | "robot"),
+        "LINES must be off or robot, not {lines:?}"
+    );
     let base = Catalogue::Embedded.load(scene)?;
     let methods = CRITERIA
         .iter()
         .map(|c| {
             MethodConfig::parse(&format!(
-                "kastner:criterion={c},calibrated=false,level=1e12"
+                "kastner:criterion={c},calibrated=false,level=1e12,line_friction={lines}"
             ))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let n = base.robot.n_segments();
     let mut max = vec![vec![0.0f64; n]; CRITERIA.len()];
     for speed in SPEEDS {
-        let point = GridPoint::parse_assignments(&[format!("speed={speed}")])
-            .map_err(anyhow::Error::msg)?;
+        let point = GridPoint::parse_assignments(&[
+            format!("speed={speed}"),
+            format!("line_friction={lines}"),
+        ])
+        .map_err(anyhow::Error::msg)?;
         let mut scenario = point.apply(&base)?;
         // Free motion by definition: whatever the scene's obstacles, none here.
         scenario.obstacles.clear();
@@ -54,7 +63,8 @@ fn main() -> anyhow::Result<()> {
         }
     }
     println!(
-        "# {scene}, seeds {first}..{last}, speeds {}, load cells {}: examples/calibrate_kastner.rs",
+        "# {scene}, seeds {first}..{last}, speeds {}, lines {lines}, load cells {}: \
+         examples/calibrate_kastner.rs",
         SPEEDS.join("/"),
         base.sensors
             .load_cells

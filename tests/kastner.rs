@@ -118,6 +118,31 @@ fn kastner_and_fused_detect_a_rod_on_segment_1_and_not_free_motion() {
     }
 }
 
+/// Lines that rub (the robot file's μ = 0.15): the ideal-line model takes the capstan loss for a
+/// contact and alarms in free motion; the capstan model of the lines does not, and still finds
+/// the rod on segment 1 quickly.
+#[test]
+fn the_capstan_model_keeps_rubbing_lines_from_alarming() {
+    let rubbing = GridPoint::parse_assignments(&["line_friction=robot".into()]).unwrap();
+    let free = rubbing
+        .apply(&Catalogue::Embedded.load("free-motion").unwrap())
+        .unwrap();
+    let rod = rubbing
+        .apply(&Catalogue::Embedded.load("single-seg1").unwrap())
+        .unwrap();
+    let methods = [method("kastner"), method("kastner:line_friction=robot")];
+    let t = run_methods(&free, &methods, 0, 1, &mut NoObserver).unwrap();
+    let alarms = |m: usize| t.methods[m].results.segments.iter().any(|s| s.detected);
+    assert!(
+        alarms(0),
+        "the ideal-line model should alarm on rubbing lines"
+    );
+    assert!(!alarms(1), "the capstan model alarmed in free motion");
+    let t = run_methods(&rod, &methods[1..], 0, 1, &mut NoObserver).unwrap();
+    let seg1 = t.methods[0].latency_s.iter().find(|l| l.segment == 1);
+    assert!(seg1.is_some_and(|l| l.latency_s < 0.5), "{seg1:?}");
+}
+
 #[test]
 fn without_load_cells_kastner_says_what_it_needs() {
     let scene = Catalogue::Embedded.load("free-motion").unwrap();

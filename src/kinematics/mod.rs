@@ -5,6 +5,7 @@
 //! manipulator with its base joints (seed 001's insertion and roll).
 
 mod arc;
+mod capstan;
 mod constrained;
 mod inverse;
 mod joint_space;
@@ -15,6 +16,7 @@ mod preroll;
 mod statics;
 
 pub use arc::{disk_in_base, disk_in_world, end_disk_in_base, end_disks_in_world};
+pub use capstan::CapstanLines;
 pub use constrained::{
     expected_isa, ConstrainedSegment, ContactFrame, EndDiskPose, KinematicsError,
 };

@@ -40,6 +40,13 @@ pub static FUSED: MethodInfo = MethodInfo {
             default: "force",
             help: "kastner's criterion",
         },
+        ParamSpec {
+            name: "line_friction",
+            kind: ParamKind::Choice(&["off", "robot"]),
+            default: "off",
+            help: "kastner's model of the lines: ideal (off) or rubbing by the robot file's \
+                   friction (robot)",
+        },
     ],
     threshold: Some("level"),
     needs_load_cells: true,
@@ -56,9 +63,10 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         params.f64("cusum_h").unwrap_or(40.0)
     ))?;
     let kastner = part(format!(
-        "kastner:level={},criterion={}",
+        "kastner:level={},criterion={},line_friction={}",
         params.f64("kastner_level").unwrap_or(3.0),
-        params.choice("criterion").unwrap_or("force")
+        params.choice("criterion").unwrap_or("force"),
+        params.choice("line_friction").unwrap_or("off")
     ))?;
     let n = ctx.robot.n_segments();
     Ok(Built {

@@ -25,7 +25,8 @@ use super::force_filter::ForceDerivative;
 use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
 use crate::kinematics::{
-    contact_residual, end_disk_in_base, end_force_in_base, point_force_fit, ConstrainedSegment,
+    contact_residual, elastic_gradient, end_disk_in_base, end_force_in_base, point_force_fit,
+    CapstanLines, ConstrainedSegment,
 };
 use crate::math::Vec3;
 use crate::method::Detector;
@@ -40,6 +41,10 @@ use nalgebra::Vector2;
 const CRITERIA: &[&str] = &["force", "derivative", "controller"];
 /// How the touched segment is chosen, as `attribution` names them.
 const ATTRIBUTIONS: &[&str] = &["distal", "fit", "hybrid"];
+/// The free-motion model's actuation lines, as `line_friction` names them.
+const LINE_MODELS: &[&str] = &["off", "robot"];
+/// The presliding length of the lines' friction model, mm.
+const DEFAULT_PRESLIDING_MM: f64 = 0.2;
 
 /// Chosen on calibration seeds 101..110 of single-seg1/2/3 and localize-seg1 at 0.5, 1 and 2×
 /// (docs/methods.md): criterion `force` (eq 11), level 3 free-motion maxima, distal share 0.3 —
@@ -136,6 +141,22 @@ pub static KASTNER: MethodInfo = MethodInfo {
                    as an end-disk force in any direction)",
         },
         ParamSpec {
+            name: "line_friction",
+            kind: ParamKind::Choice(LINE_MODELS),
+            default: "off",
+            help: "the free-motion model's lines: ideal (off), or rubbing where they slide with \
+                   the robot file's line_friction and line_viscous_n_s_m, by the capstan law with \
+                   the sliding direction from the commanded motion (robot; for scenes that turn \
+                   [physics] line_friction on)",
+        },
+        ParamSpec {
+            name: "presliding_mm",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "0.2",
+            help: "line_friction = robot: the sliding distance over which a line's friction \
+                   turns after a reversal (Dahl's presliding length), mm",
+        },
+        ParamSpec {
             name: "calibrated",
             kind: ParamKind::Bool,
             default: "true",
@@ -179,6 +200,25 @@ const CALIBRATION: &[Scales] = &[
     },
 ];
 
+/// The same with `line_friction = robot` (presliding 0.2 mm) on scenes that turn the lines'
+/// friction on (`[physics] line_friction = "robot"`, the robot files' μ = 0.15):
+/// `calibrate_kastner -- free-motion 101 130 robot` (2026-12-18), `-- desectbot-free 101 130
+/// robot` (ball skeleton).
+const CALIBRATION_LINE_FRICTION: &[Scales] = &[
+    Scales {
+        robot: "bajo2012",
+        force_n: &[2.6344e-2, 1.4881e-2, 1.2526e-2],
+        derivative_n_s: &[4.4991e-2, 3.0334e-2, 8.9768e-3],
+        controller: &[1.7452, 1.2598, 2.9572e-1],
+    },
+    Scales {
+        robot: "desectbot",
+        force_n: &[9.1997e-1, 7.8948e-1],
+        derivative_n_s: &[2.5005, 1.4752],
+        controller: &[f64::INFINITY, f64::INFINITY],
+    },
+];
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Criterion {
     Force,
@@ -193,10 +233,15 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         _ => Criterion::Force,
     };
     let robot = ctx.robot;
+    let line_friction = params.choice("line_friction") == Some("robot");
     let calibrated = params.bool("calibrated").unwrap_or(true);
     let per_segment: &[f64] = if calibrated {
         let scales = calibration_for(
-            CALIBRATION,
+            if line_friction {
+                CALIBRATION_LINE_FRICTION
+            } else {
+                CALIBRATION
+            },
             |s| s.robot,
             KASTNER.name,
             &robot.name,
@@ -227,6 +272,8 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
             .unwrap_or(DEFAULT_MIN_SPEED_MM_S)
             * 1e-3,
         window_s: params.f64("window_s").unwrap_or(DEFAULT_WINDOW_S),
+        presliding_m: line_friction
+            .then(|| params.f64("presliding_mm").unwrap_or(DEFAULT_PRESLIDING_MM) * 1e-3),
     };
     Ok(Built {
         detector: Box::new(Kastner::new(robot, config, per_segment)),
@@ -260,6 +307,8 @@ struct Config {
     lambda_per_s: f64,
     min_speed_m_s: f64,
     window_s: f64,
+    /// The lines' presliding length where the model has their friction, m.
+    presliding_m: Option<f64>,
 }
 
 /// The criteria's raw values for one segment at one instant.
@@ -286,6 +335,8 @@ struct Kastner {
     readings_seen: bool,
     /// The commanded ψ and the mean residual Q_C over the last sample's readings.
     residual: Option<(Vec<Psi>, nalgebra::DVector<f64>)>,
+    /// The lines' friction, moved along by the commanded ψ (`line_friction = robot`).
+    friction: Option<CapstanLines>,
 }
 
 /// How long a stream may go without a load-cell reading before the method says it cannot run:
@@ -312,6 +363,7 @@ struct Channel {
 
 impl Kastner {
     fn new(robot: &Robot, config: Config, scales: &[f64]) -> Self {
+        let friction = config.presliding_m.map(|x_s| CapstanLines::new(robot, x_s));
         let channels = (1..=robot.n_segments())
             .map(|k| Channel {
                 segment: robot.segments[k - 1].clone(),
@@ -334,6 +386,7 @@ impl Kastner {
             first_t_s: None,
             readings_seen: false,
             residual: None,
+            friction,
         }
     }
 
@@ -368,7 +421,19 @@ impl Kastner {
                     delta: p.delta + d.delta_dot * dt,
                 })
                 .collect();
-            let q_c = contact_residual(&self.robot, &psi, &reading.tension_n, &[]);
+            let q_c = match &mut self.friction {
+                None => contact_residual(&self.robot, &psi, &reading.tension_n, &[]),
+                Some(lines) => {
+                    lines.slide_to(&self.robot, &psi);
+                    elastic_gradient(&self.robot, &psi, &[])
+                        + lines.generalized_force(
+                            &self.robot,
+                            &psi,
+                            &sample.psi_dot,
+                            &reading.tension_n,
+                        )
+                }
+            };
             if self.config.attribution != Attribution::Distal {
                 q_sum = Some(q_sum.map_or_else(|| q_c.clone(), |s| s + &q_c));
             }
