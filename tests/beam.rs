@@ -186,3 +186,42 @@ fn on_a_rod_at_segment_3_it_answers_within_a_disk_with_a_posterior() {
     assert_eq!(loc.probability, Some(loc.posterior[loc.disk - 1]));
     assert!(loc.force_n.is_some());
 }
+
+/// On lines that rub, `line_friction = robot` gives the detector and the force the capstan model
+/// of the lines: free motion raises nothing (the ideal statics alarm), a rod on segment 1 is
+/// localized within a disk with a force.
+#[test]
+fn on_rubbing_lines_its_capstan_model_keeps_free_motion_quiet_and_finds_the_rod() {
+    let rubbing =
+        axode::sweep::GridPoint::parse_assignments(&["line_friction=robot".into()]).unwrap();
+    let free = rubbing
+        .apply(&Catalogue::Embedded.load("free-motion").unwrap())
+        .unwrap();
+    let methods = [
+        MethodConfig::parse("beam").unwrap(),
+        MethodConfig::parse("beam:line_friction=robot").unwrap(),
+    ];
+    let t = run_methods(&free, &methods, 0, 1, &mut NoObserver).unwrap();
+    let detected = |m: usize| t.methods[m].results.segments.iter().any(|s| s.detected);
+    assert!(
+        detected(0),
+        "the ideal statics should alarm on rubbing lines"
+    );
+    assert!(!detected(1), "the capstan model alarmed in free motion");
+    let rod = rubbing
+        .apply(&Catalogue::Embedded.load("single-seg1").unwrap())
+        .unwrap();
+    let t = run_methods(&rod, &methods[1..], 0, 1, &mut NoObserver).unwrap();
+    let truth = t.ground_truth.iter().find(|g| g.segment == 1).unwrap();
+    let loc = t.methods[0].results.segments[0]
+        .localization
+        .as_ref()
+        .expect("segment 1 localized");
+    assert!(
+        loc.disk.abs_diff(truth.disk) <= 1,
+        "{} for {}",
+        loc.disk,
+        truth.disk
+    );
+    assert!(loc.force_n.is_some());
+}

@@ -14,11 +14,13 @@
 
 use std::collections::VecDeque;
 
-use super::{Bound, BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params};
+use super::{
+    kastner, Bound, BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params,
+};
 use crate::detect::Detection;
 use crate::kinematics::{
-    contact_residual, disk_in_base, disk_in_world, point_force_fit, stationarity_cost, BeamSegment,
-    Bend, FitScales,
+    contact_residual, disk_in_base, disk_in_world, elastic_gradient, point_force_fit,
+    stationarity_cost, BeamSegment, Bend, CapstanLines, FitScales,
 };
 use crate::localize::Localization;
 use crate::math::{Iso3, Mat3, Rot3, Vec3};
@@ -118,6 +120,13 @@ static PARAMS: &[ParamSpec] = &[
                remove the trackers' slowly varying bias (0: not removed), s",
     },
     ParamSpec {
+        name: "line_friction",
+        kind: ParamKind::Choice(&["off", "robot"]),
+        default: "off",
+        help: "the statics' lines, for the load cells' force and the kastner detector: ideal \
+               (off) or rubbing by the robot file's friction (robot, kastner's capstan model)",
+    },
+    ParamSpec {
         name: "force",
         kind: ParamKind::Choice(FORCES),
         default: "load-cells",
@@ -134,7 +143,13 @@ static PARAMS: &[ParamSpec] = &[
 
 fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
     let detector_name = params.choice("detector").unwrap_or("kastner");
-    let detector = (MethodConfig::parse(detector_name)?.info.build)(ctx, &Params::default())?;
+    let rubbing = params.choice("line_friction") == Some("robot");
+    let detector = if rubbing && detector_name == "kastner" {
+        let config = MethodConfig::parse("kastner:line_friction=robot")?;
+        (config.info.build)(ctx, &config.params)?
+    } else {
+        (MethodConfig::parse(detector_name)?.info.build)(ctx, &Params::default())?
+    };
     let mm = 1e-3;
     let config = Config {
         evidence_s: params.f64("evidence_s").unwrap_or(0.6),
@@ -152,6 +167,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         force_from_load_cells: params.choice("force").unwrap_or("load-cells") == "load-cells",
         normal_span_s: params.f64("normal_span_s").unwrap_or(0.5),
         normal_from_sensed_base: params.choice("normal").unwrap_or("commanded") == "sensed-base",
+        rubbing,
     };
     Ok(Built {
         detector: detector.detector,
@@ -172,6 +188,8 @@ struct Config {
     force_from_load_cells: bool,
     normal_span_s: f64,
     normal_from_sensed_base: bool,
+    /// The statics' lines rub (`line_friction = robot`).
+    rubbing: bool,
 }
 
 /// The beam localizer on every segment of a robot.
@@ -179,6 +197,8 @@ pub struct BeamLocalizer {
     config: Config,
     robot: Robot,
     channels: Vec<Channel>,
+    /// The lines' friction for the load cells' force, moved along by every sample's command.
+    lines: Option<CapstanLines>,
 }
 
 struct Channel {
@@ -244,6 +264,20 @@ impl BeamLocalizer {
             config,
             robot: robot.clone(),
             channels,
+            lines: (config.rubbing && config.force_from_load_cells)
+                .then(|| CapstanLines::new(robot, kastner::DEFAULT_PRESLIDING_MM * 1e-3)),
+        }
+    }
+
+    /// The load cells' residual Q_C (eq 5) of one reading at the sample's commanded ψ: the
+    /// ideal lines' statics, or with the lines' friction as it stands after this sample.
+    fn residual(&self, sample: &Sample, tension_n: &[f64]) -> DVector<f64> {
+        match &self.lines {
+            None => contact_residual(&self.robot, &sample.psi, tension_n, &[]),
+            Some(lines) => {
+                elastic_gradient(&self.robot, &sample.psi, &[])
+                    + lines.generalized_force(&self.robot, &sample.psi, &sample.psi_dot, tension_n)
+            }
         }
     }
 }
@@ -316,6 +350,19 @@ impl Channel {
 impl Localizer for BeamLocalizer {
     fn push(&mut self, sample: &Sample) -> Result<(), PipelineError> {
         let config = self.config;
+        if let Some(lines) = self.lines.as_mut() {
+            lines.slide_to(&self.robot, &sample.psi);
+        }
+        let gathering = self.channels.iter().any(|c| c.evidence.is_some());
+        let residuals: Vec<(f64, DVector<f64>)> = if config.force_from_load_cells && gathering {
+            sample
+                .load_cells
+                .iter()
+                .map(|r| (r.t_s, self.residual(sample, &r.tension_n)))
+                .collect()
+        } else {
+            Vec::new()
+        };
         for (i, ch) in self.channels.iter_mut().enumerate() {
             let (Some(base), Some(end)) =
                 (ch.sensors.base_pose(sample), ch.sensors.end_pose(sample))
@@ -361,10 +408,7 @@ impl Localizer for BeamLocalizer {
                 ev.forces_in_b[j - 1] = fit.force_in_b;
             }
             if config.force_from_load_cells {
-                for reading in &sample.load_cells {
-                    let q_c = contact_residual(&self.robot, &sample.psi, &reading.tension_n, &[]);
-                    ev.residuals.push_back((reading.t_s, q_c));
-                }
+                ev.residuals.extend(residuals.iter().cloned());
                 while ev
                     .residuals
                     .front()

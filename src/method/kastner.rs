@@ -44,7 +44,7 @@ const ATTRIBUTIONS: &[&str] = &["distal", "fit", "hybrid"];
 /// The free-motion model's actuation lines, as `line_friction` names them.
 const LINE_MODELS: &[&str] = &["off", "robot"];
 /// The presliding length of the lines' friction model, mm.
-const DEFAULT_PRESLIDING_MM: f64 = 0.2;
+pub(super) const DEFAULT_PRESLIDING_MM: f64 = 0.2;
 
 /// Chosen on calibration seeds 101..110 of single-seg1/2/3 and localize-seg1 at 0.5, 1 and 2×
 /// (docs/methods.md): criterion `force` (eq 11), level 3 free-motion maxima, distal share 0.3 —
