@@ -225,3 +225,34 @@ fn on_rubbing_lines_its_capstan_model_keeps_free_motion_quiet_and_finds_the_rod(
     );
     assert!(loc.force_n.is_some());
 }
+
+/// `evidence_mm` ends the evidence once the commanded robot has moved the segment's end disk that
+/// far: a short distance answers sooner than `evidence_s`, one the command never covers answers
+/// exactly as without it.
+#[test]
+fn evidence_mm_answers_once_the_command_has_moved_that_far() {
+    let scene = Catalogue::Embedded.load("single-seg3").unwrap();
+    let methods = [
+        MethodConfig::parse("beam").unwrap(),
+        MethodConfig::parse("beam:evidence_mm=5").unwrap(),
+        MethodConfig::parse("beam:evidence_mm=1000").unwrap(),
+    ];
+    let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
+    let seg3 = |m: usize| {
+        let s = &t.methods[m].results.segments[2];
+        let loc = s.localization.clone().expect("segment 3 localized");
+        (s.detected_at_s.expect("segment 3 detected"), loc)
+    };
+    let (detected_s, whole) = seg3(0);
+    let (_, short) = seg3(1);
+    let (_, never) = seg3(2);
+    assert_eq!(never, whole, "a distance never covered changed the answer");
+    let waited = |l: &axode::localize::Localization| l.available_s.unwrap() - detected_s;
+    assert!((waited(&whole) - 0.6).abs() < 0.02, "{}", waited(&whole));
+    // The end disk is commanded at about 24 mm/s there: 5 mm take about 0.2 s.
+    assert!(
+        waited(&short) > 0.1 && waited(&short) < 0.35,
+        "{}",
+        waited(&short)
+    );
+}

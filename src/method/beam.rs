@@ -58,6 +58,13 @@ static PARAMS: &[ParamSpec] = &[
         help: "how long after a detection the posterior gathers samples before it answers, s",
     },
     ParamSpec {
+        name: "evidence_mm",
+        kind: ParamKind::Float(Bound::NonNegative),
+        default: "0",
+        help: "the posterior answers sooner once the commanded robot has moved the segment's end \
+               disk this far since the detection (0: after evidence_s only), mm",
+    },
+    ParamSpec {
         name: "position_mm",
         kind: ParamKind::Float(Bound::Positive),
         default: "0.2",
@@ -153,6 +160,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     let mm = 1e-3;
     let config = Config {
         evidence_s: params.f64("evidence_s").unwrap_or(0.6),
+        evidence_m: params.f64("evidence_mm").unwrap_or(0.0) * mm,
         scales: FitScales {
             position_m: params.f64("position_mm").unwrap_or(0.2) * mm,
             angle_rad: params.f64("angle_deg").unwrap_or(0.2).to_radians(),
@@ -179,6 +187,8 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
 #[derive(Debug, Clone, Copy)]
 struct Config {
     evidence_s: f64,
+    /// The commanded motion of the end disk after which the evidence is complete (0: none).
+    evidence_m: f64,
     scales: FitScales,
     slack_m: f64,
     correlation_s: f64,
@@ -227,6 +237,10 @@ struct Evidence {
     /// bias: the contact-free model's pose at the reference over the sensed one there.
     bias_removal: Iso3,
     started_s: f64,
+    /// The segment's end disk on the commanded robot at the detection, and whether it has
+    /// since moved `evidence_m` (the evidence is then complete).
+    end_commanded_at_start: Vec3,
+    moved_enough: bool,
     /// Disk j's normal (index j − 1), in the tracker frame.
     normals: Vec<Vec3>,
     /// Per disk: fit cost so far, and (position, covariance) in the tracker frame per sample.
@@ -393,8 +407,18 @@ impl Localizer for BeamLocalizer {
                 continue;
             };
             ev.now_s = sample.t_s;
-            if sample.t_s > ev.started_s + config.evidence_s {
+            if ev.moved_enough || sample.t_s > ev.started_s + config.evidence_s {
                 continue;
+            }
+            if config.evidence_m > 0.0 {
+                let end_commanded =
+                    disk_in_world(&self.robot, &sample.psi, i + 1, ch.segment.disks)
+                        .translation
+                        .vector;
+                if (end_commanded - ev.end_commanded_at_start).norm() > config.evidence_m {
+                    ev.moved_enough = true;
+                    continue;
+                }
             }
             let end_in_b = end_in_b * ev.bias_removal;
             let rot = base.rotation.to_rotation_matrix();
@@ -447,9 +471,20 @@ impl Localizer for BeamLocalizer {
         let n = ch.segment.disks;
         let t_s = detection.detected_available_s;
         let bias_removal = ch.bias_removal(t_s, self.config.reference_s, &self.config.scales);
+        let end_commanded_at_start = ch
+            .recent
+            .back()
+            .map(|r| {
+                disk_in_world(&self.robot, &r.psi_all, k, n)
+                    .translation
+                    .vector
+            })
+            .unwrap_or_else(Vec3::zeros);
         ch.evidence = Some(Evidence {
             bias_removal,
             started_s: detection.detected_available_s,
+            end_commanded_at_start,
+            moved_enough: false,
             normals,
             fit_cost: vec![0.0; n],
             positions: vec![Vec::new(); n],
@@ -472,7 +507,8 @@ impl Localizer for BeamLocalizer {
         let Some(ev) = ch.evidence.as_ref() else {
             return Ok(None);
         };
-        if ev.now_s < ev.started_s + config.evidence_s || ev.samples < 2 {
+        let complete = ev.moved_enough || ev.now_s >= ev.started_s + config.evidence_s;
+        if !complete || ev.samples < 2 {
             return Ok(None);
         }
         // Samples closer than the correlation time say the same thing: weigh each by dt/τ.
