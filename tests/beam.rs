@@ -1,8 +1,9 @@
 //! The `beam` localizer's model and its use: the beam without a force is the
 //! constant-curvature arc (eqs 4–5); a small tip force bends it as the closed form of a beam
 //! whose total bending the lines hold (F·L³/12EI in the continuum limit); its compliance is
-//! symmetric (Maxwell–Betti); the fit recovers a force it was given; and, on a simulated rod, the
-//! method answers with a posterior within a disk of the touched one.
+//! symmetric (Maxwell–Betti); the fit recovers a force it was given; against the simulator's own
+//! shapes on a pinned disk it is closer than the arc; and, on a simulated rod, the method answers
+//! with a posterior within a disk of the touched one.
 
 use axode::kinematics::{disk_in_base, BeamSegment, Bend, FitScales, PointLoad};
 use axode::math::Vec3;
@@ -12,6 +13,8 @@ use axode::robot::{Robot, Segment};
 use axode::run::run_methods;
 use axode::sample::Psi;
 use axode::scenario::Catalogue;
+use axode::sim::{hit_rod, SimConfig, Simulator};
+use axode::synth::QuinticTrajectory;
 use std::path::Path;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -255,4 +258,92 @@ fn evidence_mm_answers_once_the_command_has_moved_that_far() {
         "{}",
         waited(&short)
     );
+}
+
+/// The end pose's scales and the normals' span are per segment: each segment's answer is the one
+/// a uniform configuration with that segment's values gives.
+#[test]
+fn its_scales_are_chosen_per_segment() {
+    let methods = [
+        MethodConfig::parse("beam").unwrap(),
+        MethodConfig::parse("beam:position_mm=0.2,angle_deg=0.2,normal_span_s=0.5").unwrap(),
+        MethodConfig::parse("beam:position_mm=0.5,angle_deg=0.5,normal_span_s=1").unwrap(),
+    ];
+    // (scene, touched segment, the uniform configuration it must match)
+    for (name, k, uniform) in [("single-seg3", 3, 2), ("localize-seg2", 2, 1)] {
+        let scene = Catalogue::Embedded.load(name).unwrap();
+        let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
+        let loc = |m: usize| t.methods[m].results.segments[k - 1].localization.clone();
+        assert!(loc(0).is_some(), "{name}: segment {k} localized");
+        assert_eq!(
+            loc(0),
+            loc(uniform),
+            "{name}: segment {k} takes its own scales"
+        );
+    }
+}
+
+/// The simulator is the check of the model, never its input: with the force fitted at the
+/// pinned disk from the simulator's true end pose (the paper's quintic into a rod), the model's
+/// intermediate disks are where the simulator's are, to a fraction of the constant-curvature
+/// arc's error (docs/methods.md, "`beam`"; `examples/pinned_beam.rs` prints the table).
+#[test]
+fn on_a_pinned_disk_its_shape_is_the_simulators() {
+    let robot = robot();
+    let t0 = 2.5;
+    let traj = QuinticTrajectory::paper(robot.segments.len(), t0);
+    let psi_of = |t: f64| traj.at(t).0;
+    let scales = FitScales {
+        position_m: 0.2e-3,
+        angle_rad: 0.2f64.to_radians(),
+        bend_rad: 1f64.to_radians(),
+        force_n: 1.0,
+    };
+    for (k, j) in [(2, 4), (3, 3)] {
+        let rod = hit_rod(&robot, &psi_of, k, j, t0 + 2.0, 0.003, 0.06, "rod");
+        let mut sim = Simulator::new(&robot, SimConfig::default()).unwrap();
+        sim.add_obstacle(&rod).unwrap();
+        let mut contact_s = None;
+        while sim.t_s() < t0 + 4.0 {
+            sim.set_command(&psi_of(sim.t_s())).unwrap();
+            sim.step().unwrap();
+            contact_s = contact_s.or(sim.first_contact_s()[k - 1]);
+            if contact_s.is_some_and(|tc| sim.t_s() >= tc + 0.2) {
+                break;
+            }
+        }
+        assert!(
+            contact_s.is_some(),
+            "segment {k}: the rod at disk {j} is touched"
+        );
+        let s = sim.snapshot();
+        let seg = &robot.segments[k - 1];
+        let n = seg.disks;
+        let beam = BeamSegment::of(seg);
+        let base = s.disks[k - 1][0];
+        let end_in_b = base.inverse() * s.disks[k - 1][n];
+        let bend = Bend::of_psi(psi_of(s.t_s)[k - 1]);
+        let err_mm = |shape: &axode::kinematics::BeamShape| {
+            (1..n)
+                .map(|d| {
+                    let truth = (base.inverse() * s.disks[k - 1][d]).translation.vector;
+                    (shape.disks_in_b[d].translation.vector - truth).norm()
+                })
+                .fold(0.0, f64::max)
+                * 1e3
+        };
+        let fit = beam.fit_point_load(&end_in_b, bend, Some(j), &scales);
+        let pinned = err_mm(&beam.shape(fit.bend, Some(&load(j, fit.force_in_b))));
+        let free = beam.fit_point_load(&end_in_b, bend, None, &scales);
+        let arc = err_mm(&beam.shape(free.bend, None));
+        println!("segment {k}, disk {j}: beam {pinned:.3} mm, arc {arc:.3} mm");
+        assert!(
+            pinned < 0.1,
+            "segment {k}: beam {pinned:.3} mm off the simulator"
+        );
+        assert!(
+            pinned < arc / 2.0,
+            "segment {k}: beam {pinned:.3} mm, arc {arc:.3} mm"
+        );
+    }
 }

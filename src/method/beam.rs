@@ -66,15 +66,17 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "position_mm",
-        kind: ParamKind::Float(Bound::Positive),
-        default: "0.2",
-        help: "scale of the end disk's sensed position relative to its base, mm",
+        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        default: "0.2/0.2/0.5",
+        help: "scale of the end disk's sensed position relative to its base, per segment (the \
+               last for any beyond), mm",
     },
     ParamSpec {
         name: "angle_deg",
-        kind: ParamKind::Float(Bound::Positive),
-        default: "0.2",
-        help: "scale of the end disk's sensed tilt relative to its base, °",
+        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        default: "0.2/0.2/0.5",
+        help: "scale of the end disk's sensed tilt relative to its base, per segment (the last \
+               for any beyond), °",
     },
     ParamSpec {
         name: "bend_deg",
@@ -97,9 +99,10 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "normal_span_s",
-        kind: ParamKind::Float(Bound::Positive),
-        default: "0.5",
-        help: "the span before the detection the normals' motion is taken over, s",
+        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        default: "0.5/0.5/1",
+        help: "the span before the detection the normals' motion is taken over, per segment \
+               (the last for any beyond), s",
     },
     ParamSpec {
         name: "slack_mm",
@@ -161,25 +164,40 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     let config = Config {
         evidence_s: params.f64("evidence_s").unwrap_or(0.6),
         evidence_m: params.f64("evidence_mm").unwrap_or(0.0) * mm,
-        scales: FitScales {
-            position_m: params.f64("position_mm").unwrap_or(0.2) * mm,
-            angle_rad: params.f64("angle_deg").unwrap_or(0.2).to_radians(),
-            bend_rad: params.f64("bend_deg").unwrap_or(1.0).to_radians(),
-            force_n: params.f64("force_n").unwrap_or(1.0),
-        },
+        bend_rad: params.f64("bend_deg").unwrap_or(1.0).to_radians(),
+        force_n: params.f64("force_n").unwrap_or(1.0),
         slack_m: params.f64("slack_mm").unwrap_or(0.1) * mm,
         correlation_s: params.f64("correlation_s").unwrap_or(0.05),
         reference_s: params.f64("reference_s").unwrap_or(0.0),
         fit_weight: params.f64("fit_weight").unwrap_or(0.0),
         stiffness_scale: params.f64("stiffness_scale").unwrap_or(1.0),
         force_from_load_cells: params.choice("force").unwrap_or("load-cells") == "load-cells",
-        normal_span_s: params.f64("normal_span_s").unwrap_or(0.5),
         normal_from_sensed_base: params.choice("normal").unwrap_or("commanded") == "sensed-base",
         rubbing,
     };
+    let per_segment = |key: &str, default: &[f64]| -> Vec<f64> {
+        let values = params.f64_list(key).unwrap_or(default);
+        (0..ctx.robot.n_segments())
+            .map(|i| values[i.min(values.len() - 1)])
+            .collect()
+    };
+    let position_mm = per_segment("position_mm", &[0.2, 0.2, 0.5]);
+    let angle_deg = per_segment("angle_deg", &[0.2, 0.2, 0.5]);
+    let normal_span_s = per_segment("normal_span_s", &[0.5, 0.5, 1.0]);
+    let per_channel = (0..ctx.robot.n_segments())
+        .map(|i| PerSegment {
+            scales: FitScales {
+                position_m: position_mm[i] * mm,
+                angle_rad: angle_deg[i].to_radians(),
+                bend_rad: config.bend_rad,
+                force_n: config.force_n,
+            },
+            normal_span_s: normal_span_s[i],
+        })
+        .collect();
     Ok(Built {
         detector: detector.detector,
-        localizer: Some(Box::new(BeamLocalizer::new(ctx.robot, config))),
+        localizer: Some(Box::new(BeamLocalizer::new(ctx.robot, config, per_channel))),
         pipeline: None,
     })
 }
@@ -189,17 +207,25 @@ struct Config {
     evidence_s: f64,
     /// The commanded motion of the end disk after which the evidence is complete (0: none).
     evidence_m: f64,
-    scales: FitScales,
+    /// The fit's priors on the total bending's offset, rad, and on the force, N.
+    bend_rad: f64,
+    force_n: f64,
     slack_m: f64,
     correlation_s: f64,
     reference_s: f64,
     fit_weight: f64,
     stiffness_scale: f64,
     force_from_load_cells: bool,
-    normal_span_s: f64,
     normal_from_sensed_base: bool,
     /// The statics' lines rub (`line_friction = robot`).
     rubbing: bool,
+}
+
+/// What is chosen per segment: the fit's scales of the sensed end pose, and the normals' span.
+#[derive(Debug, Clone, Copy)]
+struct PerSegment {
+    scales: FitScales,
+    normal_span_s: f64,
 }
 
 /// The beam localizer on every segment of a robot.
@@ -215,6 +241,7 @@ struct Channel {
     sensors: SegmentSensors,
     segment: Segment,
     beam: BeamSegment,
+    own: PerSegment,
     /// (t, base pose, end disk in the base, commanded ψ) over the last [`NORMAL_SPAN_S`] and
     /// the reference time.
     recent: VecDeque<Recent>,
@@ -261,11 +288,13 @@ struct Evidence {
 }
 
 impl BeamLocalizer {
-    fn new(robot: &Robot, config: Config) -> Self {
+    fn new(robot: &Robot, config: Config, per_segment: Vec<PerSegment>) -> Self {
         let channels = (1..=robot.n_segments())
-            .map(|k| {
+            .zip(per_segment)
+            .map(|(k, own)| {
                 let segment = robot.segments[k - 1].clone();
                 Channel {
+                    own,
                     sensors: SegmentSensors::of(robot, k),
                     beam: BeamSegment::of(&segment).with_stiffness_scaled(config.stiffness_scale),
                     segment,
@@ -395,7 +424,7 @@ impl Localizer for BeamLocalizer {
                     .robot_base_pose(sample)
                     .unwrap_or(Iso3::identity()),
             });
-            let keep_s = config.reference_s.max(config.normal_span_s) + 0.05;
+            let keep_s = config.reference_s.max(ch.own.normal_span_s) + 0.05;
             while ch
                 .recent
                 .front()
@@ -425,7 +454,7 @@ impl Localizer for BeamLocalizer {
             for j in 1..=ch.segment.disks {
                 let fit =
                     ch.beam
-                        .fit_point_load(&end_in_b, Bend::of_psi(psi), Some(j), &config.scales);
+                        .fit_point_load(&end_in_b, Bend::of_psi(psi), Some(j), &ch.own.scales);
                 ev.fit_cost[j - 1] += fit.cost;
                 let y = base * nalgebra::Point3::from(fit.disk_in_b);
                 ev.positions[j - 1].push((y.coords, rot * fit.disk_cov_in_b * rot.transpose()));
@@ -462,7 +491,7 @@ impl Localizer for BeamLocalizer {
         let normals = ch.normals(
             &self.robot,
             k,
-            self.config.normal_span_s,
+            ch.own.normal_span_s,
             self.config.normal_from_sensed_base,
         );
         let Some(normals) = normals else {
@@ -470,7 +499,8 @@ impl Localizer for BeamLocalizer {
         };
         let n = ch.segment.disks;
         let t_s = detection.detected_available_s;
-        let bias_removal = ch.bias_removal(t_s, self.config.reference_s, &self.config.scales);
+        let scales = ch.own.scales;
+        let bias_removal = ch.bias_removal(t_s, self.config.reference_s, &scales);
         let end_commanded_at_start = ch
             .recent
             .back()
