@@ -269,8 +269,8 @@ fn its_scales_are_chosen_per_segment() {
         MethodConfig::parse("beam:position_mm=0.2,angle_deg=0.2,normal_span_s=0.5").unwrap(),
         MethodConfig::parse("beam:position_mm=0.5,angle_deg=0.5,normal_span_s=1").unwrap(),
     ];
-    // (scene, touched segment, the uniform configuration it must match)
-    for (name, k, uniform) in [("single-seg3", 3, 2), ("localize-seg2", 2, 1)] {
+    // (scene, touched segment, the uniform configuration it must match, the one it must not)
+    for (name, k, uniform, other) in [("single-seg3", 3, 2, 1), ("localize-seg2", 2, 1, 2)] {
         let scene = Catalogue::Embedded.load(name).unwrap();
         let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
         let loc = |m: usize| t.methods[m].results.segments[k - 1].localization.clone();
@@ -279,6 +279,11 @@ fn its_scales_are_chosen_per_segment() {
             loc(0),
             loc(uniform),
             "{name}: segment {k} takes its own scales"
+        );
+        assert_ne!(
+            loc(uniform),
+            loc(other),
+            "{name}: the two uniform configurations must differ on segment {k} to tell"
         );
     }
 }

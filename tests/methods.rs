@@ -462,6 +462,19 @@ fn epsilon_mm_sets_epsilon_on_every_segment_or_per_segment() {
     assert_eq!(run.methods[2].method.label, "paper:epsilon_mm=7/11/13");
 }
 
+/// `beam`'s per-segment scales follow the same rule as `paper`'s overrides: one value for all,
+/// or one per segment; any other count is refused, not cut or stretched to fit.
+#[test]
+fn beam_scales_with_the_wrong_count_are_refused_naming_the_count() {
+    for text in ["beam:position_mm=0.2/0.5", "beam:normal_span_s=0.5/0.5/1/1"] {
+        let e = build_err(&parse(text));
+        assert!(
+            matches!(e, PipelineError::PerSegmentCount { segments: 3, .. }),
+            "{text}: {e:?}"
+        );
+    }
+}
+
 #[test]
 fn epsilon_mm_with_the_wrong_count_is_refused_naming_the_count() {
     let m = parse("paper:epsilon_mm=8/10");

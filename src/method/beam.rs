@@ -68,15 +68,15 @@ static PARAMS: &[ParamSpec] = &[
         name: "position_mm",
         kind: ParamKind::FloatPerSegment(Bound::Positive),
         default: "0.2/0.2/0.5",
-        help: "scale of the end disk's sensed position relative to its base, per segment (the \
-               last for any beyond), mm",
+        help: "scale of the end disk's sensed position relative to its base, per segment (by \
+               default a segment beyond the third takes the third's), mm",
     },
     ParamSpec {
         name: "angle_deg",
         kind: ParamKind::FloatPerSegment(Bound::Positive),
         default: "0.2/0.2/0.5",
-        help: "scale of the end disk's sensed tilt relative to its base, per segment (the last \
-               for any beyond), °",
+        help: "scale of the end disk's sensed tilt relative to its base, per segment (by default \
+               a segment beyond the third takes the third's), °",
     },
     ParamSpec {
         name: "bend_deg",
@@ -101,8 +101,8 @@ static PARAMS: &[ParamSpec] = &[
         name: "normal_span_s",
         kind: ParamKind::FloatPerSegment(Bound::Positive),
         default: "0.5/0.5/1",
-        help: "the span before the detection the normals' motion is taken over, per segment \
-               (the last for any beyond), s",
+        help: "the span before the detection the normals' motion is taken over, per segment (by \
+               default a segment beyond the third takes the third's), s",
     },
     ParamSpec {
         name: "slack_mm",
@@ -164,8 +164,6 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     let config = Config {
         evidence_s: params.f64("evidence_s").unwrap_or(0.6),
         evidence_m: params.f64("evidence_mm").unwrap_or(0.0) * mm,
-        bend_rad: params.f64("bend_deg").unwrap_or(1.0).to_radians(),
-        force_n: params.f64("force_n").unwrap_or(1.0),
         slack_m: params.f64("slack_mm").unwrap_or(0.1) * mm,
         correlation_s: params.f64("correlation_s").unwrap_or(0.05),
         reference_s: params.f64("reference_s").unwrap_or(0.0),
@@ -175,22 +173,33 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         normal_from_sensed_base: params.choice("normal").unwrap_or("commanded") == "sensed-base",
         rubbing,
     };
-    let per_segment = |key: &str, default: &[f64]| -> Vec<f64> {
-        let values = params.f64_list(key).unwrap_or(default);
-        (0..ctx.robot.n_segments())
-            .map(|i| values[i.min(values.len() - 1)])
-            .collect()
-    };
-    let position_mm = per_segment("position_mm", &[0.2, 0.2, 0.5]);
-    let angle_deg = per_segment("angle_deg", &[0.2, 0.2, 0.5]);
-    let normal_span_s = per_segment("normal_span_s", &[0.5, 0.5, 1.0]);
-    let per_channel = (0..ctx.robot.n_segments())
+    let n_segments = ctx.robot.n_segments();
+    // Given: one for all, or one per segment. The defaults are bajo2012's three; a robot with
+    // more segments gives the others the last.
+    let per_segment =
+        |key: &'static str, default: &[f64]| match params.f64_per_segment(key, n_segments) {
+            Some(v) if v.len() == n_segments => Ok(v),
+            Some(v) => Err(PipelineError::PerSegmentCount {
+                what: key,
+                given: v.len(),
+                segments: n_segments,
+            }),
+            None => Ok((0..n_segments)
+                .map(|i| default[i.min(default.len() - 1)])
+                .collect()),
+        };
+    let position_mm = per_segment("position_mm", &[0.2, 0.2, 0.5])?;
+    let angle_deg = per_segment("angle_deg", &[0.2, 0.2, 0.5])?;
+    let normal_span_s = per_segment("normal_span_s", &[0.5, 0.5, 1.0])?;
+    let bend_rad = params.f64("bend_deg").unwrap_or(1.0).to_radians();
+    let force_n = params.f64("force_n").unwrap_or(1.0);
+    let per_channel = (0..n_segments)
         .map(|i| PerSegment {
             scales: FitScales {
                 position_m: position_mm[i] * mm,
                 angle_rad: angle_deg[i].to_radians(),
-                bend_rad: config.bend_rad,
-                force_n: config.force_n,
+                bend_rad,
+                force_n,
             },
             normal_span_s: normal_span_s[i],
         })
@@ -207,9 +216,6 @@ struct Config {
     evidence_s: f64,
     /// The commanded motion of the end disk after which the evidence is complete (0: none).
     evidence_m: f64,
-    /// The fit's priors on the total bending's offset, rad, and on the force, N.
-    bend_rad: f64,
-    force_n: f64,
     slack_m: f64,
     correlation_s: f64,
     reference_s: f64,
@@ -242,7 +248,7 @@ struct Channel {
     segment: Segment,
     beam: BeamSegment,
     own: PerSegment,
-    /// (t, base pose, end disk in the base, commanded ψ) over the last [`NORMAL_SPAN_S`] and
+    /// (t, base pose, end disk in the base, commanded ψ) over the last `own.normal_span_s` and
     /// the reference time.
     recent: VecDeque<Recent>,
     evidence: Option<Evidence>,
@@ -264,9 +270,9 @@ struct Evidence {
     /// bias: the contact-free model's pose at the reference over the sensed one there.
     bias_removal: Iso3,
     started_s: f64,
-    /// The segment's end disk on the commanded robot at the detection, and whether it has
-    /// since moved `evidence_m` (the evidence is then complete).
-    end_commanded_at_start: Vec3,
+    /// The segment's end disk on the commanded robot at the detection (none without a sample
+    /// before it), and whether it has since moved `evidence_m` (the evidence is then complete).
+    end_commanded_at_start: Option<Vec3>,
     moved_enough: bool,
     /// Disk j's normal (index j − 1), in the tracker frame.
     normals: Vec<Vec3>,
@@ -439,12 +445,15 @@ impl Localizer for BeamLocalizer {
             if ev.moved_enough || sample.t_s > ev.started_s + config.evidence_s {
                 continue;
             }
-            if config.evidence_m > 0.0 {
+            if let Some(start) = ev
+                .end_commanded_at_start
+                .filter(|_| config.evidence_m > 0.0)
+            {
                 let end_commanded =
                     disk_in_world(&self.robot, &sample.psi, i + 1, ch.segment.disks)
                         .translation
                         .vector;
-                if (end_commanded - ev.end_commanded_at_start).norm() > config.evidence_m {
+                if (end_commanded - start).norm() > config.evidence_m {
                     ev.moved_enough = true;
                     continue;
                 }
@@ -501,15 +510,11 @@ impl Localizer for BeamLocalizer {
         let t_s = detection.detected_available_s;
         let scales = ch.own.scales;
         let bias_removal = ch.bias_removal(t_s, self.config.reference_s, &scales);
-        let end_commanded_at_start = ch
-            .recent
-            .back()
-            .map(|r| {
-                disk_in_world(&self.robot, &r.psi_all, k, n)
-                    .translation
-                    .vector
-            })
-            .unwrap_or_else(Vec3::zeros);
+        let end_commanded_at_start = ch.recent.back().map(|r| {
+            disk_in_world(&self.robot, &r.psi_all, k, n)
+                .translation
+                .vector
+        });
         ch.evidence = Some(Evidence {
             bias_removal,
             started_s: detection.detected_available_s,

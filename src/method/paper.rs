@@ -158,17 +158,16 @@ pub fn configure(
             }
         }
     }
-    let per_segment = |v: &[f64], scale: f64| -> Vec<f64> {
-        match v {
-            [one] => vec![one * scale; n_segments],
-            many => many.iter().map(|x| x * scale).collect(),
-        }
+    let scaled = |key: &str, scale: f64| {
+        params
+            .f64_per_segment(key, n_segments)
+            .map(|v| v.iter().map(|x| x * scale).collect())
     };
-    if let Some(eps) = params.f64_list("epsilon_mm") {
-        config.epsilon_m = Some(per_segment(eps, 1e-3));
+    if let Some(eps) = scaled("epsilon_mm", 1e-3) {
+        config.epsilon_m = Some(eps);
     }
-    if let Some(zeta) = params.f64_list("zeta_deg_s") {
-        config.zeta_rad_s = Some(per_segment(zeta, 1f64.to_radians()));
+    if let Some(zeta) = scaled("zeta_deg_s", 1f64.to_radians()) {
+        config.zeta_rad_s = Some(zeta);
     }
     if let Some(q) = params.f64("q_s") {
         config.window_q_s = Some(q);

@@ -239,6 +239,15 @@ impl Params {
         }
     }
 
+    /// A `FloatPerSegment` parameter's values for a robot of `n_segments`, if given: one value
+    /// stands for every segment, a list is as given (its count is the caller's to check).
+    pub fn f64_per_segment(&self, key: &str, n_segments: usize) -> Option<Vec<f64>> {
+        Some(match self.f64_list(key)? {
+            [one] => vec![*one; n_segments],
+            many => many.to_vec(),
+        })
+    }
+
     pub fn u64(&self, key: &str) -> Option<u64> {
         match self.get(key)? {
             ParamValue::Int(n) => Some(*n),
