@@ -113,6 +113,13 @@ pub struct Localization {
     /// The probability of every disk d_1 … d_N (a localizer that keeps a posterior).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub posterior: Vec<f64>,
+    /// The probability that what was detected is no contact at all (a localizer that weighs
+    /// that hypothesis; `posterior` then sums to the rest).
+    #[serde(
+        rename = "no_contact_probability",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub no_contact: Option<f64>,
     /// When the answer was known (the newest sample behind it), s; the pipeline fills it for a
     /// localizer that answers after its detection.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -130,6 +137,7 @@ impl Localization {
             probability: None,
             force_n: None,
             posterior: Vec::new(),
+            no_contact: None,
             available_s: None,
         }
     }

@@ -160,6 +160,61 @@ fn the_fit_recovers_a_force_it_was_given() {
     assert!(fit.cost < 1.0, "cost {}", fit.cost);
 }
 
+/// The fit's log evidence, −cost − ½ ln det JᵀJ (Laplace), against the integral it stands for:
+/// ln ∫ exp(−½‖r(x)‖²) dx / (2π)^{n/2} over the scaled unknowns (their priors are unit normals),
+/// summed on a grid for the no-contact fit's two unknowns, with the residuals written out here
+/// from the fit's definition.
+#[test]
+fn the_fits_log_evidence_is_the_integral_laplace_approximates() {
+    let robot = robot();
+    let beam = BeamSegment::of(&robot.segments[1]);
+    let commanded = Bend::of_psi(Psi {
+        theta_l: 1.1,
+        delta: 0.4,
+    });
+    let scales = FitScales {
+        position_m: 5e-5,
+        angle_rad: 1e-2,
+        bend_rad: 2e-3,
+        force_n: 1.0,
+    };
+    // Sensed: the arc of a bending 1.5 mrad off the command, so the prior and the data pull
+    // apart.
+    let sensed = beam.shape(
+        Bend {
+            x: commanded.x + 1.5e-3,
+            y: commanded.y - 1e-3,
+        },
+        None,
+    );
+    let end_in_b = sensed.disks_in_b[beam.gaps];
+    let fit = beam.fit_point_load(&end_in_b, commanded, None, &scales);
+    let half_sq = |x0: f64, x1: f64| {
+        let bend = Bend {
+            x: commanded.x + x0 * scales.bend_rad,
+            y: commanded.y + x1 * scales.bend_rad,
+        };
+        let end = beam.shape(bend, None).disks_in_b[beam.gaps];
+        let dp = (end.translation.vector - end_in_b.translation.vector) / scales.position_m;
+        let tilt = (end_in_b.rotation.inverse() * end.rotation).scaled_axis() / scales.angle_rad;
+        0.5 * (x0 * x0 + x1 * x1 + dp.norm_squared() + tilt.x * tilt.x + tilt.y * tilt.y)
+    };
+    let (h, half_width) = (0.02, 200);
+    let mut total = 0.0;
+    for a in -half_width..=half_width {
+        for b in -half_width..=half_width {
+            total += (-half_sq(a as f64 * h, b as f64 * h)).exp() * h * h;
+        }
+    }
+    let integral = (total / (2.0 * std::f64::consts::PI)).ln();
+    println!("Laplace {:.5}, integral {integral:.5}", fit.log_evidence);
+    assert!(
+        (fit.log_evidence - integral).abs() < 1e-3,
+        "Laplace {} vs the integral {integral}",
+        fit.log_evidence
+    );
+}
+
 #[test]
 fn on_a_rod_at_segment_3_it_answers_within_a_disk_with_a_posterior() {
     let scene = Catalogue::Embedded.load("single-seg3").unwrap();
@@ -184,15 +239,18 @@ fn on_a_rod_at_segment_3_it_answers_within_a_disk_with_a_posterior() {
         loc.disk,
         truth.disk
     );
-    let total: f64 = loc.posterior.iter().sum();
+    // The disks and no contact share the whole probability; the rod's pull is no free shape.
+    let no_contact = loc.no_contact.expect("beam weighs no contact");
+    let total: f64 = loc.posterior.iter().sum::<f64>() + no_contact;
     assert!((total - 1.0).abs() < 1e-9 && loc.posterior.len() == 6);
+    assert!(no_contact < 0.01, "no contact {no_contact}");
     assert_eq!(loc.probability, Some(loc.posterior[loc.disk - 1]));
     assert!(loc.force_n.is_some());
 }
 
 /// On lines that rub, `line_friction = robot` gives the detector and the force the capstan model
-/// of the lines: free motion raises nothing (the ideal statics alarm), a rod on segment 1 is
-/// localized within a disk with a force.
+/// of the lines: free motion raises nothing (the ideal statics alarm, and the posterior weighs
+/// segment 3's alarm as no contact), a rod on segment 1 is localized within a disk with a force.
 #[test]
 fn on_rubbing_lines_its_capstan_model_keeps_free_motion_quiet_and_finds_the_rod() {
     let rubbing =
@@ -209,6 +267,17 @@ fn on_rubbing_lines_its_capstan_model_keeps_free_motion_quiet_and_finds_the_rod(
     assert!(
         detected(0),
         "the ideal statics should alarm on rubbing lines"
+    );
+    // What the ideal statics take for a contact on segment 3, the trackers see as its free
+    // shape: no contact.
+    let seg3 = t.methods[0].results.segments[2]
+        .localization
+        .as_ref()
+        .expect("segment 3's false alarm localized");
+    assert!(
+        seg3.no_contact.is_some_and(|p| p > 0.99),
+        "{:?}",
+        seg3.no_contact
     );
     assert!(!detected(1), "the capstan model alarmed in free motion");
     let rod = rubbing

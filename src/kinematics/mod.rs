@@ -28,4 +28,5 @@ pub use point_load_fit::{stationarity_cost, FitScales, PointLoadFit};
 pub use preroll::preroll_psi;
 pub use statics::{
     contact_residual, disk_position_jacobian, elastic_gradient, end_force_in_base, point_force_fit,
+    point_force_log_bayes_factor,
 };

@@ -40,6 +40,10 @@ pub struct PointLoadFit {
     pub disk_in_b: Vec3,
     /// Its covariance, m².
     pub disk_cov_in_b: Mat3,
+    /// The hypothesis's log evidence from this pose, −cost − ½ ln det JᵀJ (Laplace's
+    /// approximation, exact for a linear model; up to a constant that every hypothesis shares,
+    /// since each unknown's prior is a unit normal in the scaled unknowns).
+    pub log_evidence: f64,
 }
 
 const MAX_STEPS: usize = 30;
@@ -128,9 +132,11 @@ impl BeamSegment {
                 break;
             }
         }
-        // The priors make JᵀJ ≥ I, so it is always invertible.
+        // The priors make JᵀJ ≥ I, so it is always invertible and its determinant ≥ 1.
         let (jac, g) = jacobians(&x, &r, &p);
-        let cov_x = (jac.transpose() * &jac)
+        let jtj = jac.transpose() * &jac;
+        let half_log_det = 0.5 * jtj.determinant().max(1.0).ln();
+        let cov_x = jtj
             .try_inverse()
             .unwrap_or_else(|| DMatrix::identity(n_x, n_x));
         let cov_p = &g * cov_x * g.transpose();
@@ -141,6 +147,7 @@ impl BeamSegment {
             cost,
             disk_in_b: p,
             disk_cov_in_b: Mat3::from_fn(|i, j| cov_p[(i, j)]),
+            log_evidence: -cost - half_log_det,
         }
     }
 }

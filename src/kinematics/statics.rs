@@ -116,6 +116,33 @@ pub fn point_force_fit(
     (Vec3::new(f[0], f[1], f[2]), unexplained)
 }
 
+/// How much better a point force at disk `disk` of segment `segment` explains the residual
+/// `q_c` than no contact does, as a log Bayes factor: with q_c = Jᵀ F + e, e ~ N(0, σ_q² I)
+/// (`sigma_q`, the free-motion model's error in every entry, N·m/rad) and F ~ N(0, σ_F² I)
+/// (`sigma_f_n`, N), q_c is N(0, σ_q² I + σ_F² JᵀJ) under the contact and N(0, σ_q² I)
+/// without. With A = Jᵀ (2n × 3), s = σ_F²/σ_q² and M = I + s AᵀA (3 × 3; Woodbury and
+/// Sylvester): ln B = ½ (s/σ_q²) q_cᵀ A M⁻¹ Aᵀ q_c − ½ ln det M.
+pub fn point_force_log_bayes_factor(
+    robot: &Robot,
+    psi: &[Psi],
+    q_c: &DVector<f64>,
+    segment: usize,
+    disk: usize,
+    sigma_q: f64,
+    sigma_f_n: f64,
+) -> f64 {
+    let a = disk_position_jacobian(robot, psi, segment, disk).transpose();
+    let s = (sigma_f_n / sigma_q).powi(2);
+    let m = nalgebra::DMatrix::identity(3, 3) + a.transpose() * &a * s;
+    let at_q = a.transpose() * q_c;
+    // M ≥ I is symmetric positive definite.
+    let Some(chol) = m.cholesky() else {
+        return 0.0;
+    };
+    let log_det = 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+    0.5 * s / (sigma_q * sigma_q) * at_q.dot(&chol.solve(&at_q)) - 0.5 * log_det
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -270,5 +297,41 @@ mod tests {
         assert!(f.iter().all(|x| x.is_finite()));
         // ∂p/∂θ_L = (−L/2, 0, 0) straight: a θ_L torque of 0.01 N·m is 0.4 N along −x.
         assert!((f - Vec3::new(-0.4, 0.0, 0.0)).norm() < 1e-3, "{f}");
+    }
+    #[test]
+    fn the_bayes_factor_is_the_ratio_of_the_two_gaussian_densities() {
+        // The same ratio by the 2n × 2n covariances themselves, and the true disk the likeliest
+        // of its segment when its force explains the residual.
+        let robot = robot();
+        let psi = psi();
+        let (sigma_q, sigma_f) = (2e-4, 0.7);
+        let n = 2 * robot.n_segments();
+        let f = Vec3::new(0.3, -0.4, 0.2);
+        for (segment, disk) in [(1, 4), (2, 3), (3, 6)] {
+            let a = disk_position_jacobian(&robot, &psi, segment, disk).transpose();
+            let noise = DVector::from_fn(n, |i, _| 1e-5 * ((i as f64 * 1.7).sin()));
+            let q = &a * DVector::from_column_slice(f.as_slice()) + noise;
+            let log_density = |cov: &nalgebra::DMatrix<f64>| {
+                let inv = cov.clone().try_inverse().unwrap();
+                -0.5 * (q.transpose() * inv * &q)[0] - 0.5 * cov.determinant().ln()
+            };
+            let none = nalgebra::DMatrix::identity(n, n) * sigma_q * sigma_q;
+            let contact = &none + &a * a.transpose() * sigma_f * sigma_f;
+            let direct = log_density(&contact) - log_density(&none);
+            let b = point_force_log_bayes_factor(&robot, &psi, &q, segment, disk, sigma_q, sigma_f);
+            assert!(
+                (b - direct).abs() < 1e-6 * direct.abs(),
+                "{segment}/{disk}: {b} vs {direct}"
+            );
+            assert!(b > 0.0, "{segment}/{disk}: {b}");
+            if segment > 1 {
+                for j in (1..=robot.segments[segment - 1].disks).filter(|j| *j != disk) {
+                    let other = point_force_log_bayes_factor(
+                        &robot, &psi, &q, segment, j, sigma_q, sigma_f,
+                    );
+                    assert!(other < b, "{segment}/{disk} against {j}: {other} >= {b}");
+                }
+            }
+        }
     }
 }

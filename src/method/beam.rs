@@ -20,7 +20,7 @@ use super::{
 use crate::detect::Detection;
 use crate::kinematics::{
     contact_residual, disk_in_base, disk_in_world, elastic_gradient, point_force_fit,
-    stationarity_cost, BeamSegment, Bend, CapstanLines, FitScales,
+    point_force_log_bayes_factor, stationarity_cost, BeamSegment, Bend, CapstanLines, FitScales,
 };
 use crate::localize::Localization;
 use crate::math::{Iso3, Mat3, Rot3, Vec3};
@@ -123,6 +123,20 @@ static PARAMS: &[ParamSpec] = &[
         help: "weight of the fits' own cost in the posterior beside the disk's stationarity",
     },
     ParamSpec {
+        name: "load_cells_nm",
+        kind: ParamKind::Float(Bound::NonNegative),
+        default: "0",
+        help: "the free-motion statics' error in each entry of the load cells' residual, which \
+               then weighs every disk and no contact by how a point force there explains it \
+               (0: the load cells give only the force), N·m/rad",
+    },
+    ParamSpec {
+        name: "no_contact",
+        kind: ParamKind::Choice(&["motion", "fit", "both"]),
+        default: "both",
+        help: "what weighs no contact: the disks' motion, the fits' evidence, or both",
+    },
+    ParamSpec {
         name: "reference_s",
         kind: ParamKind::Float(Bound::NonNegative),
         default: "0",
@@ -168,6 +182,12 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         correlation_s: params.f64("correlation_s").unwrap_or(0.05),
         reference_s: params.f64("reference_s").unwrap_or(0.0),
         fit_weight: params.f64("fit_weight").unwrap_or(0.0),
+        load_cells_nm: params.f64("load_cells_nm").unwrap_or(0.0),
+        no_contact: match params.choice("no_contact").unwrap_or("both") {
+            "motion" => NoContact::Motion,
+            "fit" => NoContact::Fit,
+            _ => NoContact::Both,
+        },
         stiffness_scale: params.f64("stiffness_scale").unwrap_or(1.0),
         force_from_load_cells: params.choice("force").unwrap_or("load-cells") == "load-cells",
         normal_from_sensed_base: params.choice("normal").unwrap_or("commanded") == "sensed-base",
@@ -220,11 +240,21 @@ struct Config {
     correlation_s: f64,
     reference_s: f64,
     fit_weight: f64,
+    /// The statics' error per entry of the load cells' residual, N·m/rad (0: not weighed).
+    load_cells_nm: f64,
+    no_contact: NoContact,
     stiffness_scale: f64,
     force_from_load_cells: bool,
     normal_from_sensed_base: bool,
     /// The statics' lines rub (`line_friction = robot`).
     rubbing: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum NoContact {
+    Motion,
+    Fit,
+    Both,
 }
 
 /// What is chosen per segment: the fit's scales of the sensed end pose, and the normals' span.
@@ -278,6 +308,17 @@ struct Evidence {
     normals: Vec<Vec3>,
     /// Per disk: fit cost so far, and (position, covariance) in the tracker frame per sample.
     fit_cost: Vec<f64>,
+    /// The trackers' log evidence so far: per disk, and of no contact.
+    log_evidence: Vec<f64>,
+    free_log_evidence: f64,
+    /// Per disk and sample, the contact-free fit's disk less the commanded robot's, with the
+    /// contact fit's covariance, in the tracker frame: without a contact it stays on one plane
+    /// across the way the command moves the disk.
+    free_offsets: Vec<Vec<(Vec3, Mat3)>>,
+    /// The load cells' log Bayes factor of a force at each disk against none so far, and how
+    /// many readings it has weighed.
+    load_cell_log_bf: Vec<f64>,
+    readings: usize,
     positions: Vec<Vec<(Vec3, Mat3)>>,
     /// Per disk, the newest sample's fitted force, N, in {B_k}.
     forces_in_b: Vec<Vec3>,
@@ -403,15 +444,17 @@ impl Localizer for BeamLocalizer {
             lines.slide_to(&self.robot, &sample.psi);
         }
         let gathering = self.channels.iter().any(|c| c.evidence.is_some());
-        let residuals: Vec<(f64, DVector<f64>)> = if config.force_from_load_cells && gathering {
-            sample
-                .load_cells
-                .iter()
-                .map(|r| (r.t_s, self.residual(sample, &r.tension_n)))
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let weigh_load_cells = config.load_cells_nm > 0.0;
+        let residuals: Vec<(f64, DVector<f64>)> =
+            if (config.force_from_load_cells || weigh_load_cells) && gathering {
+                sample
+                    .load_cells
+                    .iter()
+                    .map(|r| (r.t_s, self.residual(sample, &r.tension_n)))
+                    .collect()
+            } else {
+                Vec::new()
+            };
         for (i, ch) in self.channels.iter_mut().enumerate() {
             let (Some(base), Some(end)) =
                 (ch.sensors.base_pose(sample), ch.sensors.end_pose(sample))
@@ -460,14 +503,47 @@ impl Localizer for BeamLocalizer {
             }
             let end_in_b = end_in_b * ev.bias_removal;
             let rot = base.rotation.to_rotation_matrix();
+            let free = ch
+                .beam
+                .fit_point_load(&end_in_b, Bend::of_psi(psi), None, &ch.own.scales);
+            ev.free_log_evidence += free.log_evidence;
+            let free_shape = ch.beam.shape(free.bend, None);
+            let robot_base = ch
+                .sensors
+                .robot_base_pose(sample)
+                .unwrap_or(Iso3::identity());
             for j in 1..=ch.segment.disks {
                 let fit =
                     ch.beam
                         .fit_point_load(&end_in_b, Bend::of_psi(psi), Some(j), &ch.own.scales);
                 ev.fit_cost[j - 1] += fit.cost;
+                ev.log_evidence[j - 1] += fit.log_evidence;
                 let y = base * nalgebra::Point3::from(fit.disk_in_b);
-                ev.positions[j - 1].push((y.coords, rot * fit.disk_cov_in_b * rot.transpose()));
+                let cov = rot * fit.disk_cov_in_b * rot.transpose();
+                ev.positions[j - 1].push((y.coords, cov));
                 ev.forces_in_b[j - 1] = fit.force_in_b;
+                let y_free = base * free_shape.disks_in_b[j];
+                let commanded = robot_base * disk_in_world(&self.robot, &sample.psi, i + 1, j);
+                ev.free_offsets[j - 1].push((
+                    y_free.translation.vector - commanded.translation.vector,
+                    cov,
+                ));
+            }
+            if weigh_load_cells {
+                for (_, q) in &residuals {
+                    for j in 1..=ch.segment.disks {
+                        ev.load_cell_log_bf[j - 1] += point_force_log_bayes_factor(
+                            &self.robot,
+                            &sample.psi,
+                            q,
+                            i + 1,
+                            j,
+                            config.load_cells_nm,
+                            ch.own.scales.force_n,
+                        );
+                    }
+                }
+                ev.readings += residuals.len();
             }
             if config.force_from_load_cells {
                 ev.residuals.extend(residuals.iter().cloned());
@@ -522,6 +598,11 @@ impl Localizer for BeamLocalizer {
             moved_enough: false,
             normals,
             fit_cost: vec![0.0; n],
+            log_evidence: vec![0.0; n],
+            free_log_evidence: 0.0,
+            free_offsets: vec![Vec::new(); n],
+            load_cell_log_bf: vec![0.0; n],
+            readings: 0,
             positions: vec![Vec::new(); n],
             forces_in_b: vec![Vec3::zeros(); n],
             residuals: VecDeque::new(),
@@ -549,20 +630,47 @@ impl Localizer for BeamLocalizer {
         // Samples closer than the correlation time say the same thing: weigh each by dt/τ.
         let span_s = (ev.last_t_s - ev.started_s).max(f64::EPSILON);
         let per_sample = (span_s / ev.samples as f64 / config.correlation_s).min(1.0);
-        let log_post: Vec<f64> = (0..ch.segment.disks)
+        let per_reading = match ev.readings {
+            0 => 0.0,
+            n => (span_s / n as f64 / config.correlation_s).min(1.0),
+        };
+        let load_cells = |i: usize| ev.load_cell_log_bf[i] * per_reading;
+        // Which disk, given a contact: its stationarity (and the fits' cost, by `fit_weight`),
+        // and what the load cells say.
+        let log_given_contact: Vec<f64> = (0..ch.segment.disks)
             .map(|i| {
                 let cost = config.fit_weight * ev.fit_cost[i]
                     + stationarity_cost(&ev.positions[i], &ev.normals[i], config.slack_m);
-                -cost * per_sample
+                -cost * per_sample + load_cells(i)
             })
             .collect();
-        let best = (0..log_post.len())
-            .max_by(|a, b| log_post[*a].total_cmp(&log_post[*b]))
+        // Contact or none, even odds before the evidence, a disk's contact uniform over the
+        // disks: against no contact, where the disk would move as commanded (its contact-free
+        // fit's offset from the command stays on one plane), a contact holds it on one plane
+        // itself; and the fits' evidence of a force at the disk against none, and the load
+        // cells'.
+        let log_bf_contact = log_mean_exp((0..ch.segment.disks).map(|i| {
+            let moves = stationarity_cost(&ev.free_offsets[i], &ev.normals[i], config.slack_m);
+            let stays = stationarity_cost(&ev.positions[i], &ev.normals[i], config.slack_m);
+            let motion = match config.no_contact {
+                NoContact::Fit => 0.0,
+                _ => moves - stays,
+            };
+            let fit = match config.no_contact {
+                NoContact::Motion => 0.0,
+                _ => ev.log_evidence[i] - ev.free_log_evidence,
+            };
+            (motion + fit) * per_sample + load_cells(i)
+        }));
+        let no_contact = 1.0 / (1.0 + log_bf_contact.exp());
+        let given_contact = normalized(&log_given_contact);
+        let best = (0..given_contact.len())
+            .max_by(|a, b| given_contact[*a].total_cmp(&given_contact[*b]))
             .expect("a segment has disks");
-        let top = log_post[best];
-        let weights: Vec<f64> = log_post.iter().map(|l| (l - top).exp()).collect();
-        let total: f64 = weights.iter().sum();
-        let posterior: Vec<f64> = weights.iter().map(|w| w / total).collect();
+        let posterior: Vec<f64> = given_contact
+            .iter()
+            .map(|p| p * (1.0 - no_contact))
+            .collect();
         let disk = best + 1;
         let force = match ev.residuals.len() {
             0 => ev.forces_in_b[best],
@@ -585,7 +693,26 @@ impl Localizer for BeamLocalizer {
             probability: Some(posterior[best]),
             force_n: Some([force.x, force.y, force.z]),
             posterior,
+            no_contact: Some(no_contact),
             ..Localization::at_disk(disk, ch.segment.sigma_of_disk_m(disk))
         }))
     }
+}
+
+/// exp(l_i) over their sum, computed from the largest l.
+fn normalized(log_weights: &[f64]) -> Vec<f64> {
+    let top = log_weights
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = log_weights.iter().map(|l| (l - top).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    weights.iter().map(|w| w / total).collect()
+}
+
+/// ln((1/n) Σ exp(l_i)), computed from the largest l.
+fn log_mean_exp(log_weights: impl Iterator<Item = f64>) -> f64 {
+    let l: Vec<f64> = log_weights.collect();
+    let top = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    top + (l.iter().map(|x| (x - top).exp()).sum::<f64>() / l.len() as f64).ln()
 }

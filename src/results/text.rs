@@ -114,8 +114,8 @@ impl Results {
 }
 
 /// The candidates d_0 … d_N as two aligned rows, the minimum in brackets (Algorithm 2's); or
-/// a posterior over d_1 … d_N, the answer in brackets, and the force (a localizer that keeps
-/// them); nothing for a localizer that gives neither.
+/// a posterior over no contact (where weighed) and d_1 … d_N, the answer in brackets, and the
+/// force (a localizer that keeps them); nothing for a localizer that gives neither.
 pub fn candidate_table(loc: &Localization) -> String {
     let mut head = String::from("  disk     ");
     if loc.candidates.is_empty() {
@@ -123,6 +123,10 @@ pub fn candidate_table(loc: &Localization) -> String {
             return String::new();
         }
         let mut row = String::from("  P        ");
+        if let Some(p) = loc.no_contact {
+            let _ = write!(head, "{:>8}", "none");
+            let _ = write!(row, "{:>8}", format!("{p:.2}"));
+        }
         for (i, p) in loc.posterior.iter().enumerate() {
             let cell = if i + 1 == loc.disk {
                 format!("[{p:.2}]")
@@ -158,17 +162,21 @@ mod tests {
     #[test]
     fn a_posterior_is_printed_with_its_answer_in_brackets_and_the_force() {
         let loc = Localization {
-            posterior: vec![0.1, 0.7, 0.2],
-            probability: Some(0.7),
+            posterior: vec![0.1, 0.6, 0.2],
+            probability: Some(0.6),
+            no_contact: Some(0.1),
             force_n: Some([0.3, 0.0, 0.4]),
             ..Localization::at_disk(2, 0.01)
         };
         let text = candidate_table(&loc);
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3, "{text}");
-        assert!(lines[0].contains("d1") && lines[0].contains("d3"), "{text}");
         assert!(
-            lines[1].contains("[0.70]") && lines[1].contains("0.10"),
+            lines[0].contains("none") && lines[0].contains("d1") && lines[0].contains("d3"),
+            "{text}"
+        );
+        assert!(
+            lines[1].contains("[0.60]") && lines[1].contains("0.10"),
             "{text}"
         );
         assert!(lines[2].contains("force 0.500 N"), "{text}");

@@ -535,6 +535,8 @@ fn row(
         localized_disk: loc.map(|l| l.disk),
         error_disks: g.zip(loc).map(|(g, l)| g.disk.abs_diff(l.disk)),
         error_mm: g.zip(loc).map(|(g, l)| (g.sigma_m - l.sigma_m).abs() * 1e3),
+        localized_probability: loc.and_then(|l| l.probability),
+        no_contact_probability: loc.and_then(|l| l.no_contact),
         monitored_motion_s: motion.get(k - 1).copied().unwrap_or(0.0),
         approach_speed_mm_s: g.map(|g| g.approach_speed_mm_s),
         force_at_detection_n: delivered_s.map(|d| contacts.force_at_n(d)),

@@ -33,6 +33,10 @@ pub struct TrialRow {
     /// |localized − true| in disks and along the arc in mm (touched and localized only).
     pub error_disks: Option<usize>,
     pub error_mm: Option<f64>,
+    /// The localizer's probability of its disk, and of no contact (a localizer that keeps a
+    /// posterior, `beam`).
+    pub localized_probability: Option<f64>,
+    pub no_contact_probability: Option<f64>,
     /// Time the robot was commanded to move while the segment was monitored and not yet
     /// touched, s: the exposure of false alarms per hour.
     pub monitored_motion_s: f64,
@@ -63,7 +67,7 @@ use super::SweepError;
 /// The columns before the grid's.
 const LEADING: [&str; 3] = ["trial", "scene", "seed"];
 /// The columns after the grid's.
-const TRAILING: [&str; 22] = [
+const TRAILING: [&str; 24] = [
     "method",
     "params",
     "segment",
@@ -78,6 +82,8 @@ const TRAILING: [&str; 22] = [
     "localized_disk",
     "error_disks",
     "error_mm",
+    "localized_probability",
+    "no_contact_probability",
     "monitored_motion_s",
     "approach_speed_mm_s",
     "force_at_detection_n",
@@ -91,7 +97,8 @@ const TRAILING: [&str; 22] = [
 /// The header of a rows file whose spec has the grid columns `grid_columns`: `trial, scene,
 /// seed`, the grid columns in order, then `method, params, segment, length_mm, touched,
 /// first_contact_s, true_disk, detected, detected_at_s, latency_s, false_alarm,
-/// localized_disk, error_disks, error_mm, monitored_motion_s, approach_speed_mm_s,
+/// localized_disk, error_disks, error_mm, localized_probability, no_contact_probability,
+/// monitored_motion_s, approach_speed_mm_s,
 /// force_at_detection_n, peak_force_n, localized_force_n, force_at_localization_n,
 /// unmonitored_s, contact_unmonitored`.
 pub fn header(grid_columns: &[&str]) -> Vec<String> {
@@ -130,6 +137,8 @@ pub fn record(row: &TrialRow) -> Vec<String> {
     cells.push(opt(row.localized_disk));
     cells.push(opt(row.error_disks));
     cells.push(opt(row.error_mm));
+    cells.push(opt(row.localized_probability));
+    cells.push(opt(row.no_contact_probability));
     cells.push(row.monitored_motion_s.to_string());
     cells.push(opt(row.approach_speed_mm_s));
     cells.push(opt(row.force_at_detection_n));
@@ -371,6 +380,8 @@ fn parse_row(rec: &csv::StringRecord, names: &[String], n_grid: usize) -> Result
         localized_disk: c.opt(INT)?,
         error_disks: c.opt(INT)?,
         error_mm: c.opt(FLOAT)?,
+        localized_probability: c.opt(FLOAT)?,
+        no_contact_probability: c.opt(FLOAT)?,
         monitored_motion_s: c.parse(FLOAT)?,
         approach_speed_mm_s: c.opt(FLOAT)?,
         force_at_detection_n: c.opt(FLOAT)?,
@@ -403,6 +414,8 @@ pub(super) fn test_row(trial: usize, method: &str, params: &str) -> TrialRow {
         localized_disk: None,
         error_disks: None,
         error_mm: None,
+        localized_probability: None,
+        no_contact_probability: None,
         monitored_motion_s: 0.0,
         approach_speed_mm_s: None,
         force_at_detection_n: None,
@@ -493,13 +506,13 @@ mod tests {
     #[test]
     fn the_header_puts_the_grid_columns_between_seed_and_method() {
         let h = header(&GRID);
-        assert_eq!(h.len(), 3 + 2 + 22);
+        assert_eq!(h.len(), 3 + 2 + 24);
         assert_eq!(
             &h[..6],
             ["trial", "scene", "seed", "hit_disk", "speed", "method"]
         );
         assert_eq!(h.last().unwrap(), "contact_unmonitored");
-        assert_eq!(header(&[]).len(), 25);
+        assert_eq!(header(&[]).len(), 27);
     }
 
     #[test]
@@ -560,7 +573,7 @@ mod tests {
         let cells = record(&r);
         assert_eq!(cells[6], "inf");
         assert_eq!(cells[12], "-inf");
-        assert_eq!(cells[17], "NaN");
+        assert_eq!(cells[19], "NaN");
         let mut bytes = header(&[]).join(",").into_bytes();
         bytes.push(b'\n');
         append_rows(&mut bytes, &[r]);

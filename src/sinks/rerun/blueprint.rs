@@ -134,7 +134,7 @@ pub fn send(
     // paper's.
     let posteriors: Vec<ContainerLike> = (1..=n)
         .map(|k| {
-            BarChartView::new(format!("segment {k}: posterior over d_1 … d_N"))
+            BarChartView::new(format!("segment {k}: posterior, 0 no contact, j disk d_j"))
                 .with_origin(layout::posterior_path(k))
                 .into()
         })

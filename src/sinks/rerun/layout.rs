@@ -11,9 +11,17 @@ pub const BACKBONE: &str = "world/robot/backbone";
 pub const CONTACTS_TRUTH: &str = "world/contacts/truth";
 pub const ESTIMATE: &str = "world/contacts/estimate";
 pub const EVENTS: &str = "events";
-/// A localizer's posterior over segment k's disks d_1 … d_N, as a bar chart.
+/// A localizer's posterior over segment k's disks d_1 … d_N, as a bar chart
+/// ([`posterior_bars`]).
 pub fn posterior_path(k: usize) -> String {
     format!("localization/seg{k}/posterior")
+}
+/// The bars of a posterior: bar j is disk d_j, and bar 0 no contact (0 where the localizer
+/// does not weigh it), so that a bar's index is its disk's.
+pub fn posterior_bars(l: &crate::localize::Localization) -> Vec<f64> {
+    std::iter::once(l.no_contact.unwrap_or(0.0))
+        .chain(l.posterior.iter().copied())
+        .collect()
 }
 /// Every detection-window start and reset (many, with noise); not in the default view.
 pub const WINDOW_EVENTS: &str = "events/windows";

@@ -114,7 +114,7 @@ impl RerunSink {
                         .rec
                         .log(
                             layout::posterior_path(*segment),
-                            &::rerun::BarChart::new(localization.posterior.clone()),
+                            &::rerun::BarChart::new(layout::posterior_bars(localization)),
                         )
                         .map_err(RerunError::log);
                     self.keep(r);
@@ -168,7 +168,7 @@ impl RerunSink {
 }
 
 /// A localization for the event log: the disk and σ, and where the localizer gives them its
-/// probability, its posterior over d_1 … d_N and its force.
+/// probability, that of no contact, its posterior over d_1 … d_N and its force.
 pub(super) fn describe_localization(l: &crate::localize::Localization) -> String {
     let mut text = format!(
         "localized at disk {} (σ = {:.1} mm)",
@@ -177,6 +177,9 @@ pub(super) fn describe_localization(l: &crate::localize::Localization) -> String
     );
     if let Some(p) = l.probability {
         text += &format!(", probability {p:.2}");
+    }
+    if let Some(p) = l.no_contact {
+        text += &format!(", no contact {p:.2}");
     }
     if !l.posterior.is_empty() {
         let cells: Vec<String> = l.posterior.iter().map(|p| format!("{p:.2}")).collect();
