@@ -113,8 +113,9 @@ pub struct Localization {
     /// The probability of every disk d_1 … d_N (a localizer that keeps a posterior).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub posterior: Vec<f64>,
-    /// The probability that what was detected is no contact at all (a localizer that weighs
-    /// that hypothesis; `posterior` then sums to the rest).
+    /// The probability that what was detected is no contact on this segment — none at all, or
+    /// one elsewhere whose load reaches it (a localizer that weighs those hypotheses;
+    /// `posterior` then sums to the rest).
     #[serde(
         rename = "no_contact_probability",
         skip_serializing_if = "Option::is_none"

@@ -248,6 +248,40 @@ fn on_a_rod_at_segment_3_it_answers_within_a_disk_with_a_posterior() {
     assert!(loc.force_n.is_some());
 }
 
+/// The rod on segment 3 loads segment 2's end disk too (A3), and segment 2's detector says so.
+/// Alone, segment 2's posterior takes that load for a contact of its own; with segment 3's
+/// contact as a hypothesis (`distal_s`) it weighs it as segment 3's, and segment 3 keeps its own.
+#[test]
+fn a_distal_contact_explains_the_load_on_a_proximal_segment() {
+    let scene = Catalogue::Embedded.load("single-seg3").unwrap();
+    let methods = [
+        MethodConfig::parse("beam:distal_s=0").unwrap(),
+        MethodConfig::parse("beam").unwrap(),
+    ];
+    let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
+    assert!(t.ground_truth.iter().all(|g| g.segment == 3));
+    let no_contact = |m: usize, k: usize| {
+        let seg = &t.methods[m].results.segments[k - 1];
+        let loc = seg
+            .localization
+            .as_ref()
+            .unwrap_or_else(|| panic!("segment {k} localized by method {m}"));
+        loc.no_contact.expect("beam weighs no contact")
+    };
+    assert!(no_contact(0, 2) < 0.5, "alone: {}", no_contact(0, 2));
+    assert!(
+        no_contact(1, 2) > 0.5,
+        "with segment 3's: {}",
+        no_contact(1, 2)
+    );
+    assert!(no_contact(1, 3) < 0.01, "segment 3: {}", no_contact(1, 3));
+    // Segment 3 answers the same either way: it has no distal segment.
+    assert_eq!(
+        t.methods[0].results.segments[2].localization,
+        t.methods[1].results.segments[2].localization
+    );
+}
+
 /// On lines that rub, `line_friction = robot` gives the detector and the force the capstan model
 /// of the lines: free motion raises nothing (the ideal statics alarm, and the posterior weighs
 /// segment 3's alarm as no contact), a rod on segment 1 is localized within a disk with a force.

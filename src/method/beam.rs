@@ -11,6 +11,8 @@
 //! posterior falls by its fit cost and by its disk's stationarity cost (both halves of sums of
 //! squares, `kinematics::stationarity_cost`), scaled by the samples' correlation time; the
 //! answer is the most probable disk, its probability, the posterior, and the mean fitted force.
+//! Beside the disks, two hypotheses say "no contact on this segment": none at all, and a
+//! contact on a more distal segment whose load reaches this segment's end disk (A3).
 
 use std::collections::VecDeque;
 
@@ -137,6 +139,14 @@ static PARAMS: &[ParamSpec] = &[
         help: "what weighs no contact: the disks' motion, the fits' evidence, or both",
     },
     ParamSpec {
+        name: "distal_s",
+        kind: ParamKind::Float(Bound::NonNegative),
+        default: "1",
+        help: "a more distal segment's answer delivered at most this long before this segment's \
+               evidence began is a hypothesis too: its contact loads this segment's end disk, \
+               which is then no contact of its own (0: not weighed), s",
+    },
+    ParamSpec {
         name: "reference_s",
         kind: ParamKind::Float(Bound::NonNegative),
         default: "0",
@@ -183,6 +193,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         reference_s: params.f64("reference_s").unwrap_or(0.0),
         fit_weight: params.f64("fit_weight").unwrap_or(0.0),
         load_cells_nm: params.f64("load_cells_nm").unwrap_or(0.0),
+        distal_s: params.f64("distal_s").unwrap_or(1.0),
         no_contact: match params.choice("no_contact").unwrap_or("both") {
             "motion" => NoContact::Motion,
             "fit" => NoContact::Fit,
@@ -243,6 +254,8 @@ struct Config {
     /// The statics' error per entry of the load cells' residual, N·m/rad (0: not weighed).
     load_cells_nm: f64,
     no_contact: NoContact,
+    /// How long a distal segment's answer counts as a hypothesis of this segment's (0: never).
+    distal_s: f64,
     stiffness_scale: f64,
     force_from_load_cells: bool,
     normal_from_sensed_base: bool,
@@ -282,6 +295,10 @@ struct Channel {
     /// the reference time.
     recent: VecDeque<Recent>,
     evidence: Option<Evidence>,
+    /// The newest answer: its evidence's start (the detection), its time, and its log Bayes
+    /// factor against none of a contact beyond disk 1 (what a proximal segment weighs as a
+    /// distal contact).
+    answered: Option<(f64, f64, f64)>,
 }
 
 #[derive(Debug, Clone)]
@@ -347,6 +364,7 @@ impl BeamLocalizer {
                     segment,
                     recent: VecDeque::new(),
                     evidence: None,
+                    answered: None,
                 }
             })
             .collect();
@@ -617,52 +635,55 @@ impl Localizer for BeamLocalizer {
 
     fn poll(&mut self, k: usize) -> Result<Option<Localization>, PipelineError> {
         let config = self.config;
-        let Some(ch) = self.channels.get_mut(k.wrapping_sub(1)) else {
+        let Some(ch) = self.channels.get(k.wrapping_sub(1)) else {
             return Ok(None);
         };
         let Some(ev) = ch.evidence.as_ref() else {
             return Ok(None);
         };
         let complete = ev.moved_enough || ev.now_s >= ev.started_s + config.evidence_s;
-        if !complete || ev.samples < 2 {
+        if !complete {
             return Ok(None);
         }
-        // Samples closer than the correlation time say the same thing: weigh each by dt/τ.
-        let span_s = (ev.last_t_s - ev.started_s).max(f64::EPSILON);
-        let per_sample = (span_s / ev.samples as f64 / config.correlation_s).min(1.0);
-        let per_reading = match ev.readings {
-            0 => 0.0,
-            n => (span_s / n as f64 / config.correlation_s).min(1.0),
+        let Some(Odds {
+            given_contact: log_given_contact,
+            contact: log_bf_disk,
+        }) = ev.odds(&config)
+        else {
+            return Ok(None);
         };
-        let load_cells = |i: usize| ev.load_cell_log_bf[i] * per_reading;
-        // Which disk, given a contact: its stationarity (and the fits' cost, by `fit_weight`),
-        // and what the load cells say.
-        let log_given_contact: Vec<f64> = (0..ch.segment.disks)
-            .map(|i| {
-                let cost = config.fit_weight * ev.fit_cost[i]
-                    + stationarity_cost(&ev.positions[i], &ev.normals[i], config.slack_m);
-                -cost * per_sample + load_cells(i)
+        // The more distal segments' contacts beyond their disk 1, as their evidence stands now
+        // or as they last answered: (detected, time, log Bayes factor against none).
+        let distal: Vec<(f64, f64, f64)> = match config.distal_s > 0.0 {
+            true => self.channels[k..]
+                .iter()
+                .filter_map(|c| {
+                    c.evidence
+                        .as_ref()
+                        .and_then(|e| {
+                            Some((e.started_s, e.now_s, e.odds(&config)?.beyond_disk_1()))
+                        })
+                        .or(c.answered)
+                })
+                .collect(),
+            false => Vec::new(),
+        };
+        let log_bf_contact = log_mean_exp(log_bf_disk.iter().copied());
+        // One contact on the arm: a contact on a more distal segment m (its own odds B_m)
+        // loads this segment at its end disk d_N, which this segment's evidence weighs as a
+        // force there; against a contact here, and none anywhere (weight 1).
+        let end_disk = log_bf_disk[ch.segment.disks - 1];
+        // Only a segment detected before this one: a distal contact's load reaches the proximal
+        // segments after it (A3), and a later detection's claim may be this contact's effect.
+        let log_distal: Vec<f64> = distal
+            .iter()
+            .filter(|(detected_s, t_s, _)| {
+                *detected_s < ev.started_s && *t_s >= ev.started_s - config.distal_s
             })
+            .map(|(_, _, b)| b + end_disk)
             .collect();
-        // Contact or none, even odds before the evidence, a disk's contact uniform over the
-        // disks: against no contact, where the disk would move as commanded (its contact-free
-        // fit's offset from the command stays on one plane), a contact holds it on one plane
-        // itself; and the fits' evidence of a force at the disk against none, and the load
-        // cells'.
-        let log_bf_contact = log_mean_exp((0..ch.segment.disks).map(|i| {
-            let moves = stationarity_cost(&ev.free_offsets[i], &ev.normals[i], config.slack_m);
-            let stays = stationarity_cost(&ev.positions[i], &ev.normals[i], config.slack_m);
-            let motion = match config.no_contact {
-                NoContact::Fit => 0.0,
-                _ => moves - stays,
-            };
-            let fit = match config.no_contact {
-                NoContact::Motion => 0.0,
-                _ => ev.log_evidence[i] - ev.free_log_evidence,
-            };
-            (motion + fit) * per_sample + load_cells(i)
-        }));
-        let no_contact = 1.0 / (1.0 + log_bf_contact.exp());
+        let log_elsewhere = log_sum_exp(std::iter::once(0.0).chain(log_distal.iter().copied()));
+        let no_contact = 1.0 / (1.0 + (log_bf_contact - log_elsewhere).exp());
         let given_contact = normalized(&log_given_contact);
         let best = (0..given_contact.len())
             .max_by(|a, b| given_contact[*a].total_cmp(&given_contact[*b]))
@@ -688,14 +709,91 @@ impl Localizer for BeamLocalizer {
                 ev.r_bk_in_b1.inverse() * f_in_b1
             }
         };
+        let answered = (ev.started_s, ev.now_s, Odds::beyond(&log_bf_disk));
+        let sigma_m = ch.segment.sigma_of_disk_m(disk);
+        let ch = &mut self.channels[k - 1];
+        ch.answered = Some(answered);
         ch.evidence = None;
         Ok(Some(Localization {
             probability: Some(posterior[best]),
             force_n: Some([force.x, force.y, force.z]),
             posterior,
             no_contact: Some(no_contact),
-            ..Localization::at_disk(disk, ch.segment.sigma_of_disk_m(disk))
+            ..Localization::at_disk(disk, sigma_m)
         }))
+    }
+}
+
+/// A detection's hypotheses weighed on the evidence so far, in logs.
+struct Odds {
+    /// Per disk, given a contact (unnormalized).
+    given_contact: Vec<f64>,
+    /// Per disk, the Bayes factor of a contact there against none.
+    contact: Vec<f64>,
+}
+
+impl Odds {
+    /// The log Bayes factor against none of a contact beyond disk 1 (each disk a prior 1/N).
+    fn beyond_disk_1(&self) -> f64 {
+        Self::beyond(&self.contact)
+    }
+
+    /// A contact at disk 1, by the base, holds the proximal segment's end disk as a contact
+    /// there does: the trackers cannot tell the two apart, so the proximal segment keeps it.
+    fn beyond(contact: &[f64]) -> f64 {
+        log_sum_exp(contact[1..].iter().copied()) - (contact.len() as f64).ln()
+    }
+}
+
+impl Evidence {
+    /// The hypotheses' odds on the evidence so far (none before two samples).
+    fn odds(&self, config: &Config) -> Option<Odds> {
+        if self.samples < 2 {
+            return None;
+        }
+        // Samples closer than the correlation time say the same thing: weigh each by dt/τ.
+        let span_s = (self.last_t_s - self.started_s).max(f64::EPSILON);
+        let per_sample = (span_s / self.samples as f64 / config.correlation_s).min(1.0);
+        let per_reading = match self.readings {
+            0 => 0.0,
+            n => (span_s / n as f64 / config.correlation_s).min(1.0),
+        };
+        let load_cells = |i: usize| self.load_cell_log_bf[i] * per_reading;
+        let disks = self.fit_cost.len();
+        // Which disk, given a contact: its stationarity (and the fits' cost, by `fit_weight`),
+        // and what the load cells say.
+        let given_contact = (0..disks)
+            .map(|i| {
+                let cost = config.fit_weight * self.fit_cost[i]
+                    + stationarity_cost(&self.positions[i], &self.normals[i], config.slack_m);
+                -cost * per_sample + load_cells(i)
+            })
+            .collect();
+        // Contact or none, even odds before the evidence, a disk's contact uniform over the
+        // disks: against no contact, where the disk would move as commanded (its contact-free
+        // fit's offset from the command stays on one plane), a contact holds it on one plane
+        // itself; and the fits' evidence of a force at the disk against none, and the load
+        // cells'.
+        let contact = (0..disks)
+            .map(|i| {
+                let moves =
+                    stationarity_cost(&self.free_offsets[i], &self.normals[i], config.slack_m);
+                let stays = stationarity_cost(&self.positions[i], &self.normals[i], config.slack_m);
+                let motion = match config.no_contact {
+                    NoContact::Fit => 0.0,
+                    _ => moves - stays,
+                };
+                let fit = match config.no_contact {
+                    NoContact::Motion => 0.0,
+                    _ => self.log_evidence[i] - self.free_log_evidence,
+                };
+                (motion + fit) * per_sample + load_cells(i)
+            })
+            .collect();
+        Some(Odds {
+            given_contact,
+            contact,
+        })
     }
 }
 
@@ -715,4 +813,35 @@ fn log_mean_exp(log_weights: impl Iterator<Item = f64>) -> f64 {
     let l: Vec<f64> = log_weights.collect();
     let top = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     top + (l.iter().map(|x| (x - top).exp()).sum::<f64>() / l.len() as f64).ln()
+}
+
+/// ln Σ exp(l_i), computed from the largest l.
+fn log_sum_exp(log_weights: impl Iterator<Item = f64>) -> f64 {
+    let l: Vec<f64> = log_weights.collect();
+    let top = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    top + l.iter().map(|x| (x - top).exp()).sum::<f64>().ln()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_sums_are_the_sums_of_their_exponentials_even_past_overflow() {
+        let l = [-1.5, 0.25, 2.0];
+        let sum: f64 = l.iter().map(|x: &f64| x.exp()).sum();
+        assert!((log_sum_exp(l.iter().copied()) - sum.ln()).abs() < 1e-12);
+        assert!((log_mean_exp(l.iter().copied()) - (sum / 3.0).ln()).abs() < 1e-12);
+        // Shifted by 1000, where exp overflows: the same less the shift.
+        let shifted = l.map(|x| x + 1000.0);
+        assert!((log_sum_exp(shifted.iter().copied()) - 1000.0 - sum.ln()).abs() < 1e-9);
+        let p = normalized(&shifted);
+        assert!(
+            (p.iter().sum::<f64>() - 1.0).abs() < 1e-12 && (p[2] - 2f64.exp() / sum).abs() < 1e-12
+        );
+        // Beyond disk 1: disks 2..N at a prior of 1/N each; a single disk has nothing beyond.
+        let beyond = Odds::beyond(&l);
+        assert!((beyond - ((0.25f64.exp() + 2f64.exp()) / 3.0).ln()).abs() < 1e-12);
+        assert_eq!(Odds::beyond(&[3.0]), f64::NEG_INFINITY);
+    }
 }
