@@ -123,7 +123,12 @@ impl RerunSink {
                     segment: *segment,
                     disk: localization.disk,
                 });
-                let r = self.log_estimate_shape(t_s, *segment, localization.disk);
+                let r = self.log_estimate_shape(
+                    t_s,
+                    *segment,
+                    localization.disk,
+                    localization.no_contact,
+                );
                 self.keep(r);
             }
         }
@@ -136,12 +141,13 @@ impl RerunSink {
         t_s: f64,
         segment: usize,
         disk: usize,
+        no_contact: Option<f64>,
     ) -> Result<(), RerunError> {
         let Some(robot) = &self.robot else {
             return Ok(());
         };
         self.set_time(t_s);
-        shapes::log_estimate(&self.rec, robot, segment, disk)?;
+        shapes::log_estimate(&self.rec, robot, segment, disk, no_contact)?;
         let pose = if self.simulated {
             self.disks
                 .get(segment - 1)

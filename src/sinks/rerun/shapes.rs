@@ -33,6 +33,7 @@ pub fn log_estimate(
     robot: &Robot,
     segment: usize,
     disk: usize,
+    no_contact: Option<f64>,
 ) -> Result<(), RerunError> {
     let Some(seg) = robot.segment(segment) else {
         return Ok(());
@@ -43,8 +44,17 @@ pub fn log_estimate(
     )
     .with_colors([style::ESTIMATE])
     .with_fill_mode(::rerun::FillMode::Solid)
-    .with_labels([format!("localized: seg {segment} disk {disk}")]);
+    .with_labels([estimate_label(segment, disk, no_contact)]);
     rec.log(layout::ESTIMATE, &shape).map_err(err)
+}
+
+/// The localized disk's label; where the localizer finds no contact on the segment more likely
+/// than one, it says so first, since the disk is then only the likeliest place if there is one.
+fn estimate_label(segment: usize, disk: usize, no_contact: Option<f64>) -> String {
+    match no_contact {
+        Some(p) if p > 0.5 => format!("seg {segment}: no contact ({p:.2}); if any, disk {disk}"),
+        _ => format!("localized: seg {segment} disk {disk}"),
+    }
 }
 
 fn quat_parts(q: &Quat) -> ::rerun::Quaternion {
@@ -140,4 +150,19 @@ pub fn log_obstacles(rec: &RecordingStream, obstacles: &[Obstacle]) -> Result<()
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::estimate_label;
+
+    #[test]
+    fn the_label_says_no_contact_where_it_is_the_likelier() {
+        assert_eq!(estimate_label(2, 7, None), "localized: seg 2 disk 7");
+        assert_eq!(estimate_label(2, 7, Some(0.2)), "localized: seg 2 disk 7");
+        assert_eq!(
+            estimate_label(1, 3, Some(0.996)),
+            "seg 1: no contact (1.00); if any, disk 3"
+        );
+    }
 }
