@@ -142,9 +142,10 @@ static PARAMS: &[ParamSpec] = &[
         name: "distal_s",
         kind: ParamKind::Float(Bound::NonNegative),
         default: "1",
-        help: "a more distal segment's answer delivered at most this long before this segment's \
-               evidence began is a hypothesis too: its contact loads this segment's end disk, \
-               which is then no contact of its own (0: not weighed), s",
+        help: "a more distal segment detected before this one, still gathering or answered at \
+               most this long before this segment's evidence began, is a hypothesis too: its \
+               contact loads this segment's end disk, which is then no contact of its own (0: \
+               not weighed), s",
     },
     ParamSpec {
         name: "reference_s",
@@ -295,10 +296,18 @@ struct Channel {
     /// the reference time.
     recent: VecDeque<Recent>,
     evidence: Option<Evidence>,
-    /// The newest answer: its evidence's start (the detection), its time, and its log Bayes
-    /// factor against none of a contact beyond disk 1 (what a proximal segment weighs as a
-    /// distal contact).
-    answered: Option<(f64, f64, f64)>,
+    /// The newest answer, as a proximal segment weighs it.
+    answered: Option<DistalClaim>,
+}
+
+/// A segment's contact as a more proximal segment weighs it (`distal_s`).
+#[derive(Debug, Clone, Copy)]
+struct DistalClaim {
+    /// When its evidence began (the detection) and as of when it stands.
+    detected_s: f64,
+    t_s: f64,
+    /// Its log Bayes factor against none of a contact beyond its disk 1.
+    log_bf: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -645,46 +654,38 @@ impl Localizer for BeamLocalizer {
         if !complete {
             return Ok(None);
         }
-        let Some(Odds {
-            given_contact: log_given_contact,
-            contact: log_bf_disk,
-        }) = ev.odds(&config)
-        else {
+        let Some(odds) = ev.odds(&config) else {
             return Ok(None);
         };
         // The more distal segments' contacts beyond their disk 1, as their evidence stands now
-        // or as they last answered: (detected, time, log Bayes factor against none).
-        let distal: Vec<(f64, f64, f64)> = match config.distal_s > 0.0 {
+        // or as they last answered.
+        let distal: Vec<DistalClaim> = match config.distal_s > 0.0 {
             true => self.channels[k..]
                 .iter()
                 .filter_map(|c| {
                     c.evidence
                         .as_ref()
-                        .and_then(|e| {
-                            Some((e.started_s, e.now_s, e.odds(&config)?.beyond_disk_1()))
-                        })
+                        .and_then(|e| Some(e.distal_claim(&e.odds(&config)?)))
                         .or(c.answered)
                 })
                 .collect(),
             false => Vec::new(),
         };
-        let log_bf_contact = log_mean_exp(log_bf_disk.iter().copied());
+        let log_bf_contact = log_mean_exp(odds.contact.iter().copied());
         // One contact on the arm: a contact on a more distal segment m (its own odds B_m)
         // loads this segment at its end disk d_N, which this segment's evidence weighs as a
         // force there; against a contact here, and none anywhere (weight 1).
-        let end_disk = log_bf_disk[ch.segment.disks - 1];
+        let end_disk = odds.contact[ch.segment.disks - 1];
         // Only a segment detected before this one: a distal contact's load reaches the proximal
         // segments after it (A3), and a later detection's claim may be this contact's effect.
         let log_distal: Vec<f64> = distal
             .iter()
-            .filter(|(detected_s, t_s, _)| {
-                *detected_s < ev.started_s && *t_s >= ev.started_s - config.distal_s
-            })
-            .map(|(_, _, b)| b + end_disk)
+            .filter(|d| d.detected_s < ev.started_s && d.t_s >= ev.started_s - config.distal_s)
+            .map(|d| d.log_bf + end_disk)
             .collect();
         let log_elsewhere = log_sum_exp(std::iter::once(0.0).chain(log_distal.iter().copied()));
         let no_contact = 1.0 / (1.0 + (log_bf_contact - log_elsewhere).exp());
-        let given_contact = normalized(&log_given_contact);
+        let given_contact = normalized(&odds.given_contact);
         let best = (0..given_contact.len())
             .max_by(|a, b| given_contact[*a].total_cmp(&given_contact[*b]))
             .expect("a segment has disks");
@@ -709,7 +710,7 @@ impl Localizer for BeamLocalizer {
                 ev.r_bk_in_b1.inverse() * f_in_b1
             }
         };
-        let answered = (ev.started_s, ev.now_s, Odds::beyond(&log_bf_disk));
+        let answered = ev.distal_claim(&odds);
         let sigma_m = ch.segment.sigma_of_disk_m(disk);
         let ch = &mut self.channels[k - 1];
         ch.answered = Some(answered);
@@ -733,19 +734,24 @@ struct Odds {
 }
 
 impl Odds {
-    /// The log Bayes factor against none of a contact beyond disk 1 (each disk a prior 1/N).
+    /// The log Bayes factor against none of a contact beyond disk 1 (each disk a prior 1/N). A
+    /// contact at disk 1, by the base, holds the proximal segment's end disk as a contact there
+    /// does: the trackers cannot tell the two apart, so the proximal segment keeps it.
     fn beyond_disk_1(&self) -> f64 {
-        Self::beyond(&self.contact)
-    }
-
-    /// A contact at disk 1, by the base, holds the proximal segment's end disk as a contact
-    /// there does: the trackers cannot tell the two apart, so the proximal segment keeps it.
-    fn beyond(contact: &[f64]) -> f64 {
-        log_sum_exp(contact[1..].iter().copied()) - (contact.len() as f64).ln()
+        log_sum_exp(self.contact[1..].iter().copied()) - (self.contact.len() as f64).ln()
     }
 }
 
 impl Evidence {
+    /// This detection's contact as a proximal segment weighs it, on `odds` (its own).
+    fn distal_claim(&self, odds: &Odds) -> DistalClaim {
+        DistalClaim {
+            detected_s: self.started_s,
+            t_s: self.now_s,
+            log_bf: odds.beyond_disk_1(),
+        }
+    }
+
     /// The hypotheses' odds on the evidence so far (none before two samples).
     fn odds(&self, config: &Config) -> Option<Odds> {
         if self.samples < 2 {
@@ -808,11 +814,10 @@ fn normalized(log_weights: &[f64]) -> Vec<f64> {
     weights.iter().map(|w| w / total).collect()
 }
 
-/// ln((1/n) Σ exp(l_i)), computed from the largest l.
+/// ln((1/n) Σ exp(l_i)).
 fn log_mean_exp(log_weights: impl Iterator<Item = f64>) -> f64 {
     let l: Vec<f64> = log_weights.collect();
-    let top = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    top + (l.iter().map(|x| (x - top).exp()).sum::<f64>() / l.len() as f64).ln()
+    log_sum_exp(l.iter().copied()) - (l.len() as f64).ln()
 }
 
 /// ln Σ exp(l_i), computed from the largest l.
@@ -840,8 +845,12 @@ mod tests {
             (p.iter().sum::<f64>() - 1.0).abs() < 1e-12 && (p[2] - 2f64.exp() / sum).abs() < 1e-12
         );
         // Beyond disk 1: disks 2..N at a prior of 1/N each; a single disk has nothing beyond.
-        let beyond = Odds::beyond(&l);
+        let odds = |contact: &[f64]| Odds {
+            given_contact: Vec::new(),
+            contact: contact.to_vec(),
+        };
+        let beyond = odds(&l).beyond_disk_1();
         assert!((beyond - ((0.25f64.exp() + 2f64.exp()) / 3.0).ln()).abs() < 1e-12);
-        assert_eq!(Odds::beyond(&[3.0]), f64::NEG_INFINITY);
+        assert_eq!(odds(&[3.0]).beyond_disk_1(), f64::NEG_INFINITY);
     }
 }
