@@ -121,6 +121,11 @@ pub struct Localization {
         skip_serializing_if = "Option::is_none"
     )]
     pub no_contact: Option<f64>,
+    /// The probability of no contact on the arm (index 0) and of one on segment m (index m),
+    /// one contact on the arm, from every segment's evidence over the same span (a localizer
+    /// that weighs the whole arm; `beam`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub segment_posterior: Vec<f64>,
     /// When the answer was known (the newest sample behind it), s; the pipeline fills it for a
     /// localizer that answers after its detection.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -139,6 +144,7 @@ impl Localization {
             force_n: None,
             posterior: Vec::new(),
             no_contact: None,
+            segment_posterior: Vec::new(),
             available_s: None,
         }
     }

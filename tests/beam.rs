@@ -332,6 +332,43 @@ fn on_rubbing_lines_its_capstan_model_keeps_free_motion_quiet_and_finds_the_rod(
     assert!(loc.force_n.is_some());
 }
 
+/// The arm's posterior weighs every segment over one window, whichever the detector named: on
+/// rubbing lines the capstan detector takes a rod on segment 2 for segment 1's contact first,
+/// and the posterior puts it on segment 2; every answer of the window carries the same one.
+#[test]
+fn the_arms_posterior_names_the_touched_segment_the_detector_missed_first() {
+    let rubbing =
+        axode::sweep::GridPoint::parse_assignments(&["line_friction=robot".into()]).unwrap();
+    let rod = rubbing
+        .apply(&Catalogue::Embedded.load("localize-seg2").unwrap())
+        .unwrap();
+    let methods = [MethodConfig::parse("beam:line_friction=robot").unwrap()];
+    let t = run_methods(&rod, &methods, 0, 1, &mut NoObserver).unwrap();
+    assert!(t.ground_truth.iter().all(|g| g.segment == 2));
+    let segments = &t.methods[0].results.segments;
+    let first = segments
+        .iter()
+        .filter_map(|s| s.detected_at_s.map(|d| (d, s.segment)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .expect("the rod is detected");
+    assert_eq!(
+        first.1, 1,
+        "the detector's first call (this test's premise)"
+    );
+    let answers: Vec<&Vec<f64>> = segments
+        .iter()
+        .filter_map(|s| s.localization.as_ref())
+        .map(|l| &l.segment_posterior)
+        .collect();
+    assert!(answers.len() >= 2, "segments 1 and 2 answer");
+    for p in &answers {
+        assert_eq!(p.len(), 4, "none and three segments: {p:?}");
+        assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{p:?}");
+        assert!(p[2] > 0.5, "segment 2: {p:?}");
+        assert_eq!(*p, answers[0]);
+    }
+}
+
 /// `evidence_mm` ends the evidence once the commanded robot has moved the segment's end disk that
 /// far: a short distance answers sooner than `evidence_s`, one the command never covers answers
 /// exactly as without it.
@@ -339,9 +376,11 @@ fn on_rubbing_lines_its_capstan_model_keeps_free_motion_quiet_and_finds_the_rod(
 fn evidence_mm_answers_once_the_command_has_moved_that_far() {
     let scene = Catalogue::Embedded.load("single-seg3").unwrap();
     let methods = [
-        MethodConfig::parse("beam").unwrap(),
-        MethodConfig::parse("beam:evidence_mm=5").unwrap(),
-        MethodConfig::parse("beam:evidence_mm=1000").unwrap(),
+        // The arm's window at evidence_s (arm_mm = 0), so that the whole evidence's answer
+        // comes when it is complete.
+        MethodConfig::parse("beam:arm_mm=0").unwrap(),
+        MethodConfig::parse("beam:arm_mm=0,evidence_mm=5").unwrap(),
+        MethodConfig::parse("beam:arm_mm=0,evidence_mm=1000").unwrap(),
     ];
     let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
     let seg3 = |m: usize| {
@@ -353,6 +392,7 @@ fn evidence_mm_answers_once_the_command_has_moved_that_far() {
     let (_, short) = seg3(1);
     let (_, never) = seg3(2);
     assert_eq!(never, whole, "a distance never covered changed the answer");
+    assert!(!whole.segment_posterior.is_empty() && short.segment_posterior.is_empty());
     let waited = |l: &axode::localize::Localization| l.available_s.unwrap() - detected_s;
     assert!((waited(&whole) - 0.6).abs() < 0.02, "{}", waited(&whole));
     // The end disk is commanded at about 24 mm/s there: 5 mm take about 0.2 s.
@@ -376,7 +416,16 @@ fn its_scales_are_chosen_per_segment() {
     for (name, k, uniform, other) in [("single-seg3", 3, 2, 1), ("localize-seg2", 2, 1, 2)] {
         let scene = Catalogue::Embedded.load(name).unwrap();
         let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
-        let loc = |m: usize| t.methods[m].results.segments[k - 1].localization.clone();
+        // The segment's own answer; the arm's posterior weighs every segment's scales.
+        let loc = |m: usize| {
+            t.methods[m].results.segments[k - 1]
+                .localization
+                .clone()
+                .map(|mut l| {
+                    l.segment_posterior.clear();
+                    l
+                })
+        };
         assert!(loc(0).is_some(), "{name}: segment {k} localized");
         assert_eq!(
             loc(0),

@@ -12,7 +12,9 @@
 //! squares, `kinematics::stationarity_cost`), scaled by the samples' correlation time; the
 //! answer is the most probable disk, its probability, the posterior, and the mean fitted force.
 //! Beside the disks, two hypotheses say "no contact on this segment": none at all, and a
-//! contact on a more distal segment whose load reaches this segment's end disk (A3).
+//! contact on a more distal segment whose load reaches this segment's end disk (A3). Over one
+//! window from the first detection on, every segment's hypotheses together give the arm's
+//! posterior: which segment the one contact is on, or none (`segment_posterior`).
 
 use std::collections::VecDeque;
 
@@ -64,7 +66,8 @@ static PARAMS: &[ParamSpec] = &[
         kind: ParamKind::Float(Bound::NonNegative),
         default: "0",
         help: "the posterior answers sooner once the commanded robot has moved the segment's end \
-               disk this far since the detection (0: after evidence_s only), mm",
+               disk this far since the detection (0: after evidence_s only), without the arm's \
+               posterior if its window is still open, mm",
     },
     ParamSpec {
         name: "position_mm",
@@ -148,6 +151,28 @@ static PARAMS: &[ParamSpec] = &[
                not weighed), s",
     },
     ParamSpec {
+        name: "arm_proximal",
+        kind: ParamKind::Choice(&["held", "held-or-none", "load", "load-or-none"]),
+        default: "load-or-none",
+        help: "in the arm's posterior (segment_posterior), what a contact does to a more proximal \
+               segment's end disk: holds it (a contact there), loads it (a force there), either \
+               or nothing seen (…-or-none)",
+    },
+    ParamSpec {
+        name: "arm_mm",
+        kind: ParamKind::Float(Bound::NonNegative),
+        default: "15",
+        help: "the arm's window (segment_posterior) gathers until the commanded robot has moved \
+               its tip this far since the window began (or has stopped), and at least \
+               evidence_s; the answers wait for it (0: evidence_s), mm",
+    },
+    ParamSpec {
+        name: "arm_max_s",
+        kind: ParamKind::Float(Bound::Positive),
+        default: "3",
+        help: "the arm's window's longest span, however little the command moved, s",
+    },
+    ParamSpec {
         name: "reference_s",
         kind: ParamKind::Float(Bound::NonNegative),
         default: "0",
@@ -195,6 +220,14 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         fit_weight: params.f64("fit_weight").unwrap_or(0.0),
         load_cells_nm: params.f64("load_cells_nm").unwrap_or(0.0),
         distal_s: params.f64("distal_s").unwrap_or(1.0),
+        arm_m: params.f64("arm_mm").unwrap_or(15.0) * mm,
+        arm_max_s: params.f64("arm_max_s").unwrap_or(3.0),
+        arm_proximal: match params.choice("arm_proximal").unwrap_or("load-or-none") {
+            "held" => ArmProximal::Held,
+            "held-or-none" => ArmProximal::HeldOrNone,
+            "load" => ArmProximal::Load,
+            _ => ArmProximal::LoadOrNone,
+        },
         no_contact: match params.choice("no_contact").unwrap_or("both") {
             "motion" => NoContact::Motion,
             "fit" => NoContact::Fit,
@@ -257,11 +290,28 @@ struct Config {
     no_contact: NoContact,
     /// How long a distal segment's answer counts as a hypothesis of this segment's (0: never).
     distal_s: f64,
+    /// What the arm's posterior weighs on a segment proximal to the contact.
+    arm_proximal: ArmProximal,
+    /// The commanded motion of the tip after which the arm's window is complete (0: at
+    /// `evidence_s`), and the window's longest span.
+    arm_m: f64,
+    arm_max_s: f64,
     stiffness_scale: f64,
     force_from_load_cells: bool,
     normal_from_sensed_base: bool,
     /// The statics' lines rub (`line_friction = robot`).
     rubbing: bool,
+}
+
+/// A contact's load on a more proximal segment's end disk, in the arm's posterior: held there
+/// (as a contact at the end disk) or pushed there (the fits' evidence of a force only); either
+/// of them or else not seen (a mixture with none, so a load too small to see costs ln 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ArmProximal {
+    Held,
+    HeldOrNone,
+    Load,
+    LoadOrNone,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -285,6 +335,8 @@ pub struct BeamLocalizer {
     channels: Vec<Channel>,
     /// The lines' friction for the load cells' force, moved along by every sample's command.
     lines: Option<CapstanLines>,
+    /// The arm's windows, oldest first (one per detection that found none gathering).
+    arm_windows: Vec<ArmWindow>,
 }
 
 struct Channel {
@@ -298,6 +350,25 @@ struct Channel {
     evidence: Option<Evidence>,
     /// The newest answer, as a proximal segment weighs it.
     answered: Option<DistalClaim>,
+    /// This segment's evidence in the arm's gathering window (`ArmWindow`).
+    arm: Option<Evidence>,
+}
+
+/// Below this commanded speed of the tip the command has stopped, m/s (the rod scenes' slowest
+/// command moves it about 12 mm/s after the contact).
+const ARM_STOPPED_M_S: f64 = 1e-3;
+
+/// Every segment's evidence over the same span, from a detection on: one contact on the arm,
+/// on some segment at some disk, or none.
+#[derive(Debug, Clone)]
+struct ArmWindow {
+    started_s: f64,
+    /// The commanded robot's tip when it began (none without a sample before it), and at the
+    /// newest sample.
+    tip_at_start: Option<Vec3>,
+    tip_last: Option<(f64, Vec3)>,
+    /// Once complete: no contact on the arm (index 0) and a contact on segment m (index m).
+    posterior: Option<Vec<f64>>,
 }
 
 /// A segment's contact as a more proximal segment weighs it (`distal_s`).
@@ -322,6 +393,8 @@ struct Recent {
 
 /// What a detection's hypotheses have gathered so far.
 struct Evidence {
+    /// Gathers until its owner closes it (the arm's window), not by `evidence_s`.
+    open_ended: bool,
     /// What the sensed end pose in {B_k} is multiplied by on the right to remove the trackers'
     /// bias: the contact-free model's pose at the reference over the sensed one there.
     bias_removal: Iso3,
@@ -341,6 +414,9 @@ struct Evidence {
     /// contact fit's covariance, in the tracker frame: without a contact it stays on one plane
     /// across the way the command moves the disk.
     free_offsets: Vec<Vec<(Vec3, Mat3)>>,
+    /// The same against the commanded arc on the segment's sensed base: without a contact of
+    /// its own, whatever holds its base.
+    free_offsets_on_base: Vec<Vec<(Vec3, Mat3)>>,
     /// The load cells' log Bayes factor of a force at each disk against none so far, and how
     /// many readings it has weighed.
     load_cell_log_bf: Vec<f64>,
@@ -374,6 +450,7 @@ impl BeamLocalizer {
                     recent: VecDeque::new(),
                     evidence: None,
                     answered: None,
+                    arm: None,
                 }
             })
             .collect();
@@ -383,7 +460,25 @@ impl BeamLocalizer {
             channels,
             lines: (config.rubbing && config.force_from_load_cells)
                 .then(|| CapstanLines::new(robot, kastner::DEFAULT_PRESLIDING_MM * 1e-3)),
+            arm_windows: Vec::new(),
         }
+    }
+
+    /// The commanded robot's tip (the last segment's end disk) in the robot's base.
+    fn tip_commanded(&self, psi: &[Psi]) -> Vec3 {
+        let k = self.robot.n_segments();
+        disk_in_world(&self.robot, psi, k, self.robot.segments[k - 1].disks)
+            .translation
+            .vector
+    }
+
+    /// The newest kept sample's commanded ψ of every segment.
+    fn latest_psi(&self) -> Option<Vec<Psi>> {
+        self.channels
+            .iter()
+            .filter_map(|c| c.recent.back())
+            .max_by(|a, b| a.t_s.total_cmp(&b.t_s))
+            .map(|r| r.psi_all.clone())
     }
 
     /// The load cells' residual Q_C (eq 5) of one reading at the sample's commanded ψ: the
@@ -464,13 +559,161 @@ impl Channel {
     }
 }
 
+impl Channel {
+    /// Weighs one sample (segment i + 1's base and end disk in it) in `ev`'s hypotheses, while
+    /// its evidence is gathering.
+    #[allow(clippy::too_many_arguments)]
+    fn gather(
+        &self,
+        ev: &mut Evidence,
+        robot: &Robot,
+        config: &Config,
+        sample: &Sample,
+        i: usize,
+        (base, end_in_b): (Iso3, Iso3),
+        residuals: &[(f64, DVector<f64>)],
+    ) {
+        let psi = sample.psi[i];
+        let weigh_load_cells = config.load_cells_nm > 0.0;
+        ev.now_s = sample.t_s;
+        if !ev.open_ended && (ev.moved_enough || sample.t_s > ev.started_s + config.evidence_s) {
+            return;
+        }
+        if let Some(start) = ev
+            .end_commanded_at_start
+            .filter(|_| config.evidence_m > 0.0 && !ev.open_ended)
+        {
+            let end_commanded = disk_in_world(robot, &sample.psi, i + 1, self.segment.disks)
+                .translation
+                .vector;
+            if (end_commanded - start).norm() > config.evidence_m {
+                ev.moved_enough = true;
+                return;
+            }
+        }
+        let end_in_b = end_in_b * ev.bias_removal;
+        let rot = base.rotation.to_rotation_matrix();
+        let free = self
+            .beam
+            .fit_point_load(&end_in_b, Bend::of_psi(psi), None, &self.own.scales);
+        ev.free_log_evidence += free.log_evidence;
+        let free_shape = self.beam.shape(free.bend, None);
+        let robot_base = self
+            .sensors
+            .robot_base_pose(sample)
+            .unwrap_or(Iso3::identity());
+        for j in 1..=self.segment.disks {
+            let fit =
+                self.beam
+                    .fit_point_load(&end_in_b, Bend::of_psi(psi), Some(j), &self.own.scales);
+            ev.fit_cost[j - 1] += fit.cost;
+            ev.log_evidence[j - 1] += fit.log_evidence;
+            let y = base * nalgebra::Point3::from(fit.disk_in_b);
+            let cov = rot * fit.disk_cov_in_b * rot.transpose();
+            ev.positions[j - 1].push((y.coords, cov));
+            ev.forces_in_b[j - 1] = fit.force_in_b;
+            let y_free = base * free_shape.disks_in_b[j];
+            let commanded = robot_base * disk_in_world(robot, &sample.psi, i + 1, j);
+            ev.free_offsets[j - 1].push((
+                y_free.translation.vector - commanded.translation.vector,
+                cov,
+            ));
+            let on_base = base * disk_in_base(&self.segment, psi, j);
+            ev.free_offsets_on_base[j - 1]
+                .push((y_free.translation.vector - on_base.translation.vector, cov));
+        }
+        if weigh_load_cells {
+            for (_, q) in residuals {
+                for j in 1..=self.segment.disks {
+                    ev.load_cell_log_bf[j - 1] += point_force_log_bayes_factor(
+                        robot,
+                        &sample.psi,
+                        q,
+                        i + 1,
+                        j,
+                        config.load_cells_nm,
+                        self.own.scales.force_n,
+                    );
+                }
+            }
+            ev.readings += residuals.len();
+        }
+        if config.force_from_load_cells {
+            ev.residuals.extend(residuals.iter().cloned());
+            while ev
+                .residuals
+                .front()
+                .is_some_and(|(t, _)| *t < sample.t_s - config.correlation_s)
+            {
+                ev.residuals.pop_front();
+            }
+        }
+        if let Some(robot_base) = self.sensors.robot_base_pose(sample) {
+            ev.r_bk_in_b1 = (robot_base.inverse() * base).rotation.to_rotation_matrix();
+        }
+        ev.psi.clone_from(&sample.psi);
+        ev.samples += 1;
+        ev.last_t_s = sample.t_s;
+    }
+}
+
+impl Channel {
+    /// A detection's hypotheses at `t_s` before any sample (none without the normals' span).
+    fn start_evidence(
+        &self,
+        robot: &Robot,
+        config: &Config,
+        t_s: f64,
+        open_ended: bool,
+    ) -> Option<Evidence> {
+        let k = self.sensors.segment;
+        let normals = self.normals(
+            robot,
+            k,
+            self.own.normal_span_s,
+            config.normal_from_sensed_base,
+        )?;
+        let n = self.segment.disks;
+        let end_commanded_at_start = self
+            .recent
+            .back()
+            .map(|r| disk_in_world(robot, &r.psi_all, k, n).translation.vector);
+        Some(Evidence {
+            open_ended,
+            bias_removal: self.bias_removal(t_s, config.reference_s, &self.own.scales),
+            started_s: t_s,
+            end_commanded_at_start,
+            moved_enough: false,
+            normals,
+            fit_cost: vec![0.0; n],
+            log_evidence: vec![0.0; n],
+            free_log_evidence: 0.0,
+            free_offsets: vec![Vec::new(); n],
+            free_offsets_on_base: vec![Vec::new(); n],
+            load_cell_log_bf: vec![0.0; n],
+            readings: 0,
+            positions: vec![Vec::new(); n],
+            forces_in_b: vec![Vec3::zeros(); n],
+            residuals: VecDeque::new(),
+            r_bk_in_b1: Rot3::identity(),
+            psi: Vec::new(),
+            samples: 0,
+            last_t_s: t_s,
+            now_s: t_s,
+        })
+    }
+}
+
 impl Localizer for BeamLocalizer {
     fn push(&mut self, sample: &Sample) -> Result<(), PipelineError> {
         let config = self.config;
         if let Some(lines) = self.lines.as_mut() {
             lines.slide_to(&self.robot, &sample.psi);
         }
-        let gathering = self.channels.iter().any(|c| c.evidence.is_some());
+        let gathering = self
+            .channels
+            .iter()
+            .any(|c| c.evidence.is_some() || c.arm.is_some());
         let weigh_load_cells = config.load_cells_nm > 0.0;
         let residuals: Vec<(f64, DVector<f64>)> =
             if (config.force_from_load_cells || weigh_load_cells) && gathering {
@@ -488,7 +731,6 @@ impl Localizer for BeamLocalizer {
             else {
                 continue;
             };
-            let psi = sample.psi[i];
             let end_in_b = base.inverse() * end;
             ch.recent.push_back(Recent {
                 t_s: sample.t_s,
@@ -508,86 +750,48 @@ impl Localizer for BeamLocalizer {
             {
                 ch.recent.pop_front();
             }
-            let Some(ev) = ch.evidence.as_mut() else {
-                continue;
-            };
-            ev.now_s = sample.t_s;
-            if ev.moved_enough || sample.t_s > ev.started_s + config.evidence_s {
-                continue;
-            }
-            if let Some(start) = ev
-                .end_commanded_at_start
-                .filter(|_| config.evidence_m > 0.0)
-            {
-                let end_commanded =
-                    disk_in_world(&self.robot, &sample.psi, i + 1, ch.segment.disks)
-                        .translation
-                        .vector;
-                if (end_commanded - start).norm() > config.evidence_m {
-                    ev.moved_enough = true;
-                    continue;
+            for arm in [false, true] {
+                let slot = if arm { &mut ch.arm } else { &mut ch.evidence };
+                if let Some(mut ev) = slot.take() {
+                    ch.gather(
+                        &mut ev,
+                        &self.robot,
+                        &config,
+                        sample,
+                        i,
+                        (base, end_in_b),
+                        &residuals,
+                    );
+                    let slot = if arm { &mut ch.arm } else { &mut ch.evidence };
+                    *slot = Some(ev);
                 }
             }
-            let end_in_b = end_in_b * ev.bias_removal;
-            let rot = base.rotation.to_rotation_matrix();
-            let free = ch
-                .beam
-                .fit_point_load(&end_in_b, Bend::of_psi(psi), None, &ch.own.scales);
-            ev.free_log_evidence += free.log_evidence;
-            let free_shape = ch.beam.shape(free.bend, None);
-            let robot_base = ch
-                .sensors
-                .robot_base_pose(sample)
-                .unwrap_or(Iso3::identity());
-            for j in 1..=ch.segment.disks {
-                let fit =
-                    ch.beam
-                        .fit_point_load(&end_in_b, Bend::of_psi(psi), Some(j), &ch.own.scales);
-                ev.fit_cost[j - 1] += fit.cost;
-                ev.log_evidence[j - 1] += fit.log_evidence;
-                let y = base * nalgebra::Point3::from(fit.disk_in_b);
-                let cov = rot * fit.disk_cov_in_b * rot.transpose();
-                ev.positions[j - 1].push((y.coords, cov));
-                ev.forces_in_b[j - 1] = fit.force_in_b;
-                let y_free = base * free_shape.disks_in_b[j];
-                let commanded = robot_base * disk_in_world(&self.robot, &sample.psi, i + 1, j);
-                ev.free_offsets[j - 1].push((
-                    y_free.translation.vector - commanded.translation.vector,
-                    cov,
-                ));
+        }
+        // The arm's window, once its span has passed: its posterior; its evidence is dropped.
+        let tip = self.tip_commanded(&sample.psi);
+        let closing = self.arm_windows.last_mut().is_some_and(|w| {
+            let span_s = sample.t_s - w.started_s;
+            let moved = w
+                .tip_at_start
+                .is_none_or(|start| (tip - start).norm() >= config.arm_m);
+            // A command that has stopped adds no evidence: the window need not wait for it.
+            let stopped = w.tip_last.is_none_or(|(t_s, last)| {
+                (tip - last).norm() < ARM_STOPPED_M_S * (sample.t_s - t_s)
+            });
+            w.tip_last = Some((sample.t_s, tip));
+            w.posterior.is_none()
+                && span_s >= config.evidence_s
+                && (moved || stopped || span_s >= config.arm_max_s)
+        });
+        if closing {
+            let odds: Vec<Option<Odds>> = self
+                .channels
+                .iter_mut()
+                .map(|c| c.arm.take().and_then(|e| e.odds(&config)))
+                .collect();
+            if let Some(w) = self.arm_windows.last_mut() {
+                w.posterior = Some(arm_posterior(&odds, config.arm_proximal));
             }
-            if weigh_load_cells {
-                for (_, q) in &residuals {
-                    for j in 1..=ch.segment.disks {
-                        ev.load_cell_log_bf[j - 1] += point_force_log_bayes_factor(
-                            &self.robot,
-                            &sample.psi,
-                            q,
-                            i + 1,
-                            j,
-                            config.load_cells_nm,
-                            ch.own.scales.force_n,
-                        );
-                    }
-                }
-                ev.readings += residuals.len();
-            }
-            if config.force_from_load_cells {
-                ev.residuals.extend(residuals.iter().cloned());
-                while ev
-                    .residuals
-                    .front()
-                    .is_some_and(|(t, _)| *t < sample.t_s - config.correlation_s)
-                {
-                    ev.residuals.pop_front();
-                }
-            }
-            if let Some(robot_base) = ch.sensors.robot_base_pose(sample) {
-                ev.r_bk_in_b1 = (robot_base.inverse() * base).rotation.to_rotation_matrix();
-            }
-            ev.psi.clone_from(&sample.psi);
-            ev.samples += 1;
-            ev.last_t_s = sample.t_s;
         }
         Ok(())
     }
@@ -597,48 +801,29 @@ impl Localizer for BeamLocalizer {
         k: usize,
         detection: &Detection,
     ) -> Result<Option<Localization>, PipelineError> {
-        let Some(ch) = self.channels.get_mut(k.wrapping_sub(1)) else {
-            return Ok(None);
-        };
-        let normals = ch.normals(
-            &self.robot,
-            k,
-            ch.own.normal_span_s,
-            self.config.normal_from_sensed_base,
-        );
-        let Some(normals) = normals else {
-            return Ok(None);
-        };
-        let n = ch.segment.disks;
         let t_s = detection.detected_available_s;
-        let scales = ch.own.scales;
-        let bias_removal = ch.bias_removal(t_s, self.config.reference_s, &scales);
-        let end_commanded_at_start = ch.recent.back().map(|r| {
-            disk_in_world(&self.robot, &r.psi_all, k, n)
-                .translation
-                .vector
-        });
-        ch.evidence = Some(Evidence {
-            bias_removal,
-            started_s: detection.detected_available_s,
-            end_commanded_at_start,
-            moved_enough: false,
-            normals,
-            fit_cost: vec![0.0; n],
-            log_evidence: vec![0.0; n],
-            free_log_evidence: 0.0,
-            free_offsets: vec![Vec::new(); n],
-            load_cell_log_bf: vec![0.0; n],
-            readings: 0,
-            positions: vec![Vec::new(); n],
-            forces_in_b: vec![Vec3::zeros(); n],
-            residuals: VecDeque::new(),
-            r_bk_in_b1: Rot3::identity(),
-            psi: Vec::new(),
-            samples: 0,
-            last_t_s: detection.detected_available_s,
-            now_s: detection.detected_available_s,
-        });
+        let Some(ch) = self.channels.get(k.wrapping_sub(1)) else {
+            return Ok(None);
+        };
+        let own = ch.start_evidence(&self.robot, &self.config, t_s, false);
+        self.channels[k - 1].evidence = own;
+        // The whole arm's window: every segment's evidence from the first detection on.
+        if self
+            .arm_windows
+            .last()
+            .is_none_or(|w| w.posterior.is_some())
+        {
+            let tip_at_start = self.latest_psi().map(|psi| self.tip_commanded(&psi));
+            self.arm_windows.push(ArmWindow {
+                started_s: t_s,
+                tip_at_start,
+                tip_last: tip_at_start.map(|tip| (t_s, tip)),
+                posterior: None,
+            });
+            for ch in &mut self.channels {
+                ch.arm = ch.start_evidence(&self.robot, &self.config, t_s, true);
+            }
+        }
         Ok(None)
     }
 
@@ -710,6 +895,18 @@ impl Localizer for BeamLocalizer {
                 ev.r_bk_in_b1.inverse() * f_in_b1
             }
         };
+        // The arm's window this detection fell in; the answer waits until it is complete.
+        let window = self
+            .arm_windows
+            .iter()
+            .rev()
+            .find(|w| w.started_s <= ev.started_s);
+        let segment_posterior = match window.map(|w| &w.posterior) {
+            Some(Some(p)) => p.clone(),
+            // `evidence_mm` answers as soon as it can, without the arm's posterior then.
+            Some(None) if config.evidence_m <= 0.0 => return Ok(None),
+            _ => Vec::new(),
+        };
         let answered = ev.distal_claim(&odds);
         let sigma_m = ch.segment.sigma_of_disk_m(disk);
         let ch = &mut self.channels[k - 1];
@@ -720,6 +917,7 @@ impl Localizer for BeamLocalizer {
             force_n: Some([force.x, force.y, force.z]),
             posterior,
             no_contact: Some(no_contact),
+            segment_posterior,
             ..Localization::at_disk(disk, sigma_m)
         }))
     }
@@ -731,6 +929,11 @@ struct Odds {
     given_contact: Vec<f64>,
     /// Per disk, the Bayes factor of a contact there against none.
     contact: Vec<f64>,
+    /// Per disk, against no contact of the segment's own, its base wherever its sensor says.
+    contact_on_base: Vec<f64>,
+    /// The Bayes factor of a force on the end disk that does not hold it (a distal contact's
+    /// load) against none.
+    load_at_end: f64,
 }
 
 impl Odds {
@@ -780,27 +983,73 @@ impl Evidence {
         // fit's offset from the command stays on one plane), a contact holds it on one plane
         // itself; and the fits' evidence of a force at the disk against none, and the load
         // cells'.
-        let contact = (0..disks)
-            .map(|i| {
-                let moves =
-                    stationarity_cost(&self.free_offsets[i], &self.normals[i], config.slack_m);
-                let stays = stationarity_cost(&self.positions[i], &self.normals[i], config.slack_m);
-                let motion = match config.no_contact {
-                    NoContact::Fit => 0.0,
-                    _ => moves - stays,
-                };
-                let fit = match config.no_contact {
-                    NoContact::Motion => 0.0,
-                    _ => self.log_evidence[i] - self.free_log_evidence,
-                };
-                (motion + fit) * per_sample + load_cells(i)
-            })
-            .collect();
+        let against = |free_offsets: &[Vec<(Vec3, Mat3)>]| -> Vec<f64> {
+            (0..disks)
+                .map(|i| {
+                    let moves =
+                        stationarity_cost(&free_offsets[i], &self.normals[i], config.slack_m);
+                    let stays =
+                        stationarity_cost(&self.positions[i], &self.normals[i], config.slack_m);
+                    let motion = match config.no_contact {
+                        NoContact::Fit => 0.0,
+                        _ => moves - stays,
+                    };
+                    let fit = match config.no_contact {
+                        NoContact::Motion => 0.0,
+                        _ => self.log_evidence[i] - self.free_log_evidence,
+                    };
+                    (motion + fit) * per_sample + load_cells(i)
+                })
+                .collect()
+        };
+        let contact = against(&self.free_offsets);
+        // The same against the commanded arc on the sensed base: a distal segment whose base a
+        // contact holds follows it so.
+        let contact_on_base = against(&self.free_offsets_on_base);
+        // A distal contact's load on the end disk, which it does not hold still: the fits'
+        // evidence of a force there against none.
+        let load_at_end = (self.log_evidence[disks - 1] - self.free_log_evidence) * per_sample
+            + load_cells(disks - 1);
         Some(Odds {
             given_contact,
             contact,
+            contact_on_base,
+            load_at_end,
         })
     }
+}
+
+/// The arm's posterior from each segment's odds over one window (`None`: a segment without
+/// evidence, which weighs 1): no contact (index 0) and a contact on segment m (index m)
+/// (docs/methods.md, "The arm's posterior"). One contact on the arm or none, even odds before
+/// the evidence, a contact uniform over the segments and then over their disks, each segment's
+/// hypotheses against its free arc on its sensed base. A contact on segment m weighs m's own
+/// Bayes factor at each disk and, on every more proximal segment, its load on the end disk
+/// (`proximal_mode`); the more distal segments ride on their held bases (1). None weighs each
+/// segment's free arc on the commanded robot, which its end disk tells from its sensed base.
+fn arm_posterior(odds: &[Option<Odds>], proximal_mode: ArmProximal) -> Vec<f64> {
+    let ln_segments = (odds.len() as f64).ln();
+    let mut proximal = 0.0;
+    let mut log_weights = vec![0.0];
+    for o in odds {
+        let Some(o) = o else {
+            log_weights.push(proximal - ln_segments);
+            continue;
+        };
+        let n = o.contact_on_base.len();
+        log_weights.push(log_mean_exp(o.contact_on_base.iter().copied()) + proximal - ln_segments);
+        // None: the segment as commanded on the commanded robot, not on its sensed base,
+        // which its end disk tells apart (the two are one for segment 1).
+        log_weights[0] -= o.contact[n - 1] - o.contact_on_base[n - 1];
+        let held = o.contact_on_base[n - 1];
+        proximal += match proximal_mode {
+            ArmProximal::Held => held,
+            ArmProximal::HeldOrNone => log_mean_exp([0.0, held].into_iter()),
+            ArmProximal::Load => o.load_at_end,
+            ArmProximal::LoadOrNone => log_mean_exp([0.0, o.load_at_end].into_iter()),
+        };
+    }
+    normalized(&log_weights)
 }
 
 /// exp(l_i) over their sum, computed from the largest l.
@@ -848,9 +1097,71 @@ mod tests {
         let odds = |contact: &[f64]| Odds {
             given_contact: Vec::new(),
             contact: contact.to_vec(),
+            contact_on_base: Vec::new(),
+            load_at_end: 0.0,
         };
         let beyond = odds(&l).beyond_disk_1();
         assert!((beyond - ((0.25f64.exp() + 2f64.exp()) / 3.0).ln()).abs() < 1e-12);
         assert_eq!(odds(&[3.0]).beyond_disk_1(), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn the_arms_posterior_is_even_odds_without_evidence_and_follows_one_contacts_loads() {
+        // Against the commanded robot as against the sensed base but for `base_off` at the
+        // end disk: none is the commanded robot, which the sensed base left by that much.
+        let odds_off = |own: &[f64], load_at_end: f64, base_off: f64| {
+            let mut contact = own.to_vec();
+            *contact.last_mut().unwrap() += base_off;
+            Some(Odds {
+                given_contact: Vec::new(),
+                contact,
+                contact_on_base: own.to_vec(),
+                load_at_end,
+            })
+        };
+        let odds = |own: &[f64], load_at_end: f64| odds_off(own, load_at_end, 0.0);
+        let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        // No evidence: none 1/2, a contact's half spread evenly over the segments, whatever a
+        // segment without evidence (None) or a proximal mode does.
+        let flat = [odds(&[0.0, 0.0], 0.0), None, odds(&[0.0; 3], 0.0)];
+        for mode in [ArmProximal::Held, ArmProximal::LoadOrNone] {
+            let p = arm_posterior(&flat, mode);
+            assert!(close(&p, &[0.5, 1.0 / 6.0, 1.0 / 6.0, 1.0 / 6.0]), "{p:?}");
+        }
+        // Segment 2 at its disk 1 by e^4 against its free arc, segment 1 loaded at its end by
+        // e^3, segment 3 nothing: the weights in closed form.
+        let arm = [
+            odds(&[-1.0, 0.5], 3.0),
+            odds(&[4.0, 0.0], -2.0),
+            odds(&[0.0], 0.0),
+        ];
+        let own = |l: &[f64]| l.iter().map(|x: &f64| x.exp()).sum::<f64>() / l.len() as f64;
+        let w1 = own(&[-1.0, 0.5]) / 3.0;
+        let w2 = own(&[4.0, 0.0]) * 3f64.exp() / 3.0;
+        let w3 = 3f64.exp() * (-2f64).exp() / 3.0;
+        let total = 1.0 + w1 + w2 + w3;
+        let p = arm_posterior(&arm, ArmProximal::Load);
+        assert!(
+            close(&p, &[1.0 / total, w1 / total, w2 / total, w3 / total]),
+            "{p:?}"
+        );
+        // Or none: a proximal load too small to see costs at most ln 2 (here segment 1 under a
+        // contact on segment 2 weighs (1 + e^{-50})/2).
+        let unseen = [odds(&[-50.0], -50.0), odds(&[6.0], 0.0)];
+        let p = arm_posterior(&unseen, ArmProximal::LoadOrNone);
+        let w2 = 6f64.exp() * (1.0 + (-50f64).exp()) / 2.0 / 2.0;
+        let w1 = (-50f64).exp() / 2.0;
+        let total = 1.0 + w1 + w2;
+        assert!(close(&p, &[1.0 / total, w1 / total, w2 / total]), "{p:?}");
+        assert!(arm_posterior(&unseen, ArmProximal::Load)[2] < 1e-15);
+        // A sensed base that left the commanded robot by e^5 at segment 2's end disk weighs
+        // none down by that much, and no contact hypothesis.
+        let off = [odds(&[-50.0], -50.0), odds_off(&[6.0], 0.0, 5.0)];
+        let p = arm_posterior(&off, ArmProximal::LoadOrNone);
+        let total = (-5f64).exp() + w1 + w2;
+        assert!(
+            close(&p, &[(-5f64).exp() / total, w1 / total, w2 / total]),
+            "{p:?}"
+        );
     }
 }

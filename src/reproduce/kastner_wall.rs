@@ -382,6 +382,7 @@ mod tests {
             error_mm: None,
             localized_probability: None,
             no_contact_probability: None,
+            segment_probability: None,
             monitored_motion_s: 0.0,
             approach_speed_mm_s: touched.then_some(20.0),
             force_at_detection_n: detected_at_s.map(|d| d - 4.0),

@@ -140,7 +140,7 @@ pub fn candidate_table(loc: &Localization) -> String {
             let norm = f.iter().map(|x| x * x).sum::<f64>().sqrt();
             format!("  force {norm:.3} N\n")
         });
-        return format!("{head}\n{row}\n{force}");
+        return format!("{head}\n{row}\n{force}{}", arm_line(&loc.segment_posterior));
     }
     let mut row = String::from("  SMD [mm] ");
     for c in &loc.candidates {
@@ -153,6 +153,33 @@ pub fn candidate_table(loc: &Localization) -> String {
         let _ = write!(row, "{cell:>8}");
     }
     format!("{head}\n{row}\n")
+}
+
+/// The arm's posterior (no contact, then each segment), the likeliest in brackets; empty
+/// without one.
+fn arm_line(segment_posterior: &[f64]) -> String {
+    let Some(best) = (0..segment_posterior.len())
+        .max_by(|a, b| segment_posterior[*a].total_cmp(&segment_posterior[*b]))
+    else {
+        return String::new();
+    };
+    let cells: Vec<String> = segment_posterior
+        .iter()
+        .enumerate()
+        .map(|(m, p)| {
+            let name = if m == 0 {
+                "none".to_string()
+            } else {
+                format!("seg {m}")
+            };
+            if m == best {
+                format!("{name} [{p:.2}]")
+            } else {
+                format!("{name} {p:.2}")
+            }
+        })
+        .collect();
+    format!("  arm: {}\n", cells.join(" · "))
 }
 
 #[cfg(test)]
@@ -181,5 +208,16 @@ mod tests {
         );
         assert!(lines[2].contains("force 0.500 N"), "{text}");
         assert_eq!(candidate_table(&Localization::at_disk(2, 0.01)), "");
+        let arm = Localization {
+            segment_posterior: vec![0.1, 0.2, 0.7],
+            ..loc
+        };
+        let text = candidate_table(&arm);
+        assert!(
+            text.lines()
+                .nth(3)
+                .is_some_and(|l| l.contains("none 0.10") && l.contains("seg 2 [0.70]")),
+            "{text}"
+        );
     }
 }

@@ -516,6 +516,18 @@ fn row(
     let first_contact_s = truth.iter().map(|g| g.first_contact_s).reduce(f64::min);
     let explained = m.results.reading.affected.iter().any(|a| a.segment == k);
     let loc = s.localization.as_ref();
+    // The arm's posterior as the trial's first answer carrying one gave it: every row of the
+    // trial reads its own segment there, detected or not.
+    let arm = m
+        .results
+        .segments
+        .iter()
+        .filter_map(|s| s.localization.as_ref())
+        .filter(|l| !l.segment_posterior.is_empty())
+        .min_by(|a, b| {
+            let at = |l: &crate::localize::Localization| l.available_s.unwrap_or(f64::INFINITY);
+            at(a).total_cmp(&at(b))
+        });
     TrialRow {
         trial: t.index,
         scene: scenario.name.clone(),
@@ -537,6 +549,7 @@ fn row(
         error_mm: g.zip(loc).map(|(g, l)| (g.sigma_m - l.sigma_m).abs() * 1e3),
         localized_probability: loc.and_then(|l| l.probability),
         no_contact_probability: loc.and_then(|l| l.no_contact),
+        segment_probability: arm.and_then(|l| l.segment_posterior.get(k).copied()),
         monitored_motion_s: motion.get(k - 1).copied().unwrap_or(0.0),
         approach_speed_mm_s: g.map(|g| g.approach_speed_mm_s),
         force_at_detection_n: delivered_s.map(|d| contacts.force_at_n(d)),

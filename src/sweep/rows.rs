@@ -37,6 +37,10 @@ pub struct TrialRow {
     /// posterior, `beam`).
     pub localized_probability: Option<f64>,
     pub no_contact_probability: Option<f64>,
+    /// The localizer's probability that the trial's contact is on this segment, one contact
+    /// on the arm (`beam`'s arm posterior, from the trial's first answer; every row has it,
+    /// detected or not).
+    pub segment_probability: Option<f64>,
     /// Time the robot was commanded to move while the segment was monitored and not yet
     /// touched, s: the exposure of false alarms per hour.
     pub monitored_motion_s: f64,
@@ -67,7 +71,7 @@ use super::SweepError;
 /// The columns before the grid's.
 const LEADING: [&str; 3] = ["trial", "scene", "seed"];
 /// The columns after the grid's.
-const TRAILING: [&str; 24] = [
+const TRAILING: [&str; 25] = [
     "method",
     "params",
     "segment",
@@ -84,6 +88,7 @@ const TRAILING: [&str; 24] = [
     "error_mm",
     "localized_probability",
     "no_contact_probability",
+    "segment_probability",
     "monitored_motion_s",
     "approach_speed_mm_s",
     "force_at_detection_n",
@@ -98,7 +103,7 @@ const TRAILING: [&str; 24] = [
 /// seed`, the grid columns in order, then `method, params, segment, length_mm, touched,
 /// first_contact_s, true_disk, detected, detected_at_s, latency_s, false_alarm,
 /// localized_disk, error_disks, error_mm, localized_probability, no_contact_probability,
-/// monitored_motion_s, approach_speed_mm_s,
+/// segment_probability, monitored_motion_s, approach_speed_mm_s,
 /// force_at_detection_n, peak_force_n, localized_force_n, force_at_localization_n,
 /// unmonitored_s, contact_unmonitored`.
 pub fn header(grid_columns: &[&str]) -> Vec<String> {
@@ -139,6 +144,7 @@ pub fn record(row: &TrialRow) -> Vec<String> {
     cells.push(opt(row.error_mm));
     cells.push(opt(row.localized_probability));
     cells.push(opt(row.no_contact_probability));
+    cells.push(opt(row.segment_probability));
     cells.push(row.monitored_motion_s.to_string());
     cells.push(opt(row.approach_speed_mm_s));
     cells.push(opt(row.force_at_detection_n));
@@ -382,6 +388,7 @@ fn parse_row(rec: &csv::StringRecord, names: &[String], n_grid: usize) -> Result
         error_mm: c.opt(FLOAT)?,
         localized_probability: c.opt(FLOAT)?,
         no_contact_probability: c.opt(FLOAT)?,
+        segment_probability: c.opt(FLOAT)?,
         monitored_motion_s: c.parse(FLOAT)?,
         approach_speed_mm_s: c.opt(FLOAT)?,
         force_at_detection_n: c.opt(FLOAT)?,
@@ -416,6 +423,7 @@ pub(super) fn test_row(trial: usize, method: &str, params: &str) -> TrialRow {
         error_mm: None,
         localized_probability: None,
         no_contact_probability: None,
+        segment_probability: None,
         monitored_motion_s: 0.0,
         approach_speed_mm_s: None,
         force_at_detection_n: None,
@@ -506,13 +514,13 @@ mod tests {
     #[test]
     fn the_header_puts_the_grid_columns_between_seed_and_method() {
         let h = header(&GRID);
-        assert_eq!(h.len(), 3 + 2 + 24);
+        assert_eq!(h.len(), 3 + 2 + 25);
         assert_eq!(
             &h[..6],
             ["trial", "scene", "seed", "hit_disk", "speed", "method"]
         );
         assert_eq!(h.last().unwrap(), "contact_unmonitored");
-        assert_eq!(header(&[]).len(), 27);
+        assert_eq!(header(&[]).len(), 28);
     }
 
     #[test]
@@ -573,7 +581,7 @@ mod tests {
         let cells = record(&r);
         assert_eq!(cells[6], "inf");
         assert_eq!(cells[12], "-inf");
-        assert_eq!(cells[19], "NaN");
+        assert_eq!(cells[20], "NaN");
         let mut bytes = header(&[]).join(",").into_bytes();
         bytes.push(b'\n');
         append_rows(&mut bytes, &[r]);

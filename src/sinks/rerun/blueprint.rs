@@ -138,6 +138,11 @@ pub fn send(
                 .with_origin(layout::posterior_path(k))
                 .into()
         })
+        .chain(std::iter::once(
+            BarChartView::new("arm: posterior, 0 no contact, m segment m")
+                .with_origin(layout::ARM_POSTERIOR)
+                .into(),
+        ))
         .collect();
     right.push(Horizontal::new(posteriors).into());
     right.push(

@@ -16,6 +16,8 @@ pub const EVENTS: &str = "events";
 pub fn posterior_path(k: usize) -> String {
     format!("localization/seg{k}/posterior")
 }
+/// A localizer's posterior over the arm: bar 0 no contact, bar m a contact on segment m.
+pub const ARM_POSTERIOR: &str = "localization/arm/posterior";
 /// The bars of a posterior: bar j is disk d_j, and bar 0 no contact (0 where the localizer
 /// does not weigh it), so that a bar's index is its disk's.
 pub fn posterior_bars(l: &crate::localize::Localization) -> Vec<f64> {

@@ -119,6 +119,17 @@ impl RerunSink {
                         .map_err(RerunError::log);
                     self.keep(r);
                 }
+                if !localization.segment_posterior.is_empty() {
+                    self.set_time(t_s);
+                    let r = self
+                        .rec
+                        .log(
+                            layout::ARM_POSTERIOR,
+                            &::rerun::BarChart::new(localization.segment_posterior.clone()),
+                        )
+                        .map_err(RerunError::log);
+                    self.keep(r);
+                }
                 self.localized.push(Localized {
                     segment: *segment,
                     disk: localization.disk,
@@ -190,6 +201,13 @@ pub(super) fn describe_localization(l: &crate::localize::Localization) -> String
     if !l.posterior.is_empty() {
         let cells: Vec<String> = l.posterior.iter().map(|p| format!("{p:.2}")).collect();
         text += &format!(", posterior d_1 … d_N [{}]", cells.join(" "));
+    }
+    if let Some((none, segments)) = l.segment_posterior.split_first() {
+        let cells: Vec<String> = segments.iter().map(|p| format!("{p:.2}")).collect();
+        text += &format!(
+            ", arm: no contact {none:.2}, segments 1 … n [{}]",
+            cells.join(" ")
+        );
     }
     if let Some(f) = l.force_n {
         let norm = f.iter().map(|x| x * x).sum::<f64>().sqrt();
