@@ -440,6 +440,55 @@ fn its_scales_are_chosen_per_segment() {
     }
 }
 
+/// The temperature only reshapes the disk posterior: each segment's posterior is the untempered
+/// one to the power 1/T, renormalized to the same share beside "no contact", and the answered
+/// disk stays.
+#[test]
+fn its_temperature_sharpens_the_disk_posterior_and_keeps_the_answer() {
+    let methods = [
+        MethodConfig::parse("beam").unwrap(),
+        MethodConfig::parse("beam:temperature=1").unwrap(),
+    ];
+    let mut compared = Vec::new();
+    for (name, k, temperature) in [("localize-seg1", 1, 0.25), ("single-seg2", 2, 0.7)] {
+        let scene = Catalogue::Embedded.load(name).unwrap();
+        let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
+        let loc = |m: usize| t.methods[m].results.segments[k - 1].localization.clone();
+        let (Some(tempered), Some(plain)) = (loc(0), loc(1)) else {
+            assert_eq!(loc(0).is_some(), loc(1).is_some(), "segment {k}");
+            continue;
+        };
+        assert_eq!(tempered.disk, plain.disk, "segment {k}");
+        assert_eq!(tempered.no_contact, plain.no_contact, "segment {k}");
+        let share = 1.0 - plain.no_contact.unwrap();
+        if share < 1e-9 {
+            // Certainly no contact of its own: nothing left to reshape.
+            assert!(tempered.posterior.iter().all(|p| *p < 1e-9), "segment {k}");
+            continue;
+        }
+        let powered: Vec<f64> = plain
+            .posterior
+            .iter()
+            .map(|p| (p / share).powf(1.0 / temperature))
+            .collect();
+        let total: f64 = powered.iter().sum();
+        for (got, p) in tempered.posterior.iter().zip(&powered) {
+            assert!(
+                (got - p / total * share).abs() < 1e-9,
+                "segment {k}: {:?} against {:?}",
+                tempered.posterior,
+                plain.posterior
+            );
+        }
+        compared.push(k);
+    }
+    assert_eq!(
+        compared,
+        [1, 2],
+        "the touched segments localize with a contact's share"
+    );
+}
+
 /// The simulator is the check of the model, never its input: with the force fitted at the
 /// pinned disk from the simulator's true end pose (the paper's quintic into a rod), the model's
 /// intermediate disks are where the simulator's are, to a fraction of the constant-curvature

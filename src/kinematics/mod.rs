@@ -13,6 +13,7 @@ mod manipulator;
 mod point_load;
 mod point_load_fit;
 mod preroll;
+mod soft_stationarity;
 mod statics;
 
 pub use arc::{disk_in_base, disk_in_world, end_disk_in_base, end_disks_in_world};
@@ -26,6 +27,7 @@ pub use manipulator::{tip_in_world, tip_position_jacobian, BASE_COLUMNS};
 pub use point_load::{BeamSegment, BeamShape, GapRotation, PointLoad};
 pub use point_load_fit::{stationarity_cost, FitScales, PointLoadFit};
 pub use preroll::preroll_psi;
+pub use soft_stationarity::soft_stationarity_cost;
 pub use statics::{
     contact_residual, disk_position_jacobian, elastic_gradient, end_force_in_base, point_force_fit,
     point_force_log_bayes_factor,

@@ -24,7 +24,8 @@ use super::{
 use crate::detect::Detection;
 use crate::kinematics::{
     contact_residual, disk_in_base, disk_in_world, elastic_gradient, point_force_fit,
-    point_force_log_bayes_factor, stationarity_cost, BeamSegment, Bend, CapstanLines, FitScales,
+    point_force_log_bayes_factor, soft_stationarity_cost, stationarity_cost, BeamSegment, Bend,
+    CapstanLines, FitScales,
 };
 use crate::localize::Localization;
 use crate::math::{Iso3, Mat3, Rot3, Vec3};
@@ -114,6 +115,21 @@ static PARAMS: &[ParamSpec] = &[
         kind: ParamKind::Float(Bound::Positive),
         default: "0.1",
         help: "how far the touching disk may roll or sink across the obstacle's plane, mm",
+    },
+    ParamSpec {
+        name: "compliance_mm_n",
+        kind: ParamKind::Float(Bound::NonNegative),
+        default: "0",
+        help: "the obstacle's compliance the touching disk may sink by in proportion to its \
+               force, a half-normal prior's scale (0: a rigid obstacle), mm/N",
+    },
+    ParamSpec {
+        name: "temperature",
+        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        default: "0.25/0.7/1",
+        help: "the disk posterior's log weights over this before they are normalized, per \
+               segment (below 1 sharpens it; the answered disk is the same at any temperature; \
+               by default a segment beyond the third takes the third's)",
     },
     ParamSpec {
         name: "correlation_s",
@@ -215,6 +231,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         evidence_s: params.f64("evidence_s").unwrap_or(0.6),
         evidence_m: params.f64("evidence_mm").unwrap_or(0.0) * mm,
         slack_m: params.f64("slack_mm").unwrap_or(0.1) * mm,
+        compliance_m_per_n: params.f64("compliance_mm_n").unwrap_or(0.0) * mm,
         correlation_s: params.f64("correlation_s").unwrap_or(0.05),
         reference_s: params.f64("reference_s").unwrap_or(0.0),
         fit_weight: params.f64("fit_weight").unwrap_or(0.0),
@@ -256,6 +273,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
     let position_mm = per_segment("position_mm", &[0.2, 0.2, 0.5])?;
     let angle_deg = per_segment("angle_deg", &[0.2, 0.2, 0.5])?;
     let normal_span_s = per_segment("normal_span_s", &[0.5, 0.5, 1.0])?;
+    let temperature = per_segment("temperature", &TEMPERATURE)?;
     let bend_rad = params.f64("bend_deg").unwrap_or(1.0).to_radians();
     let force_n = params.f64("force_n").unwrap_or(1.0);
     let per_channel = (0..n_segments)
@@ -267,6 +285,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
                 force_n,
             },
             normal_span_s: normal_span_s[i],
+            temperature: temperature[i],
         })
         .collect();
     Ok(Built {
@@ -282,6 +301,8 @@ struct Config {
     /// The commanded motion of the end disk after which the evidence is complete (0: none).
     evidence_m: f64,
     slack_m: f64,
+    /// The prior scale of the obstacle's compliance, m/N (0: rigid).
+    compliance_m_per_n: f64,
     correlation_s: f64,
     reference_s: f64,
     fit_weight: f64,
@@ -326,6 +347,8 @@ enum NoContact {
 struct PerSegment {
     scales: FitScales,
     normal_span_s: f64,
+    /// The disk posterior's log weights are divided by it before they are normalized.
+    temperature: f64,
 }
 
 /// The beam localizer on every segment of a robot.
@@ -357,6 +380,11 @@ struct Channel {
 /// Below this commanded speed of the tip the command has stopped, m/s (the rod scenes' slowest
 /// command moves it about 12 mm/s after the contact).
 const ARM_STOPPED_M_S: f64 = 1e-3;
+
+/// The disk posterior's temperature per segment (`temperature`; a segment beyond the third
+/// takes the third's), chosen on calibration seeds by the true disk's mean log-loss
+/// (docs/decisions.md, "`beam`").
+const TEMPERATURE: [f64; 3] = [0.25, 0.7, 1.0];
 
 /// Every segment's evidence over the same span, from a detection on: one contact on the arm,
 /// on some segment at some disk, or none.
@@ -422,6 +450,9 @@ struct Evidence {
     load_cell_log_bf: Vec<f64>,
     readings: usize,
     positions: Vec<Vec<(Vec3, Mat3)>>,
+    /// Per disk and sample, the contact fit's force on the disk, N, in the tracker frame (how
+    /// hard it pushes into a soft obstacle).
+    pushes: Vec<Vec<Vec3>>,
     /// Per disk, the newest sample's fitted force, N, in {B_k}.
     forces_in_b: Vec<Vec3>,
     /// The load cells' residual Q_C (eq 5) over the last `correlation_s`: (t, Q_C).
@@ -611,6 +642,7 @@ impl Channel {
             let y = base * nalgebra::Point3::from(fit.disk_in_b);
             let cov = rot * fit.disk_cov_in_b * rot.transpose();
             ev.positions[j - 1].push((y.coords, cov));
+            ev.pushes[j - 1].push(rot * fit.force_in_b);
             ev.forces_in_b[j - 1] = fit.force_in_b;
             let y_free = base * free_shape.disks_in_b[j];
             let commanded = robot_base * disk_in_world(robot, &sample.psi, i + 1, j);
@@ -693,6 +725,7 @@ impl Channel {
             load_cell_log_bf: vec![0.0; n],
             readings: 0,
             positions: vec![Vec::new(); n],
+            pushes: vec![Vec::new(); n],
             forces_in_b: vec![Vec3::zeros(); n],
             residuals: VecDeque::new(),
             r_bk_in_b1: Rot3::identity(),
@@ -870,7 +903,14 @@ impl Localizer for BeamLocalizer {
             .collect();
         let log_elsewhere = log_sum_exp(std::iter::once(0.0).chain(log_distal.iter().copied()));
         let no_contact = 1.0 / (1.0 + (log_bf_contact - log_elsewhere).exp());
-        let given_contact = normalized(&odds.given_contact);
+        // Tempered: the discounted samples leave the posterior underconfident (docs/methods.md,
+        // "How sure `probability` is"); the most probable disk is the same at any temperature.
+        let tempered: Vec<f64> = odds
+            .given_contact
+            .iter()
+            .map(|l| l / ch.own.temperature)
+            .collect();
+        let given_contact = normalized(&tempered);
         let best = (0..given_contact.len())
             .max_by(|a, b| given_contact[*a].total_cmp(&given_contact[*b]))
             .expect("a segment has disks");
@@ -955,6 +995,18 @@ impl Evidence {
         }
     }
 
+    /// How far disk i's fitted positions are from staying against the obstacle, sinking into
+    /// it by `compliance_mm_n` of its force if that explains them.
+    fn stays(&self, i: usize, config: &Config) -> f64 {
+        soft_stationarity_cost(
+            &self.positions[i],
+            &self.pushes[i],
+            &self.normals[i],
+            config.slack_m,
+            config.compliance_m_per_n,
+        )
+    }
+
     /// The hypotheses' odds on the evidence so far (none before two samples).
     fn odds(&self, config: &Config) -> Option<Odds> {
         if self.samples < 2 {
@@ -973,8 +1025,7 @@ impl Evidence {
         // and what the load cells say.
         let given_contact = (0..disks)
             .map(|i| {
-                let cost = config.fit_weight * self.fit_cost[i]
-                    + stationarity_cost(&self.positions[i], &self.normals[i], config.slack_m);
+                let cost = config.fit_weight * self.fit_cost[i] + self.stays(i, config);
                 -cost * per_sample + load_cells(i)
             })
             .collect();
@@ -988,8 +1039,7 @@ impl Evidence {
                 .map(|i| {
                     let moves =
                         stationarity_cost(&free_offsets[i], &self.normals[i], config.slack_m);
-                    let stays =
-                        stationarity_cost(&self.positions[i], &self.normals[i], config.slack_m);
+                    let stays = self.stays(i, config);
                     let motion = match config.no_contact {
                         NoContact::Fit => 0.0,
                         _ => moves - stays,

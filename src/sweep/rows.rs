@@ -118,9 +118,10 @@ pub fn header(grid_columns: &[&str]) -> Vec<String> {
 /// The row as CSV cells, in [`header`] order (floats in shortest round-trip form, so that
 /// reading the file back gives the same values bit for bit).
 ///
-/// Booleans are `true`/`false`, `None` is the empty cell, floats are written with Rust's `{}`
-/// (the shortest decimal that reads back as the same `f64`, never in exponent form; NaN and
-/// infinities as `NaN`, `inf`, `-inf`, which [`read_rows`] reads back). A grid cell
+/// Booleans are `true`/`false`, `None` is the empty cell, floats are the shortest decimal that
+/// reads back as the same `f64`: Rust's `{}`, or `{:e}` below 1e-6 or from 1e16 in magnitude
+/// (a probability of 1e-300 is one short cell, not 300 zeros); NaN and infinities as `NaN`,
+/// `inf`, `-inf`, which [`read_rows`] reads back. A grid cell
 /// `Some("")` cannot be told from `None` and reads back as `None`.
 pub fn record(row: &TrialRow) -> Vec<String> {
     let mut cells = Vec::with_capacity(LEADING.len() + row.grid.len() + TRAILING.len());
@@ -133,31 +134,40 @@ pub fn record(row: &TrialRow) -> Vec<String> {
     cells.push(row.segment.to_string());
     cells.push(row.length_mm.to_string());
     cells.push(row.touched.to_string());
-    cells.push(opt(row.first_contact_s));
+    cells.push(row.first_contact_s.map_or_else(String::new, float));
     cells.push(opt(row.true_disk));
     cells.push(row.detected.to_string());
-    cells.push(opt(row.detected_at_s));
-    cells.push(opt(row.latency_s));
+    cells.push(row.detected_at_s.map_or_else(String::new, float));
+    cells.push(row.latency_s.map_or_else(String::new, float));
     cells.push(row.false_alarm.to_string());
     cells.push(opt(row.localized_disk));
     cells.push(opt(row.error_disks));
-    cells.push(opt(row.error_mm));
-    cells.push(opt(row.localized_probability));
-    cells.push(opt(row.no_contact_probability));
-    cells.push(opt(row.segment_probability));
-    cells.push(row.monitored_motion_s.to_string());
-    cells.push(opt(row.approach_speed_mm_s));
-    cells.push(opt(row.force_at_detection_n));
-    cells.push(opt(row.peak_force_n));
-    cells.push(opt(row.localized_force_n));
-    cells.push(opt(row.force_at_localization_n));
-    cells.push(row.unmonitored_s.to_string());
+    cells.push(row.error_mm.map_or_else(String::new, float));
+    cells.push(row.localized_probability.map_or_else(String::new, float));
+    cells.push(row.no_contact_probability.map_or_else(String::new, float));
+    cells.push(row.segment_probability.map_or_else(String::new, float));
+    cells.push(float(row.monitored_motion_s));
+    cells.push(row.approach_speed_mm_s.map_or_else(String::new, float));
+    cells.push(row.force_at_detection_n.map_or_else(String::new, float));
+    cells.push(row.peak_force_n.map_or_else(String::new, float));
+    cells.push(row.localized_force_n.map_or_else(String::new, float));
+    cells.push(row.force_at_localization_n.map_or_else(String::new, float));
+    cells.push(float(row.unmonitored_s));
     cells.push(row.contact_unmonitored.to_string());
     cells
 }
 
 fn opt<T: ToString>(v: Option<T>) -> String {
     v.map_or_else(String::new, |v| v.to_string())
+}
+
+fn float(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
 }
 
 /// Writes `rows` with their header to `path` whole (a temporary file renamed into place).
@@ -547,6 +557,10 @@ mod tests {
         assert!(text.contains("\"epsilon_mm=8,q_s=0.2\""), "{text}");
         assert!(text.contains("\"odd, \"\"quoted\"\" scene\""), "{text}");
         assert!(text.ends_with('\n'));
+        assert!(
+            text.contains(",1e-300,") && text.contains(",5e-324,"),
+            "{text}"
+        );
         let back = read_rows(&path, &GRID).unwrap();
         assert_eq!(back, rows);
         assert_eq!(bits(&back), bits(&rows));
