@@ -16,12 +16,18 @@
 //! * `localize_window/segment2`: Algorithm 2 ([`localize`]) on a 0.5 s window at 80 Hz (41
 //!   instants) of segment 2 (7 disks, 8 candidates), with sensed ISA points from the segment's
 //!   own constrained model at the true contact plus a sub-millimetre perturbation.
+//! * `beam_fit/{contact_at_disk_4,free}`: one of `beam`'s per-sample fits on segment 2
+//!   ([`BeamSegment::fit_point_load`]): the end pose its model gives under 0.5 N at disk 4,
+//!   nudged by 0.1 mm, fitted with a force at disk 4 and without one. `beam` runs N + 1 of them
+//!   per segment and sample while its evidence gathers.
 
 use axode::estimate::{
     EstimatorConfig, FitMode, RelativePose, SavitzkyGolay, SavitzkyGolayRefit, TwistEstimator,
     DEFAULT_ORDER, DEFAULT_WINDOW_S,
 };
-use axode::kinematics::{expected_isa, ConstrainedSegment};
+use axode::kinematics::{
+    expected_isa, BeamSegment, Bend, ConstrainedSegment, FitScales, PointLoad,
+};
 use axode::localize::{localize, Aggregate, WindowSample};
 use axode::math::Vec3;
 use axode::pipeline::{Pipeline, PipelineConfig, SegmentSensors};
@@ -197,6 +203,31 @@ fn bench_localize(c: &mut Criterion) {
     group.finish();
 }
 
+fn bench_beam_fit(c: &mut Criterion) {
+    let robot = robot();
+    let beam = BeamSegment::of(&robot.segments[CONTACT_SEGMENT - 1]);
+    let commanded = Bend { x: 0.3, y: -0.2 };
+    let load = PointLoad {
+        disk: CONTACT_DISK,
+        force_in_b: Vec3::new(0.3, -0.4, 0.05),
+    };
+    let mut end_in_b = beam.shape(commanded, Some(&load)).disks_in_b[beam.gaps];
+    end_in_b.translation.vector += Vec3::new(1e-4, -0.5e-4, 0.0);
+    let scales = FitScales {
+        position_m: 0.2e-3,
+        angle_rad: 0.2_f64.to_radians(),
+        bend_rad: 1_f64.to_radians(),
+        force_n: 1.0,
+    };
+    let mut group = c.benchmark_group("beam_fit");
+    for (name, disk) in [("contact_at_disk_4", Some(CONTACT_DISK)), ("free", None)] {
+        group.bench_function(name, |b| {
+            b.iter(|| beam.fit_point_load(black_box(&end_in_b), commanded, disk, &scales))
+        });
+    }
+    group.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(20)
@@ -207,6 +238,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_pipeline, bench_fit, bench_localize
+    targets = bench_pipeline, bench_fit, bench_localize, bench_beam_fit
 }
 criterion_main!(benches);

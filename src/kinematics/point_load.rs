@@ -20,7 +20,7 @@
 //! depend on the bent shape, so the shape is found by a fixed-point iteration from that arc.
 
 use super::Bend;
-use crate::math::{sinc, Iso3, Rot3, Vec3};
+use crate::math::{sinc, Iso3, Vec3};
 use crate::robot::Segment;
 use nalgebra::{Translation3, UnitQuaternion, Vector2};
 
@@ -173,8 +173,11 @@ impl BeamSegment {
         let mut pose = Iso3::identity();
         disks.push(pose);
         for b in bends {
-            mids.push(pose * gap_arc(self.pitch_m / 2.0, &(b / 2.0)));
-            pose *= gap_arc(self.pitch_m, b);
+            // A constant-curvature arc is its first half twice over.
+            let half = gap_arc(self.pitch_m / 2.0, &(b / 2.0));
+            let mid = pose * half;
+            mids.push(mid);
+            pose = mid * half;
             disks.push(pose);
         }
         (disks, mids)
@@ -185,12 +188,64 @@ impl BeamSegment {
 /// its start frame, no twist): it bends towards `bend` × ẑ.
 fn gap_arc(length_m: f64, bend: &GapRotation) -> Iso3 {
     let axis = Vec3::new(bend.x, bend.y, 0.0);
-    let alpha = axis.norm();
-    // (1 − cos α)/α² = sinc²(α/2)/2, finite at α = 0.
-    let half = sinc(alpha / 2.0);
-    let p = length_m * (0.5 * half * half * axis.cross(&Vec3::z()) + sinc(alpha) * Vec3::z());
+    let h = axis.norm() / 2.0;
+    // Everything from one sin_cos of α/2 (the beam's fits spend most of their time here):
+    // (1 − cos α)/α² = sinc²(α/2)/2, sinc α = sinc(α/2) cos(α/2), and the rotation's
+    // quaternion is (cos(α/2), sinc(α/2) axis/2), all finite at α = 0.
+    let (sin_h, cos_h) = h.sin_cos();
+    let sinc_h = if h < 1e-4 { sinc(h) } else { sin_h / h };
+    let p =
+        length_m * (0.5 * sinc_h * sinc_h * axis.cross(&Vec3::z()) + sinc_h * cos_h * Vec3::z());
+    let v = axis * (0.5 * sinc_h);
     Iso3::from_parts(
         Translation3::from(p),
-        UnitQuaternion::from_rotation_matrix(&Rot3::from_scaled_axis(axis)),
+        UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(cos_h, v.x, v.y, 0.0)),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rot3;
+
+    /// A gap's arc against its definition: the frame turned by the rotation vector's fraction
+    /// s/L at arc length s, its position the integral of that frame's ẑ (Simpson).
+    #[test]
+    fn a_gaps_arc_is_the_integral_of_its_turning_frame() {
+        let length_m = 7.5e-3;
+        for (x, y) in [
+            (0.0, 0.0),
+            (1e-9, -2e-9),
+            (3e-5, 1e-5),
+            (0.02, -0.05),
+            (0.3, 0.2),
+            (-1.1, 0.4),
+        ] {
+            let bend = GapRotation::new(x, y);
+            let axis = Vec3::new(x, y, 0.0);
+            let arc = gap_arc(length_m, &bend);
+            let steps = 2000;
+            let z_at = |s: f64| Rot3::from_scaled_axis(axis * (s / length_m)) * Vec3::z();
+            let h = length_m / steps as f64;
+            let mut p = z_at(0.0) + z_at(length_m);
+            for i in 1..steps {
+                p += z_at(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            p *= h / 3.0;
+            assert!(
+                (arc.translation.vector - p).norm() < 1e-15,
+                "{x} {y}: {:?} {p:?}",
+                arc.translation
+            );
+            let r = Rot3::from_scaled_axis(axis);
+            let off = arc.rotation.to_rotation_matrix().matrix() - r.matrix();
+            assert!(off.norm() < 1e-15, "{x} {y}: {off}");
+            assert!((arc.rotation.norm() - 1.0).abs() < 1e-15);
+            // `frames` composes each gap from its half (the middle frame it needs anyway).
+            let half = gap_arc(length_m / 2.0, &(bend / 2.0));
+            let twice = half * half;
+            assert!((twice.translation.vector - arc.translation.vector).norm() < 1e-17);
+            assert!((twice.rotation.coords - arc.rotation.coords).norm() < 1e-15);
+        }
+    }
 }
