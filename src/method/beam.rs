@@ -590,25 +590,44 @@ impl Channel {
     }
 }
 
+/// One sample's fits of a segment under every hypothesis, with one bias removal: what each
+/// evidence gathering it adds (the own and the arm's evidence share them when their bias
+/// removal is the same, as it is by default).
+struct SampleFits {
+    bias_removal: Iso3,
+    free_log_evidence: f64,
+    /// Per disk: the contact fit and, in the tracker frame, its disk and covariance, the
+    /// contact-free fit's disk less the commanded robot's and less the arc on the sensed base.
+    disks: Vec<DiskFit>,
+    /// Per load-cell reading of this sample and disk, the readings' log Bayes factor (none
+    /// unless `load_cells_nm` weighs them).
+    load_cell_log_bf: Vec<Vec<f64>>,
+}
+
+struct DiskFit {
+    cost: f64,
+    log_evidence: f64,
+    position: Vec3,
+    cov: Mat3,
+    push: Vec3,
+    force_in_b: Vec3,
+    free_offset: Vec3,
+    free_offset_on_base: Vec3,
+}
+
 impl Channel {
-    /// Weighs one sample (segment i + 1's base and end disk in it) in `ev`'s hypotheses, while
-    /// its evidence is gathering.
-    #[allow(clippy::too_many_arguments)]
-    fn gather(
+    /// Whether `ev` gathers this sample (segment i + 1's), its clock moved to it.
+    fn gathers(
         &self,
         ev: &mut Evidence,
         robot: &Robot,
         config: &Config,
         sample: &Sample,
         i: usize,
-        (base, end_in_b): (Iso3, Iso3),
-        residuals: &[(f64, DVector<f64>)],
-    ) {
-        let psi = sample.psi[i];
-        let weigh_load_cells = config.load_cells_nm > 0.0;
+    ) -> bool {
         ev.now_s = sample.t_s;
         if !ev.open_ended && (ev.moved_enough || sample.t_s > ev.started_s + config.evidence_s) {
-            return;
+            return false;
         }
         if let Some(start) = ev
             .end_commanded_at_start
@@ -619,73 +638,135 @@ impl Channel {
                 .vector;
             if (end_commanded - start).norm() > config.evidence_m {
                 ev.moved_enough = true;
-                return;
+                return false;
             }
         }
-        let end_in_b = end_in_b * ev.bias_removal;
+        true
+    }
+
+    /// Segment i + 1's fits of one sample (its base and end disk in it), the sensed end pose
+    /// multiplied on the right by `bias_removal`.
+    #[allow(clippy::too_many_arguments)]
+    fn sample_fits(
+        &self,
+        robot: &Robot,
+        config: &Config,
+        sample: &Sample,
+        i: usize,
+        (base, end_in_b): (Iso3, Iso3),
+        bias_removal: Iso3,
+        residuals: &[(f64, DVector<f64>)],
+    ) -> SampleFits {
+        let psi = sample.psi[i];
+        let end_in_b = end_in_b * bias_removal;
         let rot = base.rotation.to_rotation_matrix();
         let free = self
             .beam
             .fit_point_load(&end_in_b, Bend::of_psi(psi), None, &self.own.scales);
-        ev.free_log_evidence += free.log_evidence;
         let free_shape = self.beam.shape(free.bend, None);
         let robot_base = self
             .sensors
             .robot_base_pose(sample)
             .unwrap_or(Iso3::identity());
-        for j in 1..=self.segment.disks {
-            let fit =
-                self.beam
-                    .fit_point_load(&end_in_b, Bend::of_psi(psi), Some(j), &self.own.scales);
-            ev.fit_cost[j - 1] += fit.cost;
-            ev.log_evidence[j - 1] += fit.log_evidence;
-            let y = base * nalgebra::Point3::from(fit.disk_in_b);
-            let cov = rot * fit.disk_cov_in_b * rot.transpose();
-            ev.positions[j - 1].push((y.coords, cov));
-            ev.pushes[j - 1].push(rot * fit.force_in_b);
-            ev.forces_in_b[j - 1] = fit.force_in_b;
-            let y_free = base * free_shape.disks_in_b[j];
-            let commanded = robot_base * disk_in_world(robot, &sample.psi, i + 1, j);
-            ev.free_offsets[j - 1].push((
-                y_free.translation.vector - commanded.translation.vector,
-                cov,
-            ));
-            let on_base = base * disk_in_base(&self.segment, psi, j);
-            ev.free_offsets_on_base[j - 1]
-                .push((y_free.translation.vector - on_base.translation.vector, cov));
+        let disks = (1..=self.segment.disks)
+            .map(|j| {
+                let fit = self.beam.fit_point_load(
+                    &end_in_b,
+                    Bend::of_psi(psi),
+                    Some(j),
+                    &self.own.scales,
+                );
+                let y_free = base * free_shape.disks_in_b[j];
+                let commanded = robot_base * disk_in_world(robot, &sample.psi, i + 1, j);
+                let on_base = base * disk_in_base(&self.segment, psi, j);
+                DiskFit {
+                    cost: fit.cost,
+                    log_evidence: fit.log_evidence,
+                    position: (base * nalgebra::Point3::from(fit.disk_in_b)).coords,
+                    cov: rot * fit.disk_cov_in_b * rot.transpose(),
+                    push: rot * fit.force_in_b,
+                    force_in_b: fit.force_in_b,
+                    free_offset: y_free.translation.vector - commanded.translation.vector,
+                    free_offset_on_base: y_free.translation.vector - on_base.translation.vector,
+                }
+            })
+            .collect();
+        let weighed = if config.load_cells_nm > 0.0 {
+            residuals
+        } else {
+            &[]
+        };
+        let load_cell_log_bf = weighed
+            .iter()
+            .map(|(_, q)| {
+                (1..=self.segment.disks)
+                    .map(|j| {
+                        point_force_log_bayes_factor(
+                            robot,
+                            &sample.psi,
+                            q,
+                            i + 1,
+                            j,
+                            config.load_cells_nm,
+                            self.own.scales.force_n,
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        SampleFits {
+            bias_removal,
+            free_log_evidence: free.log_evidence,
+            disks,
+            load_cell_log_bf,
         }
-        if weigh_load_cells {
-            for (_, q) in residuals {
-                for j in 1..=self.segment.disks {
-                    ev.load_cell_log_bf[j - 1] += point_force_log_bayes_factor(
-                        robot,
-                        &sample.psi,
-                        q,
-                        i + 1,
-                        j,
-                        config.load_cells_nm,
-                        self.own.scales.force_n,
-                    );
+    }
+}
+
+impl Evidence {
+    /// Adds one sample's fits (and its load cells' readings) to the hypotheses.
+    fn add(
+        &mut self,
+        fits: &SampleFits,
+        config: &Config,
+        sample: &Sample,
+        robot_base_to_base: Option<Rot3>,
+        residuals: &[(f64, DVector<f64>)],
+    ) {
+        self.free_log_evidence += fits.free_log_evidence;
+        for (j, d) in fits.disks.iter().enumerate() {
+            self.fit_cost[j] += d.cost;
+            self.log_evidence[j] += d.log_evidence;
+            self.positions[j].push((d.position, d.cov));
+            self.pushes[j].push(d.push);
+            self.forces_in_b[j] = d.force_in_b;
+            self.free_offsets[j].push((d.free_offset, d.cov));
+            self.free_offsets_on_base[j].push((d.free_offset_on_base, d.cov));
+        }
+        if config.load_cells_nm > 0.0 {
+            for reading in &fits.load_cell_log_bf {
+                for (sum, bf) in self.load_cell_log_bf.iter_mut().zip(reading) {
+                    *sum += bf;
                 }
             }
-            ev.readings += residuals.len();
+            self.readings += residuals.len();
         }
         if config.force_from_load_cells {
-            ev.residuals.extend(residuals.iter().cloned());
-            while ev
+            self.residuals.extend(residuals.iter().cloned());
+            while self
                 .residuals
                 .front()
                 .is_some_and(|(t, _)| *t < sample.t_s - config.correlation_s)
             {
-                ev.residuals.pop_front();
+                self.residuals.pop_front();
             }
         }
-        if let Some(robot_base) = self.sensors.robot_base_pose(sample) {
-            ev.r_bk_in_b1 = (robot_base.inverse() * base).rotation.to_rotation_matrix();
+        if let Some(r) = robot_base_to_base {
+            self.r_bk_in_b1 = r;
         }
-        ev.psi.clone_from(&sample.psi);
-        ev.samples += 1;
-        ev.last_t_s = sample.t_s;
+        self.psi.clone_from(&sample.psi);
+        self.samples += 1;
+        self.last_t_s = sample.t_s;
     }
 }
 
@@ -783,22 +864,37 @@ impl Localizer for BeamLocalizer {
             {
                 ch.recent.pop_front();
             }
-            for arm in [false, true] {
-                let slot = if arm { &mut ch.arm } else { &mut ch.evidence };
-                if let Some(mut ev) = slot.take() {
-                    ch.gather(
-                        &mut ev,
+            // The own evidence and the arm's: the same fits where their bias removal is.
+            let mut own = ch.evidence.take();
+            let mut arm = ch.arm.take();
+            let robot_base_to_base = ch
+                .sensors
+                .robot_base_pose(sample)
+                .map(|rb| (rb.inverse() * base).rotation.to_rotation_matrix());
+            let mut fits: Option<SampleFits> = None;
+            for ev in [own.as_mut(), arm.as_mut()].into_iter().flatten() {
+                if !ch.gathers(ev, &self.robot, &config, sample, i) {
+                    continue;
+                }
+                if fits
+                    .as_ref()
+                    .is_none_or(|f| f.bias_removal != ev.bias_removal)
+                {
+                    fits = Some(ch.sample_fits(
                         &self.robot,
                         &config,
                         sample,
                         i,
                         (base, end_in_b),
+                        ev.bias_removal,
                         &residuals,
-                    );
-                    let slot = if arm { &mut ch.arm } else { &mut ch.evidence };
-                    *slot = Some(ev);
+                    ));
+                }
+                if let Some(f) = &fits {
+                    ev.add(f, &config, sample, robot_base_to_base, &residuals);
                 }
             }
+            (ch.evidence, ch.arm) = (own, arm);
         }
         // The arm's window, once its span has passed: its posterior; its evidence is dropped.
         let tip = self.tip_commanded(&sample.psi);
