@@ -3,7 +3,8 @@
 //! what it needs. The core knows nothing of who listens (Rerun, a report, a test).
 
 use crate::dls::TaskPath;
-use crate::pipeline::{PipelineEvent, SmdRecord};
+use crate::localize::Localization;
+use crate::pipeline::{Pipeline, PipelineError, PipelineEvent, SmdRecord};
 use crate::results::GroundTruth;
 use crate::robot::Robot;
 use crate::sample::Sample;
@@ -30,6 +31,14 @@ pub trait RunObserver {
     fn pipeline_step(&mut self, sample: &Sample, records: &[(usize, SmdRecord)]) {}
     /// Something the first method found, right after the `pipeline_step` that produced it.
     fn event(&mut self, event: &PipelineEvent) {}
+    /// Whether it draws the first method's posteriors while they gather ([`Self::beliefs`]);
+    /// they are computed only for an observer that does.
+    fn wants_beliefs(&self) -> bool {
+        false
+    }
+    /// After the first method's events of a sample at `t_s`: every pending segment's posterior
+    /// on the evidence so far, as (segment, belief) ([`crate::pipeline::Pipeline::beliefs`]).
+    fn beliefs(&mut self, t_s: f64, beliefs: &[(usize, Localization)]) {}
     /// After method `index` (labelled `label`, as `--method` names it) consumed a sample: the
     /// records it appended. Called for every method, the first included, before
     /// `pipeline_step`.
@@ -42,3 +51,19 @@ pub trait RunObserver {
 pub struct NoObserver;
 
 impl RunObserver for NoObserver {}
+
+/// After the first method's events of a sample at `t_s`: hands `observer` the posteriors that
+/// `pipeline` is gathering, if it draws them.
+pub fn pass_beliefs(
+    observer: &mut dyn RunObserver,
+    pipeline: &Pipeline,
+    t_s: f64,
+) -> Result<(), PipelineError> {
+    if observer.wants_beliefs() {
+        let beliefs = pipeline.beliefs()?;
+        if !beliefs.is_empty() {
+            observer.beliefs(t_s, &beliefs);
+        }
+    }
+    Ok(())
+}

@@ -249,37 +249,48 @@ fn on_a_rod_at_segment_3_it_answers_within_a_disk_with_a_posterior() {
 }
 
 /// The rod on segment 3 loads segment 2's end disk too (A3), and segment 2's detector says so.
-/// Alone, segment 2's posterior takes that load for a contact of its own; with segment 3's
-/// contact as a hypothesis (`distal_s`) it weighs it as segment 3's, and segment 3 keeps its own.
+/// On its own evidence alone (answering before the arm's window closes, `evidence_mm`), segment
+/// 2's posterior takes that load for a contact of its own; with segment 3's contact as a
+/// hypothesis (`distal_s`) it weighs it as segment 3's. Joined to the arm's posterior (the
+/// default) segment 2 is no contact of its own either way, and segment 3 keeps its own.
 #[test]
 fn a_distal_contact_explains_the_load_on_a_proximal_segment() {
     let scene = Catalogue::Embedded.load("single-seg3").unwrap();
     let methods = [
+        MethodConfig::parse("beam:distal_s=0,evidence_mm=10").unwrap(),
+        MethodConfig::parse("beam:evidence_mm=10").unwrap(),
         MethodConfig::parse("beam:distal_s=0").unwrap(),
         MethodConfig::parse("beam").unwrap(),
     ];
     let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
     assert!(t.ground_truth.iter().all(|g| g.segment == 3));
-    let no_contact = |m: usize, k: usize| {
+    let loc = |m: usize, k: usize| {
         let seg = &t.methods[m].results.segments[k - 1];
-        let loc = seg
-            .localization
+        seg.localization
             .as_ref()
-            .unwrap_or_else(|| panic!("segment {k} localized by method {m}"));
-        loc.no_contact.expect("beam weighs no contact")
+            .unwrap_or_else(|| panic!("segment {k} localized by method {m}"))
     };
+    let no_contact = |m: usize, k: usize| loc(m, k).no_contact.expect("beam weighs no contact");
+    assert!(
+        loc(0, 2).segment_posterior.is_empty() && loc(1, 2).segment_posterior.is_empty(),
+        "segment 2 answered before the arm's window closed (this test's premise)"
+    );
     assert!(no_contact(0, 2) < 0.5, "alone: {}", no_contact(0, 2));
     assert!(
         no_contact(1, 2) > 0.5,
         "with segment 3's: {}",
         no_contact(1, 2)
     );
-    assert!(no_contact(1, 3) < 0.01, "segment 3: {}", no_contact(1, 3));
+    for m in [2, 3] {
+        assert!(
+            no_contact(m, 2) > 0.5,
+            "joined, method {m}: {}",
+            no_contact(m, 2)
+        );
+        assert!(no_contact(m, 3) < 0.01, "segment 3: {}", no_contact(m, 3));
+    }
     // Segment 3 answers the same either way: it has no distal segment.
-    assert_eq!(
-        t.methods[0].results.segments[2].localization,
-        t.methods[1].results.segments[2].localization
-    );
+    assert_eq!(loc(2, 3), loc(3, 3));
 }
 
 /// On lines that rub, `line_friction = robot` gives the detector and the force the capstan model
@@ -369,6 +380,70 @@ fn the_arms_posterior_names_the_touched_segment_the_detector_missed_first() {
     }
 }
 
+/// Collects the first method's posteriors while they gather.
+#[derive(Default)]
+struct Beliefs(Vec<(f64, usize, axode::localize::Localization)>);
+
+impl axode::observe::RunObserver for Beliefs {
+    fn wants_beliefs(&self) -> bool {
+        true
+    }
+    fn beliefs(&mut self, t_s: f64, beliefs: &[(usize, axode::localize::Localization)]) {
+        self.0
+            .extend(beliefs.iter().map(|(k, b)| (t_s, *k, b.clone())));
+    }
+}
+
+/// Between a detection and its answer the posterior is there at every sample for a viewer: one
+/// joint posterior over the arm (the segment's disks and its no contact sum to one, and to the
+/// arm's share of the segment), sharpening towards the answer, which it does not change.
+#[test]
+fn its_posterior_sharpens_sample_by_sample_until_the_answer() {
+    let scene = Catalogue::Embedded.load("single-seg1").unwrap();
+    let methods = [MethodConfig::parse("beam").unwrap()];
+    let mut seen = Beliefs::default();
+    let t = run_methods(&scene, &methods, 0, 1, &mut seen).unwrap();
+    let quiet = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
+    assert_eq!(
+        t.methods[0].results.segments, quiet.methods[0].results.segments,
+        "watching the posterior changed the answers"
+    );
+    let seg1 = &t.methods[0].results.segments[0];
+    let answer = seg1.localization.as_ref().expect("segment 1 localized");
+    let detected_s = seg1.detected_at_s.expect("segment 1 detected");
+    let answered_s = answer.available_s.expect("the answer's instant");
+    let beliefs: Vec<_> = seen.0.iter().filter(|(_, k, _)| *k == 1).collect();
+    // One per sample from the second after the detection (two samples make a posterior) up to
+    // the one before the answer, at 80 Hz.
+    let expected = ((answered_s - detected_s) * 80.0).round() as usize - 1;
+    assert!(
+        beliefs.len() + 1 >= expected && beliefs.len() <= expected,
+        "{} beliefs over {detected_s}..{answered_s} s",
+        beliefs.len()
+    );
+    for (t_s, _, b) in &beliefs {
+        assert!(*t_s > detected_s && *t_s < answered_s);
+        let none = b.no_contact.expect("beam weighs no contact");
+        assert!((b.posterior.iter().sum::<f64>() + none - 1.0).abs() < 1e-9);
+        assert!((b.segment_posterior.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+        assert!((b.segment_posterior[1] - (1.0 - none)).abs() < 1e-12);
+        assert_eq!(b.probability, Some(b.posterior[b.disk - 1]));
+    }
+    let (first, last) = (&beliefs[0].2, &beliefs[beliefs.len() - 1].2);
+    let p = |b: &axode::localize::Localization| b.probability.unwrap();
+    assert!(
+        p(first) < 0.5 && p(answer) > 0.8 && p(last) > p(first),
+        "first {}, last {}, answer {}",
+        p(first),
+        p(last),
+        p(answer)
+    );
+    assert_eq!(last.disk, answer.disk);
+    // The answer is the same joint posterior: the segment's disks sum to the arm's share.
+    let share = answer.segment_posterior[1];
+    assert!((answer.posterior.iter().sum::<f64>() - share).abs() < 1e-9);
+}
+
 /// `evidence_mm` ends the evidence once the commanded robot has moved the segment's end disk that
 /// far: a short distance answers sooner than `evidence_s`, one the command never covers answers
 /// exactly as without it.
@@ -416,25 +491,34 @@ fn its_scales_are_chosen_per_segment() {
     for (name, k, uniform, other) in [("single-seg3", 3, 2, 1), ("localize-seg2", 2, 1, 2)] {
         let scene = Catalogue::Embedded.load(name).unwrap();
         let t = run_methods(&scene, &methods, 0, 1, &mut NoObserver).unwrap();
-        // The segment's own answer; the arm's posterior weighs every segment's scales.
+        // The segment's own answer: its disk, force and posterior given a contact on it (the
+        // arm's posterior, which the answer is joined to, weighs every segment's scales).
         let loc = |m: usize| {
             t.methods[m].results.segments[k - 1]
                 .localization
                 .clone()
-                .map(|mut l| {
-                    l.segment_posterior.clear();
-                    l
+                .map(|l| {
+                    let share: f64 = l.posterior.iter().sum();
+                    let given: Vec<f64> = l.posterior.iter().map(|p| p / share).collect();
+                    (l.disk, l.force_n, l.available_s, given)
                 })
         };
+        let same = |a: usize, b: usize| match (loc(a), loc(b)) {
+            (Some(x), Some(y)) => {
+                (x.0, x.1, x.2) == (y.0, y.1, y.2)
+                    && x.3.iter().zip(&y.3).all(|(p, q)| (p - q).abs() < 1e-9)
+            }
+            _ => false,
+        };
         assert!(loc(0).is_some(), "{name}: segment {k} localized");
-        assert_eq!(
+        assert!(
+            same(0, uniform),
+            "{name}: segment {k} takes its own scales: {:?} against {:?}",
             loc(0),
-            loc(uniform),
-            "{name}: segment {k} takes its own scales"
+            loc(uniform)
         );
-        assert_ne!(
-            loc(uniform),
-            loc(other),
+        assert!(
+            !same(uniform, other),
             "{name}: the two uniform configurations must differ on segment {k} to tell"
         );
     }

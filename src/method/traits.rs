@@ -72,4 +72,11 @@ pub trait Localizer: Send {
     fn poll(&mut self, _k: usize) -> Result<Option<Localization>, PipelineError> {
         Ok(None)
     }
+
+    /// While segment `k`'s answer is pending: its posterior on the evidence so far, for a
+    /// viewer to draw as it sharpens; it does not change the answer. `Ok(None)` from a
+    /// localizer that keeps no posterior (the default).
+    fn belief(&self, _k: usize) -> Result<Option<Localization>, PipelineError> {
+        Ok(None)
+    }
 }

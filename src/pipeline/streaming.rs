@@ -216,6 +216,21 @@ impl Pipeline {
         Ok(events)
     }
 
+    /// Every segment whose answer is pending and its localizer's posterior so far
+    /// ([`Localizer::belief`]), as (segment, belief): for viewers, computed only when asked.
+    pub fn beliefs(&self) -> Result<Vec<(usize, Localization)>, PipelineError> {
+        let Some(loc) = &self.localizer else {
+            return Ok(Vec::new());
+        };
+        let mut beliefs = Vec::new();
+        for (slot, _) in self.pending.iter().enumerate().filter(|(_, p)| **p) {
+            if let Some(b) = loc.belief(slot + 1)? {
+                beliefs.push((slot + 1, b));
+            }
+        }
+        Ok(beliefs)
+    }
+
     /// Each segment's score over time so far.
     pub fn records(&self, segment: usize) -> &RecordLog {
         self.detector.records(segment)

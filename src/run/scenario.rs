@@ -337,6 +337,7 @@ pub(super) fn run_trial(
                         react(&mut command, *segment, t, robot.n_segments());
                     }
                 }
+                crate::observe::pass_beliefs(observer, pipeline, sample.t_s).map_err(pipe_err)?;
             }
             // The controller and the exposure read what the first method saw: faulty sensors
             // masked.

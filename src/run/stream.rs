@@ -134,6 +134,7 @@ pub fn run_stream_until<S: Borrow<Sample>>(
                     observer.event(event);
                     on_event(event);
                 }
+                crate::observe::pass_beliefs(observer, pipeline, sample.t_s)?;
             }
         }
     }

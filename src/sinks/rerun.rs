@@ -355,6 +355,15 @@ impl RunObserver for RerunSink {
         self.log_event(event);
     }
 
+    fn wants_beliefs(&self) -> bool {
+        true
+    }
+
+    fn beliefs(&mut self, t_s: f64, beliefs: &[(usize, crate::localize::Localization)]) {
+        let r = self.log_beliefs(t_s, beliefs);
+        self.keep(r);
+    }
+
     fn method_step(&mut self, index: usize, label: &str, records: &[(usize, SmdRecord)]) {
         if index == 0 && self.first_method.is_none() {
             self.first_method = Some(label.to_string());

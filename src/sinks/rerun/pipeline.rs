@@ -108,28 +108,8 @@ impl RerunSink {
                     "WARN",
                     format!("segment {segment}: {}", describe_localization(localization)),
                 );
-                if !localization.posterior.is_empty() {
-                    self.set_time(t_s);
-                    let r = self
-                        .rec
-                        .log(
-                            layout::posterior_path(*segment),
-                            &::rerun::BarChart::new(layout::posterior_bars(localization)),
-                        )
-                        .map_err(RerunError::log);
-                    self.keep(r);
-                }
-                if !localization.segment_posterior.is_empty() {
-                    self.set_time(t_s);
-                    let r = self
-                        .rec
-                        .log(
-                            layout::ARM_POSTERIOR,
-                            &::rerun::BarChart::new(localization.segment_posterior.clone()),
-                        )
-                        .map_err(RerunError::log);
-                    self.keep(r);
-                }
+                let r = self.log_posteriors(t_s, *segment, localization);
+                self.keep(r);
                 self.localized.push(Localized {
                     segment: *segment,
                     disk: localization.disk,
@@ -143,6 +123,45 @@ impl RerunSink {
                 self.keep(r);
             }
         }
+    }
+
+    /// The posteriors still gathering at `t_s`, drawn where their answers will be: scrubbing
+    /// the timeline shows them sharpen up to the answer.
+    pub(super) fn log_beliefs(
+        &mut self,
+        t_s: f64,
+        beliefs: &[(usize, crate::localize::Localization)],
+    ) -> Result<(), RerunError> {
+        beliefs
+            .iter()
+            .try_for_each(|(segment, belief)| self.log_posteriors(t_s, *segment, belief))
+    }
+
+    /// A localization's posterior over the segment's disks and, where it has one, the arm's.
+    fn log_posteriors(
+        &mut self,
+        t_s: f64,
+        segment: usize,
+        l: &crate::localize::Localization,
+    ) -> Result<(), RerunError> {
+        self.set_time(t_s);
+        if !l.posterior.is_empty() {
+            self.rec
+                .log(
+                    layout::posterior_path(segment),
+                    &::rerun::BarChart::new(layout::posterior_bars(l)),
+                )
+                .map_err(RerunError::log)?;
+        }
+        if !l.segment_posterior.is_empty() {
+            self.rec
+                .log(
+                    layout::ARM_POSTERIOR,
+                    &::rerun::BarChart::new(l.segment_posterior.clone()),
+                )
+                .map_err(RerunError::log)?;
+        }
+        Ok(())
     }
 
     /// The highlight of the localized disk: its shape now, its pose at once (from the last
