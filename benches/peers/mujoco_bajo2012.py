@@ -48,6 +48,7 @@ import argparse
 import math
 import pathlib
 import re
+import resource
 import subprocess
 import sys
 import time
@@ -502,6 +503,25 @@ def axode_rtf(binary: pathlib.Path, dt_s: float, seconds: float) -> float:
     return float(m.group(1))
 
 
+def axode_trial_rtf(binary: pathlib.Path, scene: str) -> tuple[float, float]:
+    """A whole `axode run SCENE --trials 1` (pre-roll, physics, trackers, load cells, pipeline;
+    process start-up included), as (scene seconds per wall second, per CPU second) of the
+    scene's own clock (free-motion: 7 s, the 1.5 s pre-roll not counted)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(
+        [str(binary), "run", scene, "--trials", "1"], cwd=REPO, check=True, capture_output=True
+    )
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return SCENE_SECONDS[scene] / wall, SCENE_SECONDS[scene] / cpu
+
+
+# The scene clock of the scenes `--axode-trial` runs (their `duration_s`).
+SCENE_SECONDS = {"free-motion": 7.0}
+
+
 def span(xs: list[float]) -> str:
     return f"{min(xs):.1f}–{max(xs):.1f}" if len(xs) > 1 else f"{xs[0]:.1f}"
 
@@ -551,6 +571,13 @@ def main() -> None:
         default=REPO / "target" / "release" / "examples" / "sim_speed",
         help="axode's sim_speed binary (cargo build --release --example sim_speed)",
     )
+    ap.add_argument(
+        "--axode-trial",
+        type=pathlib.Path,
+        metavar="AXODE",
+        help="also time a whole `AXODE run free-motion --trials 1` (the axode binary, built "
+        "with --no-default-features) in turn with MuJoCo's runs: issue 17's target",
+    )
     ap.add_argument("--robot", type=pathlib.Path, default=ROBOT_FILE)
     ap.add_argument("--write-xml", type=pathlib.Path, help="write the free model's MJCF here")
     args = ap.parse_args()
@@ -582,16 +609,25 @@ def main() -> None:
             notes.append(f"  {case}: " + describe(checked_run(models[case], table, segments)))
         # The engines take turns, so that a shared machine's load falls on both alike.
         rtf = {case: [] for case in cases}
-        axode = []
+        axode, trial = [], []
         for _ in range(args.repeat):
             for case in cases:
                 rtf[case].append(args.seconds / timed_run(models[case], table))
             if args.side_by_side:
                 axode.append(axode_rtf(args.axode_bin, dt, args.seconds))
+            if args.axode_trial:
+                trial.append(axode_trial_rtf(args.axode_trial, "free-motion"))
         line = f"dt {dt_ms:g} ms: MuJoCo " + ", ".join(f"{c} {span(rtf[c])}x" for c in cases)
         if args.side_by_side:
             ratio = float(np.median(rtf["free"]) / np.median(axode))
             line += f" | axode free {span(axode)}x | MuJoCo/axode free (medians) {ratio:.1f}"
+        if args.axode_trial:
+            wall, cpu = [w for w, _ in trial], [c for _, c in trial]
+            ratio = float(np.median(wall) / np.median(rtf["free"]))
+            line += (
+                f" | axode whole free-motion trial {span(wall)}x wall, {span(cpu)}x CPU"
+                f" | trial/MuJoCo free (medians, wall) {ratio:.2f}"
+            )
         print(line, *notes, sep="\n", flush=True)
 
 
