@@ -22,7 +22,7 @@
 use super::Bend;
 use crate::math::{sinc, Iso3, Vec3};
 use crate::robot::Segment;
-use nalgebra::{Translation3, UnitQuaternion, Vector2};
+use nalgebra::{DMatrix, DVector, Translation3, UnitQuaternion, Vector2};
 
 /// A gap's rotation vector in the frame of the disk below it (x and y; no twist), rad.
 pub type GapRotation = Vector2<f64>;
@@ -31,6 +31,9 @@ pub type GapRotation = Vector2<f64>;
 const MAX_ITERATIONS: usize = 200;
 /// The largest change of any gap's bend, rad, below which the shape has converged.
 const TOLERANCE_RAD: f64 = 1e-13;
+/// Newton's steps where the plain iteration did not converge, and its difference step, rad.
+const NEWTON_ITERATIONS: usize = 40;
+const NEWTON_STEP_RAD: f64 = 1e-7;
 /// Below this in-plane force, N, the contact point slides from the rim to the disk's centre, so
 /// that the model is smooth through F = 0 (the rim point's side is the force's direction).
 const RIM_FORCE_SCALE_N: f64 = 1e-3;
@@ -108,31 +111,31 @@ impl BeamSegment {
         let n = self.gaps;
         // The end disk's rotation vector is Θ·Rz(−δ)ŷ = (b_y, b_x, 0) (the Bend chart).
         let even = GapRotation::new(bend.y, bend.x) / n as f64;
-        let mut bends = vec![even; n];
+        let bends = vec![even; n];
         let Some(load) =
             load.filter(|l| (1..=n).contains(&l.disk) && l.force_in_b != Vec3::zeros())
         else {
             return self.compose(bends, true);
         };
-        let mut converged = false;
+        let (mut bends, mut converged) = self.iterate(bends, even, load);
+        if !converged {
+            // Large forces on a soft segment: the lever arms move more than the bends they set,
+            // and the plain iteration wanders; Newton's method on the same equilibrium, from
+            // the arc (the iteration's converged answers are left as they were).
+            (bends, converged) = self.newton(vec![even; n], even, load);
+        }
+        self.compose(bends, converged)
+    }
+
+    /// The plain fixed-point iteration from `bends`: the last bends, and whether they converged.
+    fn iterate(
+        &self,
+        mut bends: Vec<GapRotation>,
+        even: GapRotation,
+        load: &PointLoad,
+    ) -> (Vec<GapRotation>, bool) {
         for _ in 0..MAX_ITERATIONS {
-            let (disks, mids) = self.frames(&bends);
-            let p_c = self.contact_point(&disks[load.disk], &load.force_in_b);
-            let g: Vec<GapRotation> = (1..=n)
-                .map(|m| {
-                    if m > load.disk {
-                        return GapRotation::zeros();
-                    }
-                    let (c_m, r_m) = (&mids[m - 1].translation.vector, &mids[m - 1].rotation);
-                    let local = r_m.inverse() * (p_c - c_m).cross(&load.force_in_b);
-                    GapRotation::new(local.x, local.y)
-                })
-                .collect();
-            let mean = g.iter().sum::<GapRotation>() / n as f64;
-            let next: Vec<GapRotation> = g
-                .iter()
-                .map(|g_m| even + (g_m - mean) / self.k_gap_n_m)
-                .collect();
+            let next = self.equilibrium(&bends, even, load);
             let change = next
                 .iter()
                 .zip(&bends)
@@ -140,11 +143,96 @@ impl BeamSegment {
                 .fold(0.0, f64::max);
             bends = next;
             if change < TOLERANCE_RAD {
-                converged = true;
-                break;
+                return (bends, true);
             }
         }
-        self.compose(bends, converged)
+        (bends, false)
+    }
+
+    /// The gaps' bends that equilibrium gives the lever arms of `bends` (the iteration's map
+    /// β ↦ B/N + (g(β) − ḡ(β))/k; its fixed point is the shape).
+    fn equilibrium(
+        &self,
+        bends: &[GapRotation],
+        even: GapRotation,
+        load: &PointLoad,
+    ) -> Vec<GapRotation> {
+        let n = self.gaps;
+        let (disks, mids) = self.frames(bends);
+        let p_c = self.contact_point(&disks[load.disk], &load.force_in_b);
+        let g: Vec<GapRotation> = (1..=n)
+            .map(|m| {
+                if m > load.disk {
+                    return GapRotation::zeros();
+                }
+                let (c_m, r_m) = (&mids[m - 1].translation.vector, &mids[m - 1].rotation);
+                let local = r_m.inverse() * (p_c - c_m).cross(&load.force_in_b);
+                GapRotation::new(local.x, local.y)
+            })
+            .collect();
+        let mean = g.iter().sum::<GapRotation>() / n as f64;
+        g.iter()
+            .map(|g_m| even + (g_m - mean) / self.k_gap_n_m)
+            .collect()
+    }
+
+    /// Newton's method on r(β) = Φ(β) − β ([`Self::equilibrium`] Φ), its Jacobian by central
+    /// differences, each step halved until it lowers the largest residual; the bends with the
+    /// smallest residual found, and whether it fell below the tolerance.
+    fn newton(
+        &self,
+        start: Vec<GapRotation>,
+        even: GapRotation,
+        load: &PointLoad,
+    ) -> (Vec<GapRotation>, bool) {
+        let dim = 2 * self.gaps;
+        let flat =
+            |b: &[GapRotation]| DVector::from_iterator(dim, b.iter().flat_map(|g| [g.x, g.y]));
+        let unflat = |v: &DVector<f64>| -> Vec<GapRotation> {
+            (0..self.gaps)
+                .map(|m| GapRotation::new(v[2 * m], v[2 * m + 1]))
+                .collect()
+        };
+        let residual = |x: &DVector<f64>| flat(&self.equilibrium(&unflat(x), even, load)) - x;
+        let mut x = flat(&start);
+        let mut r = residual(&x);
+        for _ in 0..NEWTON_ITERATIONS {
+            if r.amax() < TOLERANCE_RAD {
+                return (unflat(&x), true);
+            }
+            let mut jacobian = DMatrix::zeros(dim, dim);
+            for i in 0..dim {
+                let mut plus = x.clone();
+                let mut minus = x.clone();
+                plus[i] += NEWTON_STEP_RAD;
+                minus[i] -= NEWTON_STEP_RAD;
+                jacobian.set_column(
+                    i,
+                    &((residual(&plus) - residual(&minus)) / (2.0 * NEWTON_STEP_RAD)),
+                );
+            }
+            let Some(step) = jacobian.lu().solve(&(-&r)) else {
+                break;
+            };
+            let mut scale = 1.0;
+            let improved = loop {
+                let trial = &x + &step * scale;
+                let r_trial = residual(&trial);
+                if r_trial.amax() < r.amax() {
+                    break Some((trial, r_trial));
+                }
+                scale /= 2.0;
+                if scale < 1e-6 {
+                    break None;
+                }
+            };
+            let Some((next, r_next)) = improved else {
+                break;
+            };
+            (x, r) = (next, r_next);
+        }
+        let converged = r.amax() < TOLERANCE_RAD;
+        (unflat(&x), converged)
     }
 
     /// Where a force acts on a disk: its rim on the side it pushes from, sliding to the centre
@@ -207,6 +295,68 @@ fn gap_arc(length_m: f64, bend: &GapRotation) -> Iso3 {
 mod tests {
     use super::*;
     use crate::math::Rot3;
+
+    /// Where the plain iteration converges, Newton's method from the arc finds the same shape;
+    /// where it does not (a large force on the soft segment 3), Newton's shape is a fixed point
+    /// of the same equilibrium, and the one that raising the force in small Newton steps from
+    /// the arc follows (the same branch, not another solution).
+    #[test]
+    fn newtons_shape_is_the_iterations_fixed_point_and_reaches_it_under_large_forces() {
+        let robot = crate::robot::Robot::load("scenes/robots/bajo2012.toml".as_ref()).unwrap();
+        let beam = BeamSegment::of(&robot.segments[2]);
+        let bend = Bend::of_psi(crate::sample::Psi {
+            theta_l: 0.9,
+            delta: 0.3,
+        });
+        let even = GapRotation::new(bend.y, bend.x) / beam.gaps as f64;
+        let arc = vec![even; beam.gaps];
+        let close = |a: &[GapRotation], b: &[GapRotation], tol: f64| {
+            a.iter().zip(b).all(|(x, y)| (x - y).amax() < tol)
+        };
+        let moderate = PointLoad {
+            disk: 4,
+            force_in_b: Vec3::new(0.3, -0.2, 0.05),
+        };
+        let (plain, ok) = beam.iterate(arc.clone(), even, &moderate);
+        let (newton, newton_ok) = beam.newton(arc.clone(), even, &moderate);
+        assert!(ok && newton_ok && close(&plain, &newton, 1e-12));
+        for (disk, f) in [
+            (3, Vec3::new(2.0, 0.5, 0.0)),
+            (5, Vec3::new(-1.0, 1.5, 0.2)),
+        ] {
+            let load = PointLoad {
+                disk,
+                force_in_b: f,
+            };
+            let (_, plain_ok) = beam.iterate(arc.clone(), even, &load);
+            assert!(
+                !plain_ok,
+                "disk {disk}: the plain iteration converged: no test of Newton"
+            );
+            let shape = beam.shape(bend, Some(&load));
+            assert!(shape.converged, "disk {disk}: Newton did not converge");
+            let again = beam.equilibrium(&shape.gap_rotations, even, &load);
+            assert!(
+                close(&again, &shape.gap_rotations, 1e-13),
+                "disk {disk}: not a fixed point"
+            );
+            assert!(shape.gap_rotations.iter().any(|b| (b - even).amax() > 0.05));
+            let mut stepped = arc.clone();
+            for i in 1..=20 {
+                let part = PointLoad {
+                    disk,
+                    force_in_b: f * (i as f64 / 20.0),
+                };
+                let (b, ok) = beam.newton(stepped, even, &part);
+                assert!(ok, "disk {disk}: load step {i} did not converge");
+                stepped = b;
+            }
+            assert!(
+                close(&shape.gap_rotations, &stepped, 1e-11),
+                "disk {disk}: another branch"
+            );
+        }
+    }
 
     /// A gap's arc against its definition: the frame turned by the rotation vector's fraction
     /// s/L at arc length s, its position the integral of that frame's ẑ (Simpson).
