@@ -444,6 +444,53 @@ fn its_posterior_sharpens_sample_by_sample_until_the_answer() {
     assert!((answer.posterior.iter().sum::<f64>() - share).abs() < 1e-9);
 }
 
+/// A run that ends while the posterior gathers loses nothing: the segment is detected and not
+/// localized, and its posterior so far is in the results, beside the terminal report's line.
+#[test]
+fn a_run_cut_short_keeps_the_posterior_it_was_gathering() {
+    let mut scene = Catalogue::Embedded.load("single-seg1").unwrap();
+    let whole = run_methods(
+        &scene,
+        &[MethodConfig::parse("beam").unwrap()],
+        0,
+        1,
+        &mut NoObserver,
+    )
+    .unwrap();
+    let seg1 = &whole.methods[0].results.segments[0];
+    let detected_s = seg1.detected_at_s.expect("segment 1 detected");
+    assert!(seg1.localization.is_some() && seg1.pending_localization.is_none());
+    // Cut 0.3 s after the detection, before the answer (0.6 s of evidence at least).
+    scene.duration_s = detected_s + 0.3;
+    let cut = run_methods(
+        &scene,
+        &[MethodConfig::parse("beam").unwrap()],
+        0,
+        1,
+        &mut NoObserver,
+    )
+    .unwrap();
+    let seg1 = &cut.methods[0].results.segments[0];
+    assert_eq!(seg1.detected_at_s, Some(detected_s));
+    assert!(seg1.localization.is_none(), "answered before the cut");
+    let pending = seg1
+        .pending_localization
+        .as_ref()
+        .expect("the posterior so far is kept");
+    let none = pending.no_contact.expect("beam weighs no contact");
+    assert!((pending.posterior.iter().sum::<f64>() + none - 1.0).abs() < 1e-9);
+    assert_eq!(
+        pending.probability,
+        Some(pending.posterior[pending.disk - 1])
+    );
+    assert!(pending.force_n.is_none(), "a belief carries no force");
+    let text = cut.methods[0].results.to_text();
+    assert!(
+        text.contains("the run ended while its evidence was gathering"),
+        "{text}"
+    );
+}
+
 /// `evidence_mm` ends the evidence once the commanded robot has moved the segment's end disk that
 /// far: a short distance answers sooner than `evidence_s`, one the command never covers answers
 /// exactly as without it.

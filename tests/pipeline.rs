@@ -241,6 +241,7 @@ fn outcome(segment: usize, detected_at: Option<f64>) -> SegmentOutcome {
         localization: None,
         threshold: None,
         unmonitored_s: Vec::new(),
+        pending: None,
     }
 }
 

@@ -55,6 +55,9 @@ pub struct SegmentOutcome {
     pub monitored: bool,
     pub detection: Option<Detection>,
     pub localization: Option<Localization>,
+    /// A detected segment whose answer was still pending when the stream ended: its
+    /// localizer's posterior on the evidence so far ([`Localizer::belief`]; not an answer).
+    pub pending: Option<Localization>,
     /// The detector's threshold on this segment, in its score's units.
     pub threshold: Option<f64>,
     /// When a sensor fault kept the segment unwatched, s ([start, end] each).
@@ -244,6 +247,9 @@ impl Pipeline {
                 monitored: self.detector.monitored(k),
                 detection: self.detector.detection(k),
                 localization: self.localizations[k - 1].clone(),
+                pending: self.pending[k - 1]
+                    .then(|| self.localizer.as_ref()?.belief(k).ok().flatten())
+                    .flatten(),
                 threshold: self.detector.threshold(k),
                 unmonitored_s: self.guard.unmonitored(k, end_s),
             })

@@ -19,6 +19,10 @@ pub struct SegmentResult {
     pub detected_at_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub localization: Option<Localization>,
+    /// Detected, but the stream ended while the localizer was gathering: its posterior on the
+    /// evidence so far (a localizer that keeps one; not an answer, and not scored).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pending_localization: Option<Localization>,
     /// Largest score with the gate open, in the score's units (for the paper's method μ_k in
     /// m: how close free motion came to ε_k).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -83,6 +87,7 @@ impl Results {
                 window_start_s: o.detection.map(|d| d.window_start_available_s),
                 detected_at_s: o.detection.map(|d| d.detected_available_s),
                 localization: o.localization.clone(),
+                pending_localization: o.pending.clone(),
                 max_gated_smd_m: pipeline.records(o.segment).max_gated_score(),
                 epsilon_m: o.threshold,
                 unmonitored_s: o.unmonitored_s.clone(),

@@ -95,6 +95,16 @@ impl Results {
                     loc.sigma_m * 1e3
                 );
                 out.push_str(&candidate_table(loc));
+            } else if let Some(b) = &s.pending_localization {
+                let _ = writeln!(
+                    out,
+                    "  not localized: the run ended while its evidence was gathering; so far \
+                     most likely disk {}{}",
+                    b.disk,
+                    b.probability
+                        .map_or(String::new(), |p| format!(" (probability {p:.2})"))
+                );
+                out.push_str(&candidate_table(b));
             }
         }
         for f in &self.sensor_faults {
