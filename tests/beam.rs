@@ -448,28 +448,18 @@ fn its_posterior_sharpens_sample_by_sample_until_the_answer() {
 /// localized, and its posterior so far is in the results, beside the terminal report's line.
 #[test]
 fn a_run_cut_short_keeps_the_posterior_it_was_gathering() {
+    let methods = [MethodConfig::parse("beam").unwrap()];
+    let run = |scene: &axode::scenario::Scenario| {
+        run_methods(scene, &methods, 0, 1, &mut NoObserver).unwrap()
+    };
     let mut scene = Catalogue::Embedded.load("single-seg1").unwrap();
-    let whole = run_methods(
-        &scene,
-        &[MethodConfig::parse("beam").unwrap()],
-        0,
-        1,
-        &mut NoObserver,
-    )
-    .unwrap();
+    let whole = run(&scene);
     let seg1 = &whole.methods[0].results.segments[0];
     let detected_s = seg1.detected_at_s.expect("segment 1 detected");
     assert!(seg1.localization.is_some() && seg1.pending_localization.is_none());
     // Cut 0.3 s after the detection, before the answer (0.6 s of evidence at least).
     scene.duration_s = detected_s + 0.3;
-    let cut = run_methods(
-        &scene,
-        &[MethodConfig::parse("beam").unwrap()],
-        0,
-        1,
-        &mut NoObserver,
-    )
-    .unwrap();
+    let cut = run(&scene);
     let seg1 = &cut.methods[0].results.segments[0];
     assert_eq!(seg1.detected_at_s, Some(detected_s));
     assert!(seg1.localization.is_none(), "answered before the cut");
