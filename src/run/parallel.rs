@@ -4,7 +4,9 @@
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
 
 use super::scenario::{run_methods_until, trial_seed, RunError, NEVER};
 use crate::method::MethodConfig;
@@ -27,7 +29,7 @@ pub fn par_map_progress<T: Sync, R: Send>(
     progress: Option<Progress>,
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    let bar = match progress {
+    let bar = match progress.clone() {
         Some(p) if jobs.len() > 1 => {
             let template = format!(
                 "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {}, {{elapsed}} (eta {{eta}})",
@@ -40,16 +42,37 @@ pub fn par_map_progress<T: Sync, R: Send>(
         }
         _ => ProgressBar::hidden(),
     };
+    // Where standard error is not a terminal (a log file, a batch job) the bar draws nothing:
+    // a plain line at every tenth of the jobs instead.
+    let plain = progress
+        .as_ref()
+        .filter(|_| jobs.len() > 1 && !std::io::stderr().is_terminal());
+    let (done, start) = (AtomicUsize::new(0), Instant::now());
     let out = jobs
         .par_iter()
         .map(|job| {
             let r = f(job);
             bar.inc(1);
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = plain.filter(|_| at_a_tenth(n, jobs.len())) {
+                eprintln!(
+                    "{}: {n}/{} {}, {:.0} s",
+                    p.prefix,
+                    jobs.len(),
+                    p.unit,
+                    start.elapsed().as_secs_f64()
+                );
+            }
             r
         })
         .collect();
     bar.finish_and_clear();
     out
+}
+
+/// Whether the `done`-th of `len` jobs is the first to reach a tenth of them (the last always is).
+fn at_a_tenth(done: usize, len: usize) -> bool {
+    done >= 1 && (done == len || done * 10 / len > (done - 1) * 10 / len)
 }
 
 /// Trials `range` of `scenario`, trial i with [`trial_seed`]`(seed, i)`, in parallel and in trial
@@ -112,4 +135,18 @@ pub fn run_trials_until(
         .map(Some)
     });
     ran.into_iter().filter_map(Result::transpose).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::at_a_tenth;
+
+    #[test]
+    fn a_plain_progress_line_comes_at_each_tenth_and_at_the_end() {
+        let lines: Vec<usize> = (1..=25).filter(|&n| at_a_tenth(n, 25)).collect();
+        assert_eq!(lines, [3, 5, 8, 10, 13, 15, 18, 20, 23, 25]);
+        let few: Vec<usize> = (1..=3).filter(|&n| at_a_tenth(n, 3)).collect();
+        assert_eq!(few, [1, 2, 3]);
+        assert!(!at_a_tenth(0, 5));
+    }
 }
