@@ -543,7 +543,7 @@ fn its_scales_are_chosen_per_segment() {
         let same = |a: usize, b: usize| match (loc(a), loc(b)) {
             (Some(x), Some(y)) => {
                 (x.0, x.1, x.2) == (y.0, y.1, y.2)
-                    && x.3.iter().zip(&y.3).all(|(p, q)| (p - q).abs() < 1e-9)
+                    && x.3.iter().zip(&y.3).all(|(p, q)| (p - q).abs() < 1e-12)
             }
             _ => false,
         };

@@ -170,6 +170,23 @@ impl BeamSegment {
 /// assert!((cost - 1.0).abs() < 1e-9);
 /// ```
 pub fn stationarity_cost(positions: &[(Vec3, Mat3)], normal: &Vec3, slack_m: f64) -> f64 {
+    let Some((along, weight)) = along_normal(positions, normal, slack_m) else {
+        return 0.0;
+    };
+    let plane = along.iter().map(|(d, w)| d * w).sum::<f64>() / weight;
+    0.5 * along
+        .iter()
+        .map(|(d, w)| w * (d - plane).powi(2))
+        .sum::<f64>()
+}
+
+/// Each position's distance along the unit `normal` and its weight 1/(nᵀCn + s²), and the
+/// weights' sum; `None` where the sum is not a positive number (nothing to weigh).
+pub(super) fn along_normal(
+    positions: &[(Vec3, Mat3)],
+    normal: &Vec3,
+    slack_m: f64,
+) -> Option<(Vec<(f64, f64)>, f64)> {
     let along: Vec<(f64, f64)> = positions
         .iter()
         .map(|(y, c)| {
@@ -180,12 +197,5 @@ pub fn stationarity_cost(positions: &[(Vec3, Mat3)], normal: &Vec3, slack_m: f64
         })
         .collect();
     let weight: f64 = along.iter().map(|(_, w)| w).sum();
-    if !(weight > 0.0 && weight.is_finite()) {
-        return 0.0;
-    }
-    let plane = along.iter().map(|(d, w)| d * w).sum::<f64>() / weight;
-    0.5 * along
-        .iter()
-        .map(|(d, w)| w * (d - plane).powi(2))
-        .sum::<f64>()
+    (weight > 0.0 && weight.is_finite()).then_some((along, weight))
 }

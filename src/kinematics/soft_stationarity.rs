@@ -2,6 +2,7 @@
 //! proportion to the force it pushes with, at a compliance the method does not know
 //! (docs/methods.md, "`beam`", "A soft obstacle").
 
+use super::point_load_fit::along_normal;
 use super::stationarity_cost;
 use crate::math::{Mat3, Vec3};
 
@@ -41,18 +42,14 @@ pub fn soft_stationarity_cost(
     if compliance_m_per_n <= 0.0 || positions.len() != forces_n.len() {
         return stationarity_cost(positions, normal, slack_m);
     }
-    let terms: Vec<(f64, f64, f64)> = positions
+    let Some((along, weight)) = along_normal(positions, normal, slack_m) else {
+        return 0.0;
+    };
+    let terms: Vec<(f64, f64, f64)> = along
         .iter()
         .zip(forces_n)
-        .map(|((y, c), f)| {
-            let w = 1.0 / (normal.dot(&(c * normal)) + slack_m * slack_m);
-            (normal.dot(y), -normal.dot(f), w)
-        })
+        .map(|((d, w), f)| (*d, -normal.dot(f), *w))
         .collect();
-    let weight: f64 = terms.iter().map(|t| t.2).sum();
-    if !(weight > 0.0 && weight.is_finite()) {
-        return 0.0;
-    }
     let d_mean = terms.iter().map(|(d, _, w)| d * w).sum::<f64>() / weight;
     let g_mean = terms.iter().map(|(_, g, w)| g * w).sum::<f64>() / weight;
     let (mut s_dd, mut s_dg, mut s_gg) = (0.0, 0.0, 0.0);

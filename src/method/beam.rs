@@ -745,14 +745,13 @@ impl Evidence {
             self.free_offsets[j].push((d.free_offset, d.cov));
             self.free_offsets_on_base[j].push((d.free_offset_on_base, d.cov));
         }
-        if config.load_cells_nm > 0.0 {
-            for reading in &fits.load_cell_log_bf {
-                for (sum, bf) in self.load_cell_log_bf.iter_mut().zip(reading) {
-                    *sum += bf;
-                }
+        // One entry per reading where `load_cells_nm` weighs them, none otherwise.
+        for reading in &fits.load_cell_log_bf {
+            for (sum, bf) in self.load_cell_log_bf.iter_mut().zip(reading) {
+                *sum += bf;
             }
-            self.readings += residuals.len();
         }
+        self.readings += fits.load_cell_log_bf.len();
         if config.force_from_load_cells {
             self.residuals.extend(residuals.iter().cloned());
             while self

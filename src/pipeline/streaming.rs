@@ -222,16 +222,21 @@ impl Pipeline {
     /// Every segment whose answer is pending and its localizer's posterior so far
     /// ([`Localizer::belief`]), as (segment, belief): for viewers, computed only when asked.
     pub fn beliefs(&self) -> Result<Vec<(usize, Localization)>, PipelineError> {
-        let Some(loc) = &self.localizer else {
-            return Ok(Vec::new());
-        };
         let mut beliefs = Vec::new();
-        for (slot, _) in self.pending.iter().enumerate().filter(|(_, p)| **p) {
-            if let Some(b) = loc.belief(slot + 1)? {
-                beliefs.push((slot + 1, b));
+        for k in 1..=self.pending.len() {
+            if let Some(b) = self.pending_belief(k)? {
+                beliefs.push((k, b));
             }
         }
         Ok(beliefs)
+    }
+
+    /// Segment `k`'s belief if its answer is pending.
+    fn pending_belief(&self, k: usize) -> Result<Option<Localization>, PipelineError> {
+        match (&self.localizer, self.pending[k - 1]) {
+            (Some(loc), true) => loc.belief(k),
+            _ => Ok(None),
+        }
     }
 
     /// Each segment's score over time so far.
@@ -247,9 +252,7 @@ impl Pipeline {
                 monitored: self.detector.monitored(k),
                 detection: self.detector.detection(k),
                 localization: self.localizations[k - 1].clone(),
-                pending: self.pending[k - 1]
-                    .then(|| self.localizer.as_ref()?.belief(k).ok().flatten())
-                    .flatten(),
+                pending: self.pending_belief(k).ok().flatten(),
                 threshold: self.detector.threshold(k),
                 unmonitored_s: self.guard.unmonitored(k, end_s),
             })

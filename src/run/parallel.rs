@@ -29,7 +29,7 @@ pub fn par_map_progress<T: Sync, R: Send>(
     progress: Option<Progress>,
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    let bar = match progress.clone() {
+    let bar = match &progress {
         Some(p) if jobs.len() > 1 => {
             let template = format!(
                 "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {}, {{elapsed}} (eta {{eta}})",
@@ -37,7 +37,7 @@ pub fn par_map_progress<T: Sync, R: Send>(
             );
             let b = ProgressBar::new(jobs.len() as u64);
             b.set_style(ProgressStyle::with_template(&template).expect("a valid template"));
-            b.set_prefix(p.prefix);
+            b.set_prefix(p.prefix.clone());
             b
         }
         _ => ProgressBar::hidden(),

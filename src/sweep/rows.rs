@@ -134,24 +134,24 @@ pub fn record(row: &TrialRow) -> Vec<String> {
     cells.push(row.segment.to_string());
     cells.push(row.length_mm.to_string());
     cells.push(row.touched.to_string());
-    cells.push(row.first_contact_s.map_or_else(String::new, float));
+    cells.push(opt_float(row.first_contact_s));
     cells.push(opt(row.true_disk));
     cells.push(row.detected.to_string());
-    cells.push(row.detected_at_s.map_or_else(String::new, float));
-    cells.push(row.latency_s.map_or_else(String::new, float));
+    cells.push(opt_float(row.detected_at_s));
+    cells.push(opt_float(row.latency_s));
     cells.push(row.false_alarm.to_string());
     cells.push(opt(row.localized_disk));
     cells.push(opt(row.error_disks));
-    cells.push(row.error_mm.map_or_else(String::new, float));
-    cells.push(row.localized_probability.map_or_else(String::new, float));
-    cells.push(row.no_contact_probability.map_or_else(String::new, float));
-    cells.push(row.segment_probability.map_or_else(String::new, float));
+    cells.push(opt_float(row.error_mm));
+    cells.push(opt_float(row.localized_probability));
+    cells.push(opt_float(row.no_contact_probability));
+    cells.push(opt_float(row.segment_probability));
     cells.push(float(row.monitored_motion_s));
-    cells.push(row.approach_speed_mm_s.map_or_else(String::new, float));
-    cells.push(row.force_at_detection_n.map_or_else(String::new, float));
-    cells.push(row.peak_force_n.map_or_else(String::new, float));
-    cells.push(row.localized_force_n.map_or_else(String::new, float));
-    cells.push(row.force_at_localization_n.map_or_else(String::new, float));
+    cells.push(opt_float(row.approach_speed_mm_s));
+    cells.push(opt_float(row.force_at_detection_n));
+    cells.push(opt_float(row.peak_force_n));
+    cells.push(opt_float(row.localized_force_n));
+    cells.push(opt_float(row.force_at_localization_n));
     cells.push(float(row.unmonitored_s));
     cells.push(row.contact_unmonitored.to_string());
     cells
@@ -159,6 +159,10 @@ pub fn record(row: &TrialRow) -> Vec<String> {
 
 fn opt<T: ToString>(v: Option<T>) -> String {
     v.map_or_else(String::new, |v| v.to_string())
+}
+
+fn opt_float(v: Option<f64>) -> String {
+    v.map_or_else(String::new, float)
 }
 
 fn float(v: f64) -> String {
