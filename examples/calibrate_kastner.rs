@@ -1,19 +1,66 @@
 //! Free-motion scales of `kastner` (src/method/kastner.rs, `CALIBRATION`): runs a scene
 //! (default free-motion; its obstacles are taken out) on calibration seeds at several trajectory speeds with every criterion
-//! uncalibrated, and prints each segment's largest value of each criterion with the gate open.
+//! uncalibrated, and prints each segment's largest value of each criterion with the gate open,
+//! and the RMS of each entry of the residual's change over `CHANGE_SPAN_S` (`attribution =
+//! change` weighs the change by it).
 //!
 //! `cargo run --release --no-default-features --example calibrate_kastner -- [SCENE]
 //! [FIRST_SEED LAST_SEED [LINES]]` (defaults: free-motion 101 130 off; speeds 0.5, 1, 2). The
 //! seeds must be ones no reported figure uses. LINES `robot` turns the scene's line friction on
 //! and gives the method's model the same (`line_friction = robot`, `CALIBRATION_LINE_FRICTION`).
 
+use std::collections::VecDeque;
+
+use axode::method::kastner::LineResidual;
 use axode::method::MethodConfig;
-use axode::run::run_trials_with;
+use axode::robot::Robot;
+use axode::run::{run_scenario_observed, run_trials_with, RunObserver};
+use axode::sample::Sample;
 use axode::scenario::Catalogue;
 use axode::sweep::GridPoint;
+use nalgebra::DVector;
 
 const SPEEDS: [&str; 3] = ["0.5", "1", "2"];
 const CRITERIA: [&str; 3] = ["force", "derivative", "controller"];
+/// `attribution = change`'s default baseline plus its delay, s.
+const CHANGE_SPAN_S: f64 = 0.175;
+/// kastner's default presliding length, m.
+const PRESLIDING_M: f64 = 2e-4;
+
+/// Sums the squares of each entry of the mean residual's change over `CHANGE_SPAN_S` (from the
+/// last sample at or before that long ago), as `attribution = change` takes it.
+struct ChangeNoise {
+    robot: Robot,
+    lines: LineResidual,
+    past: VecDeque<(f64, DVector<f64>)>,
+    sum_sq: DVector<f64>,
+    count: usize,
+}
+
+impl RunObserver for ChangeNoise {
+    fn pipeline_step(&mut self, sample: &Sample, _: &[(usize, axode::pipeline::SmdRecord)]) {
+        let Some(q) = self.lines.mean(&self.robot, sample) else {
+            return;
+        };
+        let t = sample.t_s;
+        self.past.push_back((t, q.clone()));
+        while self
+            .past
+            .get(1)
+            .is_some_and(|(t1, _)| t - t1 >= CHANGE_SPAN_S - 1e-9)
+        {
+            self.past.pop_front();
+        }
+        if let Some((_, q0)) = self
+            .past
+            .front()
+            .filter(|(t0, _)| t - t0 >= CHANGE_SPAN_S - 1e-9)
+        {
+            self.sum_sq += (&q - q0).map(|x| x * x);
+            self.count += 1;
+        }
+    }
+}
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -36,6 +83,13 @@ fn main() -> anyhow::Result<()> {
         .collect::<Result<Vec<_>, _>>()?;
     let n = base.robot.n_segments();
     let mut max = vec![vec![0.0f64; n]; CRITERIA.len()];
+    let mut noise = ChangeNoise {
+        robot: base.robot.clone(),
+        lines: LineResidual::new(&base.robot, (lines == "robot").then_some(PRESLIDING_M)),
+        past: VecDeque::new(),
+        sum_sq: DVector::zeros(2 * n),
+        count: 0,
+    };
     for speed in SPEEDS {
         let point = GridPoint::parse_assignments(&[
             format!("speed={speed}"),
@@ -52,6 +106,12 @@ fn main() -> anyhow::Result<()> {
             0..(last - first + 1) as usize,
             true,
         )?;
+        for (i, seed) in (first..=last).enumerate() {
+            noise.lines =
+                LineResidual::new(&base.robot, (lines == "robot").then_some(PRESLIDING_M));
+            noise.past.clear();
+            run_scenario_observed(&scenario, i, seed, &mut noise)?;
+        }
         for t in &trials {
             for (c, m) in t.methods.iter().enumerate() {
                 for s in &m.results.segments {
@@ -75,5 +135,15 @@ fn main() -> anyhow::Result<()> {
         let v: Vec<String> = max[c].iter().map(|x| format!("{x:.4e}")).collect();
         println!("{name}: [{}]", v.join(", "));
     }
+    let rms: Vec<String> = noise
+        .sum_sq
+        .iter()
+        .map(|s| format!("{:.4e}", (s / noise.count as f64).sqrt()))
+        .collect();
+    println!(
+        "residual_change ({} changes over {CHANGE_SPAN_S} s): [{}]",
+        noise.count,
+        rms.join(", ")
+    );
     Ok(())
 }

@@ -118,6 +118,47 @@ fn kastner_and_fused_detect_a_rod_on_segment_1_and_not_free_motion() {
     }
 }
 
+/// `kastner-staged` is the derivative's alarm plus the time it waits to choose the segment: on
+/// rods at segments 1 and 3, where the fast alarm's own point-force fit often names another
+/// segment first, it names the touched one, no later than the fast alarm plus its delay (the
+/// segments are told apart by then here); and in free motion it raises nothing.
+#[test]
+fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
+    let delay_s = 0.075;
+    let methods = [
+        method("kastner:criterion=derivative,attribution=fit"),
+        method("kastner-staged"),
+    ];
+    let mut fast_wrong = 0;
+    for (name, touched) in [("single-seg1", 1), ("single-seg3", 3)] {
+        let scene = Catalogue::Embedded.load(name).unwrap();
+        for seed in [1, 2] {
+            let t = run_methods(&scene, &methods, 0, seed, &mut NoObserver).unwrap();
+            let first = |m: usize| {
+                t.methods[m]
+                    .results
+                    .segments
+                    .iter()
+                    .filter_map(|s| Some((s.detected_at_s?, s.segment)))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .unwrap_or_else(|| panic!("{name} seed {seed}: method {m} detected nothing"))
+            };
+            let (t_fast, k_fast) = first(0);
+            let (t_staged, k_staged) = first(1);
+            fast_wrong += usize::from(k_fast != touched);
+            assert_eq!(k_staged, touched, "{name} seed {seed}");
+            assert!(
+                t_staged <= t_fast + delay_s + 1e-9,
+                "{name} seed {seed}: {t_staged} against {t_fast}"
+            );
+        }
+    }
+    assert!(fast_wrong > 0, "the fast alarm alone was right every time");
+    let free = Catalogue::Embedded.load("free-motion").unwrap();
+    let t = run_methods(&free, &methods[1..], 0, 1, &mut NoObserver).unwrap();
+    assert!(t.methods[0].results.segments.iter().all(|s| !s.detected));
+}
+
 /// Lines that rub (the robot file's μ = 0.15): the ideal-line model takes the capstan loss for a
 /// contact and alarms in free motion; the capstan model of the lines does not, and still finds
 /// the rod on segment 1 quickly.

@@ -195,8 +195,8 @@ fn check_wall(summary: &Summary, dir: &Path, md: &str) {
         .as_ref()
         .expect("the wall experiment ran");
     assert_eq!(wall.seeds, [1, 2]);
-    assert_eq!(wall.methods.len(), 8);
-    assert_eq!(wall.cells.len(), 8 * 4 * 4 * 2);
+    assert_eq!(wall.methods.len(), 9);
+    assert_eq!(wall.cells.len(), 9 * 4 * 4 * 2);
     for m in &wall.methods {
         assert_eq!(m.all.trials, 64, "{}", m.method);
         let detected = m.all.trials - m.all.misses;

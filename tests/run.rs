@@ -464,16 +464,16 @@ fn the_shipped_catalogue_runs_from_any_directory() {
 }
 
 /// A method's own bound catches a slower configuration: smd-cusum with a threshold ten times its
-/// own, or kastner with a level a hundred times its own, passes single-seg1's paper bounds but
-/// misses its own.
+/// own, kastner with a level a hundred times its own, or kastner-staged choosing the segment a
+/// second after its alarm instead of 75 ms, passes single-seg1's paper bounds but misses its own.
 #[test]
 fn a_methods_own_latency_bound_catches_a_slower_configuration() {
     let s = scene("single-seg1");
     let methods = check_methods(&s);
     assert_eq!(
         methods.len(),
-        3,
-        "single-seg1 expects smd-cusum and kastner beside the paper"
+        4,
+        "single-seg1 expects smd-cusum, kastner and kastner-staged beside the paper"
     );
     let r = run_methods(&s, &methods, 0, s.seed, &mut NoObserver).unwrap();
     assert!(
@@ -484,6 +484,7 @@ fn a_methods_own_latency_bound_catches_a_slower_configuration() {
     for (name, slower) in [
         ("smd-cusum", "smd-cusum:h=400"),
         ("kastner", "kastner:level=300"),
+        ("kastner-staged", "kastner-staged:change_delay_s=1"),
     ] {
         let mut t = s.clone();
         let i = t

@@ -30,5 +30,5 @@ pub use preroll::preroll_psi;
 pub use soft_stationarity::soft_stationarity_cost;
 pub use statics::{
     contact_residual, disk_position_jacobian, elastic_gradient, end_force_in_base, point_force_fit,
-    point_force_log_bayes_factor,
+    point_force_fit_weighted, point_force_log_bayes_factor,
 };

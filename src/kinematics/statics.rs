@@ -104,7 +104,32 @@ pub fn point_force_fit(
     segment: usize,
     disk: usize,
 ) -> (Vec3, f64) {
-    let a = disk_position_jacobian(robot, psi, segment, disk).transpose(); // 2n × 3
+    point_force_fit_weighted(robot, psi, q_c, segment, disk, None)
+}
+
+/// [`point_force_fit`] with each entry of the residual weighed by `weights` (2n entries, the
+/// inverse of each entry's noise: the fit and what it leaves unexplained are then in units of
+/// that noise, a χ² under the hypothesis); `None` weighs them all 1.
+pub fn point_force_fit_weighted(
+    robot: &Robot,
+    psi: &[Psi],
+    q_c: &DVector<f64>,
+    segment: usize,
+    disk: usize,
+    weights: Option<&DVector<f64>>,
+) -> (Vec3, f64) {
+    let mut a = disk_position_jacobian(robot, psi, segment, disk).transpose(); // 2n × 3
+    let weighed;
+    let q_c = match weights {
+        None => q_c,
+        Some(w) => {
+            for (mut row, w_i) in a.row_iter_mut().zip(w.iter()) {
+                row *= *w_i;
+            }
+            weighed = q_c.component_mul(w);
+            &weighed
+        }
+    };
     let gram = a.transpose() * &a;
     // Tikhonov-regularised at 1e-9 of the Gram matrix's scale: a straight segment's ∂p/∂δ
     // vanishes, leaving the normal equations singular.
@@ -279,6 +304,42 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn weights_rescale_what_is_left_and_not_the_force() {
+        // Weights of 1 are the unweighted fit, bit for bit; weights c·w leave c² times what w
+        // leaves and find the same force; a residual that a force at the disk explains exactly
+        // is explained under any weights (the weights only say which misfit costs more).
+        let robot = robot();
+        let psi = psi();
+        let n = 2 * robot.n_segments();
+        let q = DVector::from_fn(n, |i, _| 1e-3 * ((i as f64) * 1.7).sin());
+        let w = DVector::from_fn(n, |i, _| 1.0 + i as f64);
+        for (segment, disk) in [(1, 3), (2, 5), (3, 2)] {
+            let plain = point_force_fit(&robot, &psi, &q, segment, disk);
+            let ones = DVector::from_element(n, 1.0);
+            assert_eq!(
+                plain,
+                point_force_fit_weighted(&robot, &psi, &q, segment, disk, Some(&ones))
+            );
+            let (f_w, left_w) = point_force_fit_weighted(&robot, &psi, &q, segment, disk, Some(&w));
+            let w3 = &w * 3.0;
+            let (f_3, left_3) =
+                point_force_fit_weighted(&robot, &psi, &q, segment, disk, Some(&w3));
+            assert!(
+                (left_3 - 9.0 * left_w).abs() < 1e-9 * left_3,
+                "{left_3} {left_w}"
+            );
+            assert!((f_3 - f_w).norm() < 1e-9 * f_w.norm(), "{f_3} {f_w}");
+            let jt = disk_position_jacobian(&robot, &psi, segment, disk).transpose();
+            let exact = &jt * DVector::from_vec(vec![0.04, -0.01, 0.02]);
+            let (_, left) = point_force_fit_weighted(&robot, &psi, &exact, segment, disk, Some(&w));
+            assert!(
+                left < 1e-12 * exact.component_mul(&w).norm_squared(),
+                "{left}"
+            );
         }
     }
 

@@ -16,7 +16,15 @@
 //! seen in free motion on calibration seeds, `CALIBRATION`), so one level (`level`, in those
 //! units) serves every segment; decisions go from the distal end as `smd-cusum`'s do, or, with
 //! `attribution = fit`, to the segment whose point force best explains the whole robot's
-//! residual by virtual work (`kinematics::point_force_fit`).
+//! residual by virtual work (`kinematics::point_force_fit`), or, with `attribution = change`,
+//! to the one that best explains how the residual changed across the alarm, read a moment
+//! after it (`kastner/change.rs`; `kastner-staged` is that with eq 12's alarm).
+
+mod change;
+mod fit;
+mod residual;
+
+pub use residual::LineResidual;
 
 use std::collections::VecDeque;
 
@@ -24,10 +32,7 @@ use super::error::calibration_for;
 use super::force_filter::ForceDerivative;
 use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
-use crate::kinematics::{
-    contact_residual, elastic_gradient, end_disk_in_base, end_force_in_base, point_force_fit,
-    CapstanLines, ConstrainedSegment,
-};
+use crate::kinematics::{end_disk_in_base, end_force_in_base, ConstrainedSegment};
 use crate::math::Vec3;
 use crate::method::Detector;
 use crate::pipeline::{
@@ -35,12 +40,14 @@ use crate::pipeline::{
 };
 use crate::robot::{Robot, Segment};
 use crate::sample::{Psi, PsiDot, Sample};
+use change::{ChangeAttribution, ChangeSettings};
+use fit::{best_fit_segment, FitRule};
 use nalgebra::Vector2;
 
 /// The criteria, as `criterion` names them.
-const CRITERIA: &[&str] = &["force", "derivative", "controller"];
+const CRITERIA: &[&str] = &["force", "derivative", "controller", "either"];
 /// How the touched segment is chosen, as `attribution` names them.
-const ATTRIBUTIONS: &[&str] = &["distal", "fit", "hybrid"];
+const ATTRIBUTIONS: &[&str] = &["distal", "fit", "hybrid", "change"];
 /// The free-motion model's actuation lines, as `line_friction` names them.
 const LINE_MODELS: &[&str] = &["off", "robot"];
 /// The presliding length of the lines' friction model, mm.
@@ -50,7 +57,7 @@ pub(super) const DEFAULT_PRESLIDING_MM: f64 = 0.2;
 /// (docs/methods.md): criterion `force` (eq 11), level 3 free-motion maxima, distal share 0.3 —
 /// of force and derivative at levels 1.5, 3, 6 and shares 1, 0.5, 0.3, 0.15, the one with the
 /// fewest wrong segments and no miss on segment 1.
-const DEFAULT_LEVEL: f64 = 3.0;
+pub(super) const DEFAULT_LEVEL: f64 = 3.0;
 const DEFAULT_DISTAL_SHARE: f64 = 0.3;
 const DEFAULT_LAMBDA_PER_S: f64 = 20.0;
 /// 0: a segment is watched whenever it is commanded to move. Chosen on calibration seeds
@@ -66,6 +73,15 @@ const DEFAULT_WINDOW_S: f64 = 0.15;
 /// 1: the best fit itself. Of 1, 3, 10, 30, 100 on the calibration seeds (docs/methods.md),
 /// larger ratios trade the distal segments' right answers for segment 1's one for one.
 const DEFAULT_FIT_RATIO: f64 = 1.0;
+/// `attribution = change`: chosen on calibration seeds 301..303 (single-seg1/2/3 with the rod
+/// at every disk and at four instants) and 301..306 (localize-seg*), at 0.5, 1 and 2×, from
+/// delays 0.025–0.1 s, baselines 0.05–0.15 s and margins 4, 9, 16 (docs/methods.md): the
+/// shortest delay with the touched segment first in ≥ 95 % of those trials.
+pub(super) const DEFAULT_CHANGE_DELAY_S: f64 = 0.075;
+pub(super) const DEFAULT_CHANGE_BASELINE_S: f64 = 0.1;
+/// 3σ of one degree of freedom, squared.
+pub(super) const DEFAULT_CHANGE_MARGIN: f64 = 9.0;
+pub(super) const DEFAULT_CHANGE_EVIDENCE: f64 = 16.0;
 
 pub static KASTNER: MethodInfo = MethodInfo {
     name: "kastner",
@@ -77,8 +93,9 @@ pub static KASTNER: MethodInfo = MethodInfo {
             name: "criterion",
             kind: ParamKind::Choice(CRITERIA),
             default: "force",
-            help: "eq 11 (force), eq 12 (its filtered derivative) or eq 13 (derivative × \
-                   tracking error at acceleration level)",
+            help: "eq 11 (force), eq 12 (its filtered derivative), eq 13 (derivative × \
+                   tracking error at acceleration level), or either of eqs 11 and 12 over the \
+                   level (the larger of the two normalised)",
         },
         ParamSpec {
             name: "level",
@@ -121,8 +138,40 @@ pub static KASTNER: MethodInfo = MethodInfo {
             default: "hybrid",
             help: "which segment a detection blames: the most distal over distal_share of the \
                    level (distal), the segment of the disk whose point force best explains the \
-                   whole robot's residual by virtual work (fit), or segment 1 where distal says \
-                   so and else the best fit beyond it (hybrid)",
+                   whole robot's residual by virtual work (fit), segment 1 where distal says \
+                   so and else the best fit beyond it (hybrid), or the best fit of the \
+                   residual's change across the alarm, weighed by its free-motion noise, read \
+                   change_delay_s after the alarm (change)",
+        },
+        ParamSpec {
+            name: "change_delay_s",
+            kind: ParamKind::Float(Bound::NonNegative),
+            default: "0.075",
+            help: "attribution = change: how long after a segment goes over the level the \
+                   touched segment is chosen, s (the detection comes that much later)",
+        },
+        ParamSpec {
+            name: "change_baseline_s",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "0.1",
+            help: "attribution = change: the change is taken from this long before the alarm, \
+                   s (the noise calibration is for 0.1 with the delay 0.075)",
+        },
+        ParamSpec {
+            name: "change_evidence",
+            kind: ParamKind::Float(Bound::NonNegative),
+            default: "16",
+            help: "attribution = change: how much more of the weighed change the best contact \
+                   must explain than no contact does for the alarm to stand, unless eq 11's \
+                   force is over the level too (χ² units; 0: every alarm stands)",
+        },
+        ParamSpec {
+            name: "change_margin",
+            kind: ParamKind::Float(Bound::Positive),
+            default: "9",
+            help: "attribution = change: how much more of the weighed change a more proximal \
+                   segment's best disk may leave unexplained than the best hypothesis and still \
+                   be blamed (χ² units; 9: 3σ of one degree of freedom)",
         },
         ParamSpec {
             name: "fit_ratio",
@@ -178,6 +227,11 @@ struct Scales {
     force_n: &'static [f64],
     derivative_n_s: &'static [f64],
     controller: &'static [f64],
+    /// `attribution = change`: the RMS of each entry of the mean residual Q_C's change over
+    /// 0.175 s (the default baseline and delay), N·m/rad: the same runs of the example
+    /// (2026-12-24; every scale above it printed again as the table has it, but segment 3's
+    /// force on bajo2012, now 1.3738e-2: the simulator moved since, the table is kept).
+    residual_change: &'static [f64],
 }
 
 // DESectBot's 0.63660 N is a measurement that happens to read like 2/π.
@@ -188,6 +242,9 @@ const CALIBRATION: &[Scales] = &[
         force_n: &[3.1912e-2, 1.4646e-2, 1.3518e-2],
         derivative_n_s: &[4.4443e-2, 1.4481e-2, 6.5898e-3],
         controller: &[1.7493, 7.7875e-1, 1.4165e-1],
+        residual_change: &[
+            3.0045e-5, 1.9659e-5, 1.0320e-5, 6.9813e-6, 7.6852e-6, 4.5378e-6,
+        ],
     },
     // `-- desectbot-free 101 130` (2026-12-17, ball skeleton). The controller criterion is 0
     // throughout: with the tip sensor alone no segment's ψ_c is sensed, so eq 13's tracking
@@ -197,6 +254,7 @@ const CALIBRATION: &[Scales] = &[
         force_n: &[8.3782e-1, 6.3660e-1],
         derivative_n_s: &[2.2806, 1.3345],
         controller: &[f64::INFINITY, f64::INFINITY],
+        residual_change: &[5.0997e-4, 5.1584e-4, 3.0740e-4, 3.6221e-4],
     },
 ];
 
@@ -210,12 +268,16 @@ const CALIBRATION_LINE_FRICTION: &[Scales] = &[
         force_n: &[2.6344e-2, 1.4881e-2, 1.2526e-2],
         derivative_n_s: &[4.4991e-2, 3.0334e-2, 8.9768e-3],
         controller: &[1.7452, 1.2598, 2.9572e-1],
+        residual_change: &[
+            2.6507e-5, 2.5385e-5, 1.7439e-5, 1.0929e-5, 7.9997e-6, 3.5586e-6,
+        ],
     },
     Scales {
         robot: "desectbot",
         force_n: &[9.1997e-1, 7.8948e-1],
         derivative_n_s: &[2.5005, 1.4752],
         controller: &[f64::INFINITY, f64::INFINITY],
+        residual_change: &[5.6630e-4, 5.4446e-4, 4.8127e-4, 5.0851e-4],
     },
 ];
 
@@ -224,19 +286,28 @@ enum Criterion {
     Force,
     Derivative,
     Controller,
+    /// Eq 11 or eq 12, each over its own scale.
+    Either,
 }
 
 fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
     let criterion = match params.choice("criterion").unwrap_or("force") {
         "derivative" => Criterion::Derivative,
         "controller" => Criterion::Controller,
+        "either" => Criterion::Either,
         _ => Criterion::Force,
     };
     let robot = ctx.robot;
+    let attribution = match params.choice("attribution").unwrap_or("hybrid") {
+        "fit" => Attribution::Fit,
+        "distal" => Attribution::Distal,
+        "change" => Attribution::Change,
+        _ => Attribution::Hybrid,
+    };
     let line_friction = params.choice("line_friction") == Some("robot");
     let calibrated = params.bool("calibrated").unwrap_or(true);
-    let per_segment: &[f64] = if calibrated {
-        let scales = calibration_for(
+    let scales = || {
+        calibration_for(
             if line_friction {
                 CALIBRATION_LINE_FRICTION
             } else {
@@ -246,21 +317,52 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
             KASTNER.name,
             &robot.name,
             "calibrate_kastner",
-        )?;
-        match criterion {
-            Criterion::Force => scales.force_n,
-            Criterion::Derivative => scales.derivative_n_s,
-            Criterion::Controller => scales.controller,
+        )
+    };
+    // The change's noise is needed whether or not the criterion is scaled.
+    let change_sigma: &[f64] = if attribution == Attribution::Change {
+        let sigma = scales()?.residual_change;
+        if sigma.len() != 2 * robot.n_segments() {
+            return Err(MethodError::Invalid {
+                method: KASTNER.name.into(),
+                message: format!(
+                    "attribution = change: no noise calibration of the residual's change for \
+                     robot {:?}; run examples/calibrate_kastner.rs",
+                    robot.name
+                ),
+            }
+            .into());
         }
+        sigma
     } else {
         &[]
     };
+    // (the criterion's scales, eq 11's beside eq 12's for `either`)
+    let (per_segment, force_scales): (&[f64], &[f64]) = if calibrated {
+        let scales = scales()?;
+        match criterion {
+            Criterion::Force => (scales.force_n, &[]),
+            Criterion::Derivative => (scales.derivative_n_s, &[]),
+            Criterion::Controller => (scales.controller, &[]),
+            Criterion::Either => (scales.derivative_n_s, scales.force_n),
+        }
+    } else {
+        (&[], &[])
+    };
     let config = Config {
         criterion,
-        attribution: match params.choice("attribution").unwrap_or("hybrid") {
-            "fit" => Attribution::Fit,
-            "distal" => Attribution::Distal,
-            _ => Attribution::Hybrid,
+        attribution,
+        change: ChangeSettings {
+            baseline_s: params
+                .f64("change_baseline_s")
+                .unwrap_or(DEFAULT_CHANGE_BASELINE_S),
+            delay_s: params
+                .f64("change_delay_s")
+                .unwrap_or(DEFAULT_CHANGE_DELAY_S),
+            margin: params.f64("change_margin").unwrap_or(DEFAULT_CHANGE_MARGIN),
+            evidence: params
+                .f64("change_evidence")
+                .unwrap_or(DEFAULT_CHANGE_EVIDENCE),
         },
         fit_ratio: params.f64("fit_ratio").unwrap_or(DEFAULT_FIT_RATIO),
         distal_share: params.f64("distal_share").unwrap_or(DEFAULT_DISTAL_SHARE),
@@ -276,7 +378,12 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
             .then(|| params.f64("presliding_mm").unwrap_or(DEFAULT_PRESLIDING_MM) * 1e-3),
     };
     Ok(Built {
-        detector: Box::new(Kastner::new(robot, config, per_segment)),
+        detector: Box::new(Kastner::new(
+            robot,
+            config,
+            [per_segment, force_scales],
+            change_sigma,
+        )),
         localizer: None,
         pipeline: None,
     })
@@ -294,6 +401,8 @@ enum Attribution {
     Fit,
     /// Segment 1 where the distal rule says segment 1, else the best fit among the others.
     Hybrid,
+    /// The best fit of the residual's change across the alarm, read a moment after it.
+    Change,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -301,6 +410,8 @@ struct Config {
     criterion: Criterion,
     attribution: Attribution,
     fit_ratio: f64,
+    /// `attribution = change`.
+    change: ChangeSettings,
     distal_share: f64,
     projected: bool,
     level: f64,
@@ -335,8 +446,12 @@ struct Kastner {
     readings_seen: bool,
     /// The commanded ψ and the mean residual Q_C over the last sample's readings.
     residual: Option<(Vec<Psi>, nalgebra::DVector<f64>)>,
-    /// The lines' friction, moved along by the commanded ψ (`line_friction = robot`).
-    friction: Option<CapstanLines>,
+    /// The free-motion model: the robot file's statics over ideal or rubbing lines.
+    lines: LineResidual,
+    /// `attribution = change`: the residual's recent past.
+    change: Option<ChangeAttribution>,
+    /// When a segment went over the level with no segment chosen since, s.
+    armed_at_s: Option<f64>,
 }
 
 /// How long a stream may go without a load-cell reading before the method says it cannot run:
@@ -346,8 +461,12 @@ const NO_READINGS_S: f64 = 0.5;
 struct Channel {
     segment: Segment,
     sensors: SegmentSensors,
-    /// Free-motion scale of the criterion, in its units.
+    /// Free-motion scale of the criterion, in its units (`either`: eq 12's).
     scale: f64,
+    /// `either`: eq 11's, N.
+    force_scale: f64,
+    /// Eq 11's largest normalised value over the sample's readings (`either`).
+    force_now: f64,
     /// Eq 12 on the projected force, or on each component of the end-disk force in {B}.
     filter: ForceDerivative,
     filters: [ForceDerivative; 3],
@@ -362,13 +481,17 @@ struct Channel {
 }
 
 impl Kastner {
-    fn new(robot: &Robot, config: Config, scales: &[f64]) -> Self {
-        let friction = config.presliding_m.map(|x_s| CapstanLines::new(robot, x_s));
+    /// `scales`: the criterion's free-motion scale per segment, and eq 11's for `either`.
+    fn new(robot: &Robot, config: Config, scales: [&[f64]; 2], change_sigma: &[f64]) -> Self {
+        let change = (config.attribution == Attribution::Change)
+            .then(|| ChangeAttribution::new(config.change, change_sigma));
         let channels = (1..=robot.n_segments())
             .map(|k| Channel {
                 segment: robot.segments[k - 1].clone(),
                 sensors: SegmentSensors::of(robot, k),
-                scale: scales.get(k - 1).copied().unwrap_or(1.0),
+                scale: scales[0].get(k - 1).copied().unwrap_or(1.0),
+                force_scale: scales[1].get(k - 1).copied().unwrap_or(1.0),
+                force_now: 0.0,
                 filter: ForceDerivative::new(config.lambda_per_s),
                 filters: std::array::from_fn(|_| ForceDerivative::new(config.lambda_per_s)),
                 window: DetectionWindow::new(0.0),
@@ -386,7 +509,9 @@ impl Kastner {
             first_t_s: None,
             readings_seen: false,
             residual: None,
-            friction,
+            lines: LineResidual::new(robot, config.presliding_m),
+            change,
+            armed_at_s: None,
         }
     }
 
@@ -408,35 +533,12 @@ impl Kastner {
             .into());
         }
         let mut best: Vec<Option<f64>> = vec![None; n];
-        let mut q_sum: Option<nalgebra::DVector<f64>> = None;
+        let mut readings = Vec::with_capacity(sample.load_cells.len());
+        for ch in &mut self.channels {
+            ch.force_now = 0.0;
+        }
         for reading in &sample.load_cells {
-            // The commanded ψ at the reading, from the sample's ψ and ψ̇.
-            let dt = reading.t_s - sample.t_s;
-            let psi: Vec<Psi> = sample
-                .psi
-                .iter()
-                .zip(&sample.psi_dot)
-                .map(|(p, d)| Psi {
-                    theta_l: p.theta_l + d.theta_l_dot * dt,
-                    delta: p.delta + d.delta_dot * dt,
-                })
-                .collect();
-            let q_c = match &mut self.friction {
-                None => contact_residual(&self.robot, &psi, &reading.tension_n, &[]),
-                Some(lines) => {
-                    lines.slide_to(&self.robot, &psi);
-                    elastic_gradient(&self.robot, &psi, &[])
-                        + lines.generalized_force(
-                            &self.robot,
-                            &psi,
-                            &sample.psi_dot,
-                            &reading.tension_n,
-                        )
-                }
-            };
-            if self.config.attribution != Attribution::Distal {
-                q_sum = Some(q_sum.map_or_else(|| q_c.clone(), |s| s + &q_c));
-            }
+            let (psi, q_c) = self.lines.at(&self.robot, sample, reading);
             for (i, ch) in self.channels.iter_mut().enumerate() {
                 let (f_in_base, along, moving) = ch.end_force(
                     psi[i],
@@ -454,20 +556,26 @@ impl Kastner {
                 ch.values.force_n = force_n;
                 ch.values.moving = moving;
                 ch.values.derivative_n_s = derivative_n_s;
-                let raw = match self.config.criterion {
-                    Criterion::Force => force_n,
-                    Criterion::Derivative => ch.values.derivative_n_s,
+                let s = match self.config.criterion {
+                    Criterion::Force => force_n / ch.scale,
+                    Criterion::Derivative => derivative_n_s / ch.scale,
+                    Criterion::Either => (derivative_n_s / ch.scale).max(force_n / ch.force_scale),
                     Criterion::Controller => continue,
                 };
                 if moving {
-                    let s = raw / ch.scale;
+                    ch.force_now = ch.force_now.max(force_n / ch.force_scale);
                     best[i] = Some(best[i].map_or(s, |b: f64| b.max(s)));
                 }
             }
+            readings.push(q_c);
         }
-        if let Some(sum) = q_sum {
-            let mean = sum / sample.load_cells.len() as f64;
-            self.residual = Some((sample.psi.clone(), mean));
+        if self.config.attribution != Attribution::Distal {
+            if let Some(mean) = residual::mean_of(readings.iter()) {
+                if let Some(change) = &mut self.change {
+                    change.push(sample.t_s, &mean);
+                }
+                self.residual = Some((sample.psi.clone(), mean));
+            }
         }
         for (i, ch) in self.channels.iter_mut().enumerate() {
             ch.values.controller =
@@ -565,34 +673,43 @@ fn quadratic_rates(points: impl Iterator<Item = (f64, Vec3)>, t_now: f64) -> Opt
     Some((v, a))
 }
 
-/// The segment (1-based) to blame, among those `open` allows: each segment's best disk is the
-/// one whose point force leaves the least of the residual `q_c` unexplained
-/// (`kinematics::point_force_fit`), and the most proximal segment whose best leaves at most
-/// `ratio` times the least of all is blamed. `None` if none is open.
-fn best_fit_segment(
+/// What `attribution = change` says once its delay has passed.
+enum ChangeAnswer {
+    /// The segment (1-based, detected or not) whose contact explains the change.
+    Segment(usize),
+    /// No contact explains the change better than noise does: the alarm is dropped.
+    Nothing,
+    /// No residual to read (no load-cell reading yet).
+    NoResidual,
+}
+
+/// The most proximal segment the margin admits on the residual's change across the alarm at
+/// `armed_at_s`, if a contact explains `evidence` more of the change than no contact does or
+/// `force_over` (eq 11 over the level: a load that built up too slowly to change much) (change.rs).
+fn change_answer(
     robot: &Robot,
-    psi: &[Psi],
-    q_c: &nalgebra::DVector<f64>,
-    ratio: f64,
-    open: impl Fn(usize) -> bool,
-) -> Option<usize> {
-    let per_segment: Vec<(usize, f64)> = (1..=robot.n_segments())
-        .filter(|&k| open(k))
-        .map(|k| {
-            let left = (1..=robot.segments[k - 1].disks)
-                .map(|j| point_force_fit(robot, psi, q_c, k, j).1)
-                .fold(f64::INFINITY, f64::min);
-            (k, left)
-        })
-        .collect();
-    let least = per_segment
-        .iter()
-        .map(|(_, l)| *l)
-        .fold(f64::INFINITY, f64::min);
-    per_segment
-        .iter()
-        .find(|(_, l)| *l <= ratio * least)
-        .map(|(k, _)| *k)
+    residual: Option<&(Vec<Psi>, nalgebra::DVector<f64>)>,
+    change: &ChangeAttribution,
+    armed_at_s: f64,
+    force_over: bool,
+) -> ChangeAnswer {
+    let Some((psi, q_c)) = residual else {
+        return ChangeAnswer::NoResidual;
+    };
+    let Some(dq) = change.change(armed_at_s, q_c) else {
+        return ChangeAnswer::NoResidual;
+    };
+    let rule = FitRule::Margin(change.settings.margin);
+    let Some((k, left)) = best_fit_segment(robot, psi, &dq, rule, Some(&change.weights), |_| true)
+    else {
+        return ChangeAnswer::NoResidual;
+    };
+    let unexplained = dq.component_mul(&change.weights).norm_squared();
+    if force_over || unexplained - left >= change.settings.evidence {
+        ChangeAnswer::Segment(k)
+    } else {
+        ChangeAnswer::Nothing
+    }
 }
 
 impl Detector for Kastner {
@@ -633,23 +750,57 @@ impl Detector for Kastner {
             .iter()
             .any(|c| undetected(c) && c.score > level)
         {
+            self.armed_at_s.get_or_insert(sample.t_s);
+        }
+        // The segment is chosen at the crossing, or (`change`) its delay after it.
+        // The segment is chosen at the crossing, or (`change`) its delay after it.
+        let delay_s = self.change.as_ref().map_or(0.0, |c| c.settings.delay_s);
+        let due = self
+            .armed_at_s
+            .filter(|t0| sample.t_s - t0 >= delay_s - 1e-9);
+        if let Some(armed_at_s) = due {
             let share = self.config.distal_share.min(1.0) * level;
             let distal = (0..self.channels.len())
                 .rev()
                 .find(|&i| undetected(&self.channels[i]) && self.channels[i].score >= share);
             let fit = |from: usize| {
                 let (psi, q_c) = self.residual.as_ref()?;
-                best_fit_segment(&self.robot, psi, q_c, self.config.fit_ratio, |k| {
-                    k >= from && undetected(&self.channels[k - 1])
-                })
-                .map(|k| k - 1)
+                best_fit_segment(
+                    &self.robot,
+                    psi,
+                    q_c,
+                    FitRule::Ratio(self.config.fit_ratio),
+                    None,
+                    |k| k >= from && undetected(&self.channels[k - 1]),
+                )
+                .map(|(k, _)| k - 1)
             };
-            let blamed = match self.config.attribution {
-                Attribution::Distal => distal,
-                Attribution::Fit => fit(1).or(distal),
-                Attribution::Hybrid if distal == Some(0) => distal,
-                Attribution::Hybrid => fit(2).or(distal),
+            let blamed = match (&self.change, self.config.attribution) {
+                (Some(change), _) => {
+                    let force_over = self
+                        .channels
+                        .iter()
+                        .any(|c| undetected(c) && c.force_now > level);
+                    match change_answer(
+                        &self.robot,
+                        self.residual.as_ref(),
+                        change,
+                        armed_at_s,
+                        force_over,
+                    ) {
+                        ChangeAnswer::Nothing => None,
+                        ChangeAnswer::Segment(k) => {
+                            Some(k - 1).filter(|&i| undetected(&self.channels[i]))
+                        }
+                        ChangeAnswer::NoResidual => distal,
+                    }
+                }
+                (None, Attribution::Hybrid) if distal == Some(0) => distal,
+                (None, Attribution::Hybrid) => fit(2).or(distal),
+                (None, Attribution::Fit | Attribution::Change) => fit(1).or(distal),
+                (None, Attribution::Distal) => distal,
             };
+            self.armed_at_s = None;
             if let Some(i) = blamed {
                 let ch = &mut self.channels[i];
                 if let Some(WindowEvent::Detected(d)) =
@@ -694,6 +845,7 @@ impl Detector for Kastner {
             Criterion::Force => "eq 11 (projected force)",
             Criterion::Derivative => "eq 12 (filtered force derivative)",
             Criterion::Controller => "eq 13 (derivative × tracking error)",
+            Criterion::Either => "eq 11 or eq 12, the first over the level",
         };
         format!("load-cell residual against the robot file's statics, {c}")
     }

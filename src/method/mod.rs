@@ -13,6 +13,7 @@ mod traits;
 pub mod beam;
 pub mod fused;
 pub mod kastner;
+pub mod kastner_staged;
 pub mod paper;
 pub mod pose_residual;
 pub mod smd_cusum;

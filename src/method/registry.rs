@@ -13,6 +13,7 @@ pub static METHODS: &[&MethodInfo] = &[
     &super::smd_cusum::SMD_CUSUM,
     &super::smd_cusum::SMD_GLR,
     &super::kastner::KASTNER,
+    &super::kastner_staged::KASTNER_STAGED,
     &super::fused::FUSED,
     &super::beam::BEAM,
     &super::tip_twist::TIP_TWIST,

@@ -1,0 +1,106 @@
+//! `attribution = change`: the touched segment from how the residual changed across the alarm.
+//!
+//! At the instant eq 12's derivative crosses its level the contact force is small, and the
+//! residual Q_C is mostly the free-motion model's own error (which moves slowly) and the
+//! impact's transient, which reaches every segment's lines. Two things remove them: the fit
+//! reads Q_C's change since `baseline_s` before the alarm (the model's error drops out), and
+//! it reads it `delay_s` after the alarm (the transient has passed; the detection comes that
+//! much later). Each entry of the change is weighed by its free-motion noise over that span
+//! (`CALIBRATION`'s `residual_change`), so a hypothesis' unexplained part is a χ²; the most
+//! proximal segment whose best disk leaves at most `margin` more than the best of all is
+//! blamed, a likelihood-ratio test: a distal hypothesis has more freedom and always explains a
+//! little more, and `margin` = 9 (3σ of one degree of freedom) is what that freedom may buy by
+//! chance. Every segment is a hypothesis, the detected ones too: a change that a contact already
+//! found explains is no new contact.
+
+use std::collections::VecDeque;
+
+use nalgebra::DVector;
+
+/// The test's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct ChangeSettings {
+    /// The change is taken from this long before the alarm, s.
+    pub baseline_s: f64,
+    /// The segment is chosen this long after the alarm, s.
+    pub delay_s: f64,
+    /// χ² units.
+    pub margin: f64,
+    /// What the best contact must explain beyond no contact, χ² units.
+    pub evidence: f64,
+}
+
+/// The residual's recent past, and the test's settings.
+pub(super) struct ChangeAttribution {
+    pub settings: ChangeSettings,
+    /// 1/σ of each entry's free-motion change over `baseline_s + delay_s` (the calibration's
+    /// span).
+    pub weights: DVector<f64>,
+    /// (instant, mean Q_C) back to `baseline_s + delay_s`, and one entry before.
+    past: VecDeque<(f64, DVector<f64>)>,
+}
+
+impl ChangeAttribution {
+    pub fn new(settings: ChangeSettings, sigma: &[f64]) -> Self {
+        Self {
+            settings,
+            weights: DVector::from_iterator(sigma.len(), sigma.iter().map(|s| 1.0 / s)),
+            past: VecDeque::new(),
+        }
+    }
+
+    /// Keeps the sample's mean residual.
+    pub fn push(&mut self, t_s: f64, q_c: &DVector<f64>) {
+        self.past.push_back((t_s, q_c.clone()));
+        let s = self.settings;
+        let keep_s = s.baseline_s + s.delay_s;
+        while self
+            .past
+            .get(1)
+            .is_some_and(|(t1, _)| t_s - t1 >= keep_s - 1e-9)
+        {
+            self.past.pop_front();
+        }
+    }
+
+    /// `q_now` less the last residual at or before `baseline_s` ahead of the alarm at
+    /// `armed_at_s` (the oldest kept if none is that old).
+    pub fn change(&self, armed_at_s: f64, q_now: &DVector<f64>) -> Option<DVector<f64>> {
+        let before_s = armed_at_s - self.settings.baseline_s + 1e-9;
+        let (_, then) = self
+            .past
+            .iter()
+            .take_while(|(t, _)| *t <= before_s)
+            .last()
+            .or(self.past.front())?;
+        Some(q_now - then)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_change_is_taken_from_before_the_alarm() {
+        let settings = ChangeSettings {
+            baseline_s: 0.1,
+            delay_s: 0.05,
+            margin: 9.0,
+            evidence: 16.0,
+        };
+        let mut a = ChangeAttribution::new(settings, &[1.0, 2.0]);
+        for i in 0..40 {
+            let t = i as f64 * 0.0125;
+            a.push(t, &DVector::from_vec(vec![t, 2.0 * t]));
+        }
+        // Now 0.4875; alarm at 0.4375; baseline 0.1 before it: 0.3375 (exactly a sample).
+        let q_now = DVector::from_vec(vec![0.4875, 0.975]);
+        let d = a.change(0.4375, &q_now).unwrap();
+        assert!((d[0] - 0.15).abs() < 1e-12, "{d}");
+        assert!((d[1] - 0.30).abs() < 1e-12, "{d}");
+        assert_eq!(a.weights.as_slice(), &[1.0, 0.5]);
+        // Only what the span needs is kept: 0.3375 s (0.15 s back, exactly a sample) to now.
+        assert_eq!(a.past.len(), 13);
+    }
+}
