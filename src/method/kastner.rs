@@ -753,7 +753,6 @@ impl Detector for Kastner {
             self.armed_at_s.get_or_insert(sample.t_s);
         }
         // The segment is chosen at the crossing, or (`change`) its delay after it.
-        // The segment is chosen at the crossing, or (`change`) its delay after it.
         let delay_s = self.change.as_ref().map_or(0.0, |c| c.settings.delay_s);
         let due = self
             .armed_at_s
@@ -848,5 +847,69 @@ impl Detector for Kastner {
             Criterion::Either => "eq 11 or eq 12, the first over the level",
         };
         format!("load-cell residual against the robot file's statics, {c}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::disk_position_jacobian;
+    use nalgebra::DVector;
+
+    /// No contact is a hypothesis: a change the noise explains drops the alarm, unless eq 11's
+    /// force is over the level; a point force's change names its segment; and a change taken
+    /// from before the alarm leaves the residual's standing part out.
+    #[test]
+    fn the_change_names_a_contact_and_drops_what_noise_explains() {
+        let robot = Robot::load("scenes/robots/bajo2012.toml".as_ref()).expect("shipped robot");
+        let psi: Vec<Psi> = [(1.1, 0.4), (0.9, -1.2), (1.3, 2.0)]
+            .iter()
+            .map(|&(theta_l, delta)| Psi { theta_l, delta })
+            .collect();
+        let sigma = 1e-5;
+        let settings = ChangeSettings {
+            baseline_s: 0.1,
+            delay_s: 0.075,
+            margin: 9.0,
+            evidence: 16.0,
+        };
+        let mut change = ChangeAttribution::new(settings, &[sigma; 6]);
+        // A standing residual (the model's own error), far larger than the noise.
+        let standing = DVector::from_vec(vec![3e-4, -1e-4, 2e-4, 5e-5, -8e-5, 4e-5]);
+        for i in 0..40 {
+            change.push(i as f64 * 0.0125, &standing);
+        }
+        let armed_at_s = 0.4;
+        let answer = |q: &DVector<f64>, force_over| {
+            change_answer(
+                &robot,
+                Some(&(psi.clone(), q.clone())),
+                &change,
+                armed_at_s,
+                force_over,
+            )
+        };
+        // Noise of a few σ in every entry: no contact explains it 16 better.
+        let noise = DVector::from_vec(vec![1.0, -1.5, 0.5, 1.2, -0.7, 0.9]) * sigma;
+        assert!(matches!(
+            answer(&(&standing + &noise), false),
+            ChangeAnswer::Nothing
+        ));
+        assert!(matches!(
+            answer(&(&standing + &noise), true),
+            ChangeAnswer::Segment(_)
+        ));
+        // A force at segment 3's disk 4 on top of the standing residual names segment 3.
+        let f = disk_position_jacobian(&robot, &psi, 3, 4).transpose()
+            * DVector::from_vec(vec![0.02, -0.01, 0.015]);
+        assert!(matches!(
+            answer(&(&standing + &f + &noise), false),
+            ChangeAnswer::Segment(3)
+        ));
+        // Without a residual there is nothing to read.
+        assert!(matches!(
+            change_answer(&robot, None, &change, armed_at_s, false),
+            ChangeAnswer::NoResidual
+        ));
     }
 }

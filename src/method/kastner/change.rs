@@ -10,8 +10,11 @@
 //! proximal segment whose best disk leaves at most `margin` more than the best of all is
 //! blamed, a likelihood-ratio test: a distal hypothesis has more freedom and always explains a
 //! little more, and `margin` = 9 (3σ of one degree of freedom) is what that freedom may buy by
-//! chance. Every segment is a hypothesis, the detected ones too: a change that a contact already
-//! found explains is no new contact.
+//! chance. No contact is a hypothesis too: unless the best contact explains `evidence` more of
+//! the weighed change than no contact does (16: χ² of three degrees of freedom at 0.1 %), or eq
+//! 11's force is over the level as well (a load that built up too slowly to change much), the
+//! alarm is dropped. And every segment is a hypothesis, the detected ones too: a change that a
+//! contact already found explains is no new contact.
 
 use std::collections::VecDeque;
 
