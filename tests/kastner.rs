@@ -121,7 +121,8 @@ fn kastner_and_fused_detect_a_rod_on_segment_1_and_not_free_motion() {
 /// `kastner-staged` is the derivative's alarm plus the time it waits to choose the segment: on
 /// rods at segments 1 and 3, where the fast alarm's own point-force fit often names another
 /// segment first, it names the touched one, no later than the fast alarm plus its delay (the
-/// segments are told apart by then here); and in free motion it raises nothing.
+/// segments are told apart by then here), and the rod's disk within one (segment 3's from the
+/// load cells' fit at the detection, segment 1's from `beam`); in free motion it raises nothing.
 #[test]
 fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
     let delay_s = 0.075;
@@ -130,7 +131,7 @@ fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
         method("kastner-staged"),
     ];
     let mut fast_wrong = 0;
-    for (name, touched) in [("single-seg1", 1), ("single-seg3", 3)] {
+    for (name, touched, disk) in [("single-seg1", 1, 5), ("single-seg3", 3, 4)] {
         let scene = Catalogue::Embedded.load(name).unwrap();
         for seed in [1, 2] {
             let t = run_methods(&scene, &methods, 0, seed, &mut NoObserver).unwrap();
@@ -150,6 +151,15 @@ fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
             assert!(
                 t_staged <= t_fast + delay_s + 1e-9,
                 "{name} seed {seed}: {t_staged} against {t_fast}"
+            );
+            let answer = t.methods[1].results.segments[touched - 1]
+                .localization
+                .as_ref()
+                .unwrap_or_else(|| panic!("{name} seed {seed}: no localization"));
+            assert!(
+                answer.disk.abs_diff(disk) <= 1,
+                "{name} seed {seed}: disk {}",
+                answer.disk
             );
         }
     }

@@ -145,7 +145,15 @@ fn check_figures_and_tables(
         if let Some(o) = &t.ours {
             // Every localizer watched the same trials, the paper's first (the table's rows).
             let labels: Vec<&str> = t.localizers.iter().map(|l| l.label.as_str()).collect();
-            assert_eq!(labels, ["paper", "paper:contact_anchor=world", "beam"]);
+            assert_eq!(
+                labels,
+                [
+                    "paper",
+                    "paper:contact_anchor=world",
+                    "beam",
+                    "kastner-staged"
+                ]
+            );
             assert_eq!(&t.localizers[0].summary, o, "Table {}", t.table);
             for l in &t.localizers {
                 let s = &l.summary;

@@ -22,6 +22,7 @@
 
 mod change;
 mod fit;
+mod localizer;
 mod residual;
 
 pub use residual::LineResidual;
@@ -31,7 +32,7 @@ use std::collections::VecDeque;
 use super::error::calibration_for;
 use super::force_filter::ForceDerivative;
 use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
-use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
+use crate::detect::{Detection, DetectorStep, WindowEvent};
 use crate::kinematics::{end_disk_in_base, end_force_in_base, ConstrainedSegment};
 use crate::math::Vec3;
 use crate::method::Detector;
@@ -377,6 +378,14 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         presliding_m: line_friction
             .then(|| params.f64("presliding_mm").unwrap_or(DEFAULT_PRESLIDING_MM) * 1e-3),
     };
+    // The change's fit names the disk too, beyond segment 1.
+    let localizer = (attribution == Attribution::Change).then(|| {
+        Box::new(localizer::ChangeLocalizer::new(
+            robot,
+            LineResidual::new(robot, config.presliding_m),
+            ChangeAttribution::new(config.change, change_sigma),
+        )) as Box<dyn crate::method::Localizer>
+    });
     Ok(Built {
         detector: Box::new(Kastner::new(
             robot,
@@ -384,7 +393,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
             [per_segment, force_scales],
             change_sigma,
         )),
-        localizer: None,
+        localizer,
         pipeline: None,
     })
 }
@@ -470,7 +479,6 @@ struct Channel {
     /// Eq 12 on the projected force, or on each component of the end-disk force in {B}.
     filter: ForceDerivative,
     filters: [ForceDerivative; 3],
-    window: DetectionWindow,
     /// (instant, measured end-disk position, the model's for the commanded ψ), in {B}.
     positions: VecDeque<(f64, Vec3, Vec3)>,
     values: KastnerValues,
@@ -494,7 +502,6 @@ impl Kastner {
                 force_now: 0.0,
                 filter: ForceDerivative::new(config.lambda_per_s),
                 filters: std::array::from_fn(|_| ForceDerivative::new(config.lambda_per_s)),
-                window: DetectionWindow::new(0.0),
                 positions: VecDeque::new(),
                 values: KastnerValues::default(),
                 score: 0.0,
@@ -800,20 +807,23 @@ impl Detector for Kastner {
                 (None, Attribution::Distal) => distal,
             };
             self.armed_at_s = None;
+            // Its window runs from the alarm to the choice (one instant without a delay).
             if let Some(i) = blamed {
+                let d = Detection {
+                    window_start_t_s: armed_at_s,
+                    window_start_available_s: armed_at_s,
+                    detected_t_s: sample.t_s,
+                    detected_available_s: sample.t_s,
+                };
                 let ch = &mut self.channels[i];
-                if let Some(WindowEvent::Detected(d)) =
-                    ch.window.step(sample.t_s, sample.t_s, Some(true))
-                {
-                    ch.detection = Some(d);
-                    if let Some(r) = ch.records.last_mut() {
-                        r.step.event = Some(WindowEvent::Detected(d));
-                    }
-                    events.push(PipelineEvent::Detected {
-                        segment: i + 1,
-                        detection: d,
-                    });
+                ch.detection = Some(d);
+                if let Some(r) = ch.records.last_mut() {
+                    r.step.event = Some(WindowEvent::Detected(d));
                 }
+                events.push(PipelineEvent::Detected {
+                    segment: i + 1,
+                    detection: d,
+                });
             }
         }
         Ok(())

@@ -12,7 +12,11 @@ use super::kastner::{
     DEFAULT_CHANGE_MARGIN, DEFAULT_LEVEL, DEFAULT_PRESLIDING_MM,
 };
 use super::{Bound, BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params};
+use crate::detect::Detection;
+use crate::localize::Localization;
+use crate::method::Localizer;
 use crate::pipeline::PipelineError;
+use crate::sample::Sample;
 
 pub static KASTNER_STAGED: MethodInfo = MethodInfo {
     name: "kastner-staged",
@@ -94,5 +98,62 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         params.f64("presliding_mm").unwrap_or(DEFAULT_PRESLIDING_MM),
     );
     let config = MethodConfig::parse(&text)?;
-    (config.info.build)(ctx, &config.params)
+    let built = (config.info.build)(ctx, &config.params)?;
+    // Segment 1's disk from `beam` (the load cells cannot tell its disks apart), where it builds.
+    let beam = MethodConfig::parse(&format!(
+        "beam:line_friction={}",
+        params.choice("line_friction").unwrap_or("off")
+    ))?;
+    let segment_1 = (beam.info.build)(ctx, &beam.params)
+        .ok()
+        .and_then(|b| b.localizer);
+    Ok(Built {
+        localizer: built
+            .localizer
+            .map(|beyond| Box::new(Staged { segment_1, beyond }) as Box<dyn Localizer>),
+        ..built
+    })
+}
+
+/// Segment 1's answers from one localizer, the others' from another.
+struct Staged {
+    segment_1: Option<Box<dyn Localizer>>,
+    beyond: Box<dyn Localizer>,
+}
+
+impl Staged {
+    fn of(&mut self, k: usize) -> Option<&mut Box<dyn Localizer>> {
+        match k {
+            1 => self.segment_1.as_mut(),
+            _ => Some(&mut self.beyond),
+        }
+    }
+}
+
+impl Localizer for Staged {
+    fn push(&mut self, sample: &Sample) -> Result<(), PipelineError> {
+        if let Some(l) = &mut self.segment_1 {
+            l.push(sample)?;
+        }
+        self.beyond.push(sample)
+    }
+
+    fn localize(
+        &mut self,
+        k: usize,
+        detection: &Detection,
+    ) -> Result<Option<Localization>, PipelineError> {
+        self.of(k).map_or(Ok(None), |l| l.localize(k, detection))
+    }
+
+    fn poll(&mut self, k: usize) -> Result<Option<Localization>, PipelineError> {
+        self.of(k).map_or(Ok(None), |l| l.poll(k))
+    }
+
+    fn belief(&self, k: usize) -> Result<Option<Localization>, PipelineError> {
+        match k {
+            1 => self.segment_1.as_ref().map_or(Ok(None), |l| l.belief(k)),
+            _ => self.beyond.belief(k),
+        }
+    }
 }

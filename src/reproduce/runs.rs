@@ -160,8 +160,14 @@ struct Job {
 }
 
 /// The localizers Tables III–V compare on the same trials: the paper's Algorithm 2 (the scene's
-/// configuration, first, so the tables' rows are its), world-anchored, and `beam`.
-pub const LOCALIZERS: [&str; 3] = ["paper", "paper:contact_anchor=world", "beam"];
+/// configuration, first, so the tables' rows are its), world-anchored, `beam`, and
+/// `kastner-staged` (the load cells' fit beyond segment 1, `beam`'s answer on it).
+pub const LOCALIZERS: [&str; 4] = [
+    "paper",
+    "paper:contact_anchor=world",
+    "beam",
+    "kastner-staged",
+];
 
 fn localizers() -> Vec<MethodConfig> {
     LOCALIZERS
