@@ -9,9 +9,7 @@
 //! seeds must be ones no reported figure uses. LINES `robot` turns the scene's line friction on
 //! and gives the method's model the same (`line_friction = robot`, `CALIBRATION_LINE_FRICTION`).
 
-use std::collections::VecDeque;
-
-use axode::method::kastner::LineResidual;
+use axode::method::kastner::{LineResidual, ResidualHistory};
 use axode::method::MethodConfig;
 use axode::robot::Robot;
 use axode::run::{run_scenario_observed, run_trials_with, RunObserver};
@@ -32,7 +30,7 @@ const PRESLIDING_M: f64 = 2e-4;
 struct ChangeNoise {
     robot: Robot,
     lines: LineResidual,
-    past: VecDeque<(f64, DVector<f64>)>,
+    history: ResidualHistory,
     sum_sq: DVector<f64>,
     count: usize,
 }
@@ -43,19 +41,8 @@ impl RunObserver for ChangeNoise {
             return;
         };
         let t = sample.t_s;
-        self.past.push_back((t, q.clone()));
-        while self
-            .past
-            .get(1)
-            .is_some_and(|(t1, _)| t - t1 >= CHANGE_SPAN_S - 1e-9)
-        {
-            self.past.pop_front();
-        }
-        if let Some((_, q0)) = self
-            .past
-            .front()
-            .filter(|(t0, _)| t - t0 >= CHANGE_SPAN_S - 1e-9)
-        {
+        self.history.push(t, &q);
+        if let Some(q0) = self.history.at_or_before(t - CHANGE_SPAN_S) {
             self.sum_sq += (&q - q0).map(|x| x * x);
             self.count += 1;
         }
@@ -86,7 +73,7 @@ fn main() -> anyhow::Result<()> {
     let mut noise = ChangeNoise {
         robot: base.robot.clone(),
         lines: LineResidual::new(&base.robot, (lines == "robot").then_some(PRESLIDING_M)),
-        past: VecDeque::new(),
+        history: ResidualHistory::new(CHANGE_SPAN_S),
         sum_sq: DVector::zeros(2 * n),
         count: 0,
     };
@@ -109,7 +96,7 @@ fn main() -> anyhow::Result<()> {
         for (i, seed) in (first..=last).enumerate() {
             noise.lines =
                 LineResidual::new(&base.robot, (lines == "robot").then_some(PRESLIDING_M));
-            noise.past.clear();
+            noise.history.clear();
             run_scenario_observed(&scenario, i, seed, &mut noise)?;
         }
         for t in &trials {

@@ -25,6 +25,7 @@ mod fit;
 mod localizer;
 mod residual;
 
+pub use change::ResidualHistory;
 pub use residual::LineResidual;
 
 use std::collections::VecDeque;
@@ -58,7 +59,7 @@ pub(super) const DEFAULT_PRESLIDING_MM: f64 = 0.2;
 /// (docs/methods.md): criterion `force` (eq 11), level 3 free-motion maxima, distal share 0.3 —
 /// of force and derivative at levels 1.5, 3, 6 and shares 1, 0.5, 0.3, 0.15, the one with the
 /// fewest wrong segments and no miss on segment 1.
-pub(super) const DEFAULT_LEVEL: f64 = 3.0;
+const DEFAULT_LEVEL: f64 = 3.0;
 const DEFAULT_DISTAL_SHARE: f64 = 0.3;
 const DEFAULT_LAMBDA_PER_S: f64 = 20.0;
 /// 0: a segment is watched whenever it is commanded to move. Chosen on calibration seeds
@@ -78,17 +79,79 @@ const DEFAULT_FIT_RATIO: f64 = 1.0;
 /// at every disk and at four instants) and 301..306 (localize-seg*), at 0.5, 1 and 2×, from
 /// delays 0.025–0.1 s, baselines 0.05–0.15 s and margins 4, 9, 16 (docs/methods.md): the
 /// shortest delay with the touched segment first in ≥ 95 % of those trials.
-pub(super) const DEFAULT_CHANGE_DELAY_S: f64 = 0.075;
-pub(super) const DEFAULT_CHANGE_BASELINE_S: f64 = 0.1;
+const DEFAULT_CHANGE_DELAY_S: f64 = 0.075;
+const DEFAULT_CHANGE_BASELINE_S: f64 = 0.1;
 /// 3σ of one degree of freedom, squared.
-pub(super) const DEFAULT_CHANGE_MARGIN: f64 = 9.0;
-pub(super) const DEFAULT_CHANGE_EVIDENCE: f64 = 16.0;
+const DEFAULT_CHANGE_MARGIN: f64 = 9.0;
+const DEFAULT_CHANGE_EVIDENCE: f64 = 16.0;
+
+/// The parameters `kastner-staged` shares.
+pub(super) const PARAM_LEVEL: ParamSpec = ParamSpec {
+    name: "level",
+    kind: ParamKind::Float(Bound::Positive),
+    default: "3",
+    help: "detection level, in units of the criterion's largest free-motion value on \
+           the calibration seeds",
+};
+
+pub(super) const PARAM_CHANGE_DELAY_S: ParamSpec = ParamSpec {
+    name: "change_delay_s",
+    kind: ParamKind::Float(Bound::NonNegative),
+    default: "0.075",
+    help: "attribution = change: how long after a segment goes over the level the \
+           touched segment is chosen, s (the detection comes that much later)",
+};
+
+pub(super) const PARAM_CHANGE_BASELINE_S: ParamSpec = ParamSpec {
+    name: "change_baseline_s",
+    kind: ParamKind::Float(Bound::Positive),
+    default: "0.1",
+    help: "attribution = change: the change is taken from this long before the alarm, \
+           s (the noise calibration is for 0.1 with the delay 0.075)",
+};
+
+pub(super) const PARAM_CHANGE_EVIDENCE: ParamSpec = ParamSpec {
+    name: "change_evidence",
+    kind: ParamKind::Float(Bound::NonNegative),
+    default: "16",
+    help: "attribution = change: how much more of the weighed change the best contact \
+           must explain than no contact does for the alarm to stand, unless eq 11's \
+           force is over the level too (χ² units; 0: every alarm stands)",
+};
+
+pub(super) const PARAM_CHANGE_MARGIN: ParamSpec = ParamSpec {
+    name: "change_margin",
+    kind: ParamKind::Float(Bound::Positive),
+    default: "9",
+    help: "attribution = change: how much more of the weighed change a more proximal \
+           segment's best disk may leave unexplained than the best hypothesis and still \
+           be blamed (χ² units; 9: 3σ of one degree of freedom)",
+};
+
+pub(super) const PARAM_LINE_FRICTION: ParamSpec = ParamSpec {
+    name: "line_friction",
+    kind: ParamKind::Choice(LINE_MODELS),
+    default: "off",
+    help: "the free-motion model's lines: ideal (off), or rubbing where they slide with \
+           the robot file's line_friction and line_viscous_n_s_m, by the capstan law with \
+           the sliding direction from the commanded motion (robot; for scenes that turn \
+           [physics] line_friction on)",
+};
+
+pub(super) const PARAM_PRESLIDING_MM: ParamSpec = ParamSpec {
+    name: "presliding_mm",
+    kind: ParamKind::Float(Bound::Positive),
+    default: "0.2",
+    help: "line_friction = robot: the sliding distance over which a line's friction \
+           turns after a reversal (Dahl's presliding length), mm",
+};
 
 pub static KASTNER: MethodInfo = MethodInfo {
     name: "kastner",
     summary: "Kastner et al.'s model residual: load-cell tensions against the robot file's \
               statics, projected to a force on each end disk along its commanded motion, its \
-              filtered derivative, times the tracking error (needs load cells); no localization",
+              filtered derivative, times the tracking error (needs load cells); no localization \
+              but with attribution = change, beyond segment 1",
     params: &[
         ParamSpec {
             name: "criterion",
@@ -98,13 +161,7 @@ pub static KASTNER: MethodInfo = MethodInfo {
                    tracking error at acceleration level), or either of eqs 11 and 12 over the \
                    level (the larger of the two normalised)",
         },
-        ParamSpec {
-            name: "level",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "3",
-            help: "detection level, in units of the criterion's largest free-motion value on \
-                   the calibration seeds",
-        },
+        PARAM_LEVEL,
         ParamSpec {
             name: "lambda_per_s",
             kind: ParamKind::Float(Bound::Positive),
@@ -144,36 +201,10 @@ pub static KASTNER: MethodInfo = MethodInfo {
                    residual's change across the alarm, weighed by its free-motion noise, read \
                    change_delay_s after the alarm (change)",
         },
-        ParamSpec {
-            name: "change_delay_s",
-            kind: ParamKind::Float(Bound::NonNegative),
-            default: "0.075",
-            help: "attribution = change: how long after a segment goes over the level the \
-                   touched segment is chosen, s (the detection comes that much later)",
-        },
-        ParamSpec {
-            name: "change_baseline_s",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "0.1",
-            help: "attribution = change: the change is taken from this long before the alarm, \
-                   s (the noise calibration is for 0.1 with the delay 0.075)",
-        },
-        ParamSpec {
-            name: "change_evidence",
-            kind: ParamKind::Float(Bound::NonNegative),
-            default: "16",
-            help: "attribution = change: how much more of the weighed change the best contact \
-                   must explain than no contact does for the alarm to stand, unless eq 11's \
-                   force is over the level too (χ² units; 0: every alarm stands)",
-        },
-        ParamSpec {
-            name: "change_margin",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "9",
-            help: "attribution = change: how much more of the weighed change a more proximal \
-                   segment's best disk may leave unexplained than the best hypothesis and still \
-                   be blamed (χ² units; 9: 3σ of one degree of freedom)",
-        },
+        PARAM_CHANGE_DELAY_S,
+        PARAM_CHANGE_BASELINE_S,
+        PARAM_CHANGE_EVIDENCE,
+        PARAM_CHANGE_MARGIN,
         ParamSpec {
             name: "fit_ratio",
             kind: ParamKind::Float(Bound::Positive),
@@ -190,22 +221,8 @@ pub static KASTNER: MethodInfo = MethodInfo {
                    magnitude, and the magnitude of its derivative; a contact between disks reads \
                    as an end-disk force in any direction)",
         },
-        ParamSpec {
-            name: "line_friction",
-            kind: ParamKind::Choice(LINE_MODELS),
-            default: "off",
-            help: "the free-motion model's lines: ideal (off), or rubbing where they slide with \
-                   the robot file's line_friction and line_viscous_n_s_m, by the capstan law with \
-                   the sliding direction from the commanded motion (robot; for scenes that turn \
-                   [physics] line_friction on)",
-        },
-        ParamSpec {
-            name: "presliding_mm",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "0.2",
-            help: "line_friction = robot: the sliding distance over which a line's friction \
-                   turns after a reversal (Dahl's presliding length), mm",
-        },
+        PARAM_LINE_FRICTION,
+        PARAM_PRESLIDING_MM,
         ParamSpec {
             name: "calibrated",
             kind: ParamKind::Bool,
@@ -474,7 +491,7 @@ struct Channel {
     scale: f64,
     /// `either`: eq 11's, N.
     force_scale: f64,
-    /// Eq 11's largest normalised value over the sample's readings (`either`).
+    /// Eq 11's largest normalised value over the sample's readings (`either`; else 0).
     force_now: f64,
     /// Eq 12 on the projected force, or on each component of the end-disk force in {B}.
     filter: ForceDerivative,
@@ -570,7 +587,9 @@ impl Kastner {
                     Criterion::Controller => continue,
                 };
                 if moving {
-                    ch.force_now = ch.force_now.max(force_n / ch.force_scale);
+                    if self.config.criterion == Criterion::Either {
+                        ch.force_now = ch.force_now.max(force_n / ch.force_scale);
+                    }
                     best[i] = Some(best[i].map_or(s, |b: f64| b.max(s)));
                 }
             }
@@ -871,11 +890,7 @@ mod tests {
     /// from before the alarm leaves the residual's standing part out.
     #[test]
     fn the_change_names_a_contact_and_drops_what_noise_explains() {
-        let robot = Robot::load("scenes/robots/bajo2012.toml".as_ref()).expect("shipped robot");
-        let psi: Vec<Psi> = [(1.1, 0.4), (0.9, -1.2), (1.3, 2.0)]
-            .iter()
-            .map(|&(theta_l, delta)| Psi { theta_l, delta })
-            .collect();
+        let (robot, psi) = fit::bent_bajo2012();
         let sigma = 1e-5;
         let settings = ChangeSettings {
             baseline_s: 0.1,

@@ -8,10 +8,10 @@
 //! (docs/methods.md, "`kastner-staged`").
 
 use super::kastner::{
-    DEFAULT_CHANGE_BASELINE_S, DEFAULT_CHANGE_DELAY_S, DEFAULT_CHANGE_EVIDENCE,
-    DEFAULT_CHANGE_MARGIN, DEFAULT_LEVEL, DEFAULT_PRESLIDING_MM,
+    PARAM_CHANGE_BASELINE_S, PARAM_CHANGE_DELAY_S, PARAM_CHANGE_EVIDENCE, PARAM_CHANGE_MARGIN,
+    PARAM_LEVEL, PARAM_LINE_FRICTION, PARAM_PRESLIDING_MM,
 };
-use super::{Bound, BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params};
+use super::{BuildContext, Built, MethodConfig, MethodInfo, Params};
 use crate::detect::Detection;
 use crate::localize::Localization;
 use crate::method::Localizer;
@@ -22,57 +22,16 @@ pub static KASTNER_STAGED: MethodInfo = MethodInfo {
     name: "kastner-staged",
     summary: "kastner's fastest alarm (eq 12, the load cells' filtered force derivative, or eq \
               11's force), then the touched segment from how the residual changed across it, \
-              75 ms later (needs load cells); no localization",
+              75 ms later, and its disk from the same fit beyond segment 1, beam's on it (needs \
+              load cells)",
     params: &[
-        ParamSpec {
-            name: "level",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "3",
-            help: "detection level, in units of eq 12's and eq 11's largest free-motion values \
-                   on the calibration seeds",
-        },
-        ParamSpec {
-            name: "change_delay_s",
-            kind: ParamKind::Float(Bound::NonNegative),
-            default: "0.075",
-            help: "how long after the alarm the touched segment is chosen, s (the detection \
-                   comes that much later)",
-        },
-        ParamSpec {
-            name: "change_baseline_s",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "0.1",
-            help: "the residual's change is taken from this long before the alarm, s (the \
-                   noise calibration is for 0.1 with the delay 0.075)",
-        },
-        ParamSpec {
-            name: "change_evidence",
-            kind: ParamKind::Float(Bound::NonNegative),
-            default: "16",
-            help: "how much more of the weighed change the best contact must explain than no \
-                   contact does for the alarm to stand, unless eq 11's force is over the level \
-                   too (χ² units; 0: every alarm stands)",
-        },
-        ParamSpec {
-            name: "change_margin",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "9",
-            help: "how much more of the weighed change a more proximal segment may leave \
-                   unexplained than the best hypothesis and still be blamed (χ² units)",
-        },
-        ParamSpec {
-            name: "line_friction",
-            kind: ParamKind::Choice(&["off", "robot"]),
-            default: "off",
-            help: "the free-motion model's lines: ideal (off) or rubbing by the robot file's \
-                   friction (robot; for scenes that turn [physics] line_friction on)",
-        },
-        ParamSpec {
-            name: "presliding_mm",
-            kind: ParamKind::Float(Bound::Positive),
-            default: "0.2",
-            help: "line_friction = robot: the lines' presliding length, mm",
-        },
+        PARAM_LEVEL,
+        PARAM_CHANGE_DELAY_S,
+        PARAM_CHANGE_BASELINE_S,
+        PARAM_CHANGE_EVIDENCE,
+        PARAM_CHANGE_MARGIN,
+        PARAM_LINE_FRICTION,
+        PARAM_PRESLIDING_MM,
     ],
     threshold: Some("level"),
     needs_load_cells: true,
@@ -80,23 +39,12 @@ pub static KASTNER_STAGED: MethodInfo = MethodInfo {
 };
 
 fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
-    let text = format!(
-        "kastner:criterion=either,attribution=change,level={},change_delay_s={},\
-         change_baseline_s={},change_evidence={},change_margin={},line_friction={},presliding_mm={}",
-        params.f64("level").unwrap_or(DEFAULT_LEVEL),
-        params
-            .f64("change_delay_s")
-            .unwrap_or(DEFAULT_CHANGE_DELAY_S),
-        params
-            .f64("change_baseline_s")
-            .unwrap_or(DEFAULT_CHANGE_BASELINE_S),
-        params
-            .f64("change_evidence")
-            .unwrap_or(DEFAULT_CHANGE_EVIDENCE),
-        params.f64("change_margin").unwrap_or(DEFAULT_CHANGE_MARGIN),
-        params.choice("line_friction").unwrap_or("off"),
-        params.f64("presliding_mm").unwrap_or(DEFAULT_PRESLIDING_MM),
-    );
+    // Its parameters are kastner's, under the same names and defaults.
+    let given = params.text();
+    let text = match given.is_empty() {
+        true => "kastner:criterion=either,attribution=change".to_string(),
+        false => format!("kastner:criterion=either,attribution=change,{given}"),
+    };
     let config = MethodConfig::parse(&text)?;
     let built = (config.info.build)(ctx, &config.params)?;
     // Segment 1's disk from `beam` (the load cells cannot tell its disks apart), where it builds.

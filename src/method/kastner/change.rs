@@ -33,14 +33,62 @@ pub(super) struct ChangeSettings {
     pub evidence: f64,
 }
 
+/// The mean residuals of the last `span_s`, and the one before: what a change over `span_s` is
+/// taken from (the attribution's, and its noise calibration's in
+/// `examples/calibrate_kastner.rs`).
+pub struct ResidualHistory {
+    span_s: f64,
+    /// (instant, mean Q_C), oldest first.
+    past: VecDeque<(f64, DVector<f64>)>,
+}
+
+impl ResidualHistory {
+    pub fn new(span_s: f64) -> Self {
+        Self {
+            span_s,
+            past: VecDeque::new(),
+        }
+    }
+
+    /// Keeps the residual at `t_s` and drops what the span no longer needs.
+    pub fn push(&mut self, t_s: f64, q_c: &DVector<f64>) {
+        self.past.push_back((t_s, q_c.clone()));
+        while self
+            .past
+            .get(1)
+            .is_some_and(|(t1, _)| t_s - t1 >= self.span_s - 1e-9)
+        {
+            self.past.pop_front();
+        }
+    }
+
+    /// The last residual at or before `t_s` (within a hair of float time).
+    pub fn at_or_before(&self, t_s: f64) -> Option<&DVector<f64>> {
+        self.past
+            .iter()
+            .take_while(|(t, _)| *t <= t_s + 1e-9)
+            .last()
+            .map(|(_, q)| q)
+    }
+
+    /// The oldest residual kept.
+    pub fn oldest(&self) -> Option<&DVector<f64>> {
+        self.past.front().map(|(_, q)| q)
+    }
+
+    pub fn clear(&mut self) {
+        self.past.clear();
+    }
+}
+
 /// The residual's recent past, and the test's settings.
 pub(super) struct ChangeAttribution {
     pub settings: ChangeSettings,
     /// 1/σ of each entry's free-motion change over `baseline_s + delay_s` (the calibration's
     /// span).
     pub weights: DVector<f64>,
-    /// (instant, mean Q_C) back to `baseline_s + delay_s`, and one entry before.
-    past: VecDeque<(f64, DVector<f64>)>,
+    /// Back to `baseline_s + delay_s`.
+    history: ResidualHistory,
 }
 
 impl ChangeAttribution {
@@ -48,34 +96,22 @@ impl ChangeAttribution {
         Self {
             settings,
             weights: DVector::from_iterator(sigma.len(), sigma.iter().map(|s| 1.0 / s)),
-            past: VecDeque::new(),
+            history: ResidualHistory::new(settings.baseline_s + settings.delay_s),
         }
     }
 
     /// Keeps the sample's mean residual.
     pub fn push(&mut self, t_s: f64, q_c: &DVector<f64>) {
-        self.past.push_back((t_s, q_c.clone()));
-        let s = self.settings;
-        let keep_s = s.baseline_s + s.delay_s;
-        while self
-            .past
-            .get(1)
-            .is_some_and(|(t1, _)| t_s - t1 >= keep_s - 1e-9)
-        {
-            self.past.pop_front();
-        }
+        self.history.push(t_s, q_c);
     }
 
     /// `q_now` less the last residual at or before `baseline_s` ahead of the alarm at
     /// `armed_at_s` (the oldest kept if none is that old).
     pub fn change(&self, armed_at_s: f64, q_now: &DVector<f64>) -> Option<DVector<f64>> {
-        let before_s = armed_at_s - self.settings.baseline_s + 1e-9;
-        let (_, then) = self
-            .past
-            .iter()
-            .take_while(|(t, _)| *t <= before_s)
-            .last()
-            .or(self.past.front())?;
+        let then = self
+            .history
+            .at_or_before(armed_at_s - self.settings.baseline_s)
+            .or(self.history.oldest())?;
         Some(q_now - then)
     }
 }
@@ -104,6 +140,6 @@ mod tests {
         assert!((d[1] - 0.30).abs() < 1e-12, "{d}");
         assert_eq!(a.weights.as_slice(), &[1.0, 0.5]);
         // Only what the span needs is kept: 0.3375 s (0.15 s back, exactly a sample) to now.
-        assert_eq!(a.past.len(), 13);
+        assert_eq!(a.history.past.len(), 13);
     }
 }

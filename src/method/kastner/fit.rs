@@ -54,6 +54,17 @@ pub(super) fn best_fit_segment(
         .map(|(k, _)| (*k, least))
 }
 
+/// The shipped bajo2012 robot and a pose with every segment bent in its own plane, for tests.
+#[cfg(test)]
+pub(super) fn bent_bajo2012() -> (Robot, Vec<Psi>) {
+    let robot = Robot::load("scenes/robots/bajo2012.toml".as_ref()).expect("shipped robot");
+    let psi = [(1.1, 0.4), (0.9, -1.2), (1.3, 2.0)]
+        .iter()
+        .map(|&(theta_l, delta)| Psi { theta_l, delta })
+        .collect();
+    (robot, psi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -68,11 +79,7 @@ mod tests {
         // 2 on a misfit that noise makes as often as not, the margin of 9 (a likelihood ratio
         // at 3σ of one degree of freedom) keeps segment 1. The same force with 100 beyond
         // segment 1, or a force at segment 2's disk 6, is blamed on segment 2 by either rule.
-        let robot = Robot::load("scenes/robots/bajo2012.toml".as_ref()).expect("shipped robot");
-        let psi: Vec<Psi> = [(1.1, 0.4), (0.9, -1.2), (1.3, 2.0)]
-            .iter()
-            .map(|&(theta_l, delta)| Psi { theta_l, delta })
-            .collect();
+        let (robot, psi) = bent_bajo2012();
         let sigma = 1e-5;
         let weights = DVector::from_element(6, 1.0 / sigma);
         let force = |segment, disk| {

@@ -52,10 +52,11 @@ impl Localizer for ChangeLocalizer {
         k: usize,
         detection: &Detection,
     ) -> Result<Option<Localization>, PipelineError> {
-        let Some(segment) = self.robot.segments.get(k.wrapping_sub(1)) else {
+        // Segment 1: every disk explains its two entries alike.
+        let Some(segment) = self.robot.segments.get(k.wrapping_sub(1)).filter(|_| k > 1) else {
             return Ok(None);
         };
-        let (Some((psi, q_c)), true) = (&self.residual, k > 1) else {
+        let Some((psi, q_c)) = &self.residual else {
             return Ok(None);
         };
         let Some(dq) = self.change.change(detection.window_start_t_s, q_c) else {
