@@ -201,6 +201,12 @@ impl ControlLoop {
         }
     }
 
+    /// Whether the actuators are commanded to another ψ than the samples carry (the tiered
+    /// controller's correction of ψ_d; the load cells' readings then carry the command).
+    pub fn corrects_psi(&self) -> bool {
+        matches!(self, Self::Tiered { .. })
+    }
+
     /// The task-space controller following `path`.
     pub fn task_space(robot: &Robot, path: &TaskPath) -> Self {
         Self::TaskSpace(Box::new(DlsController::new(robot, path)))

@@ -121,4 +121,8 @@ pub struct LoadCellReading {
     /// in the robot file's order: segment 1's lines first, each segment's in index order (the
     /// order of `kinematics::jacobian_q_psi`'s rows).
     pub tension_n: Vec<f64>,
+    /// The ψ the actuation unit was commanded to when the reading was taken, where a controller
+    /// corrects the desired ψ the sample carries (the tiered controller); empty where the
+    /// command is the sample's ψ and ψ̇ (open loop, task-space control).
+    pub psi_actuated: Vec<Psi>,
 }

@@ -157,6 +157,7 @@ fn log_samples() -> &'static [Sample] {
             s.load_cells = vec![LoadCellReading {
                 t_s: s.t_s,
                 tension_n: vec![1.0; lines],
+                psi_actuated: Vec::new(),
             }];
         }
         assert!(samples.len() > 200);

@@ -4,6 +4,7 @@
 //! `fused` detecting a rod and staying quiet in free motion, and a clear refusal where there are
 //! no load cells.
 
+use axode::control::{ControllerConfig, TieredGains};
 use axode::kinematics::{contact_residual, disk_in_world, ConstrainedSegment};
 use axode::math::Vec3;
 use axode::method::MethodConfig;
@@ -121,8 +122,9 @@ fn kastner_and_fused_detect_a_rod_on_segment_1_and_not_free_motion() {
 /// `kastner-staged` is the derivative's alarm plus the time it waits to choose the segment: on
 /// rods at segments 1 and 3, where the fast alarm's own point-force fit often names another
 /// segment first, it names the touched one, no later than the fast alarm plus its delay (the
-/// segments are told apart by then here), and the rod's disk within one (segment 3's from the
-/// load cells' fit at the detection, segment 1's from `beam`); in free motion it raises nothing.
+/// segments are told apart by then here), the rod's disk within one (segment 3's from the
+/// load cells' fit at the detection, segment 1's from `beam`), and 0.3 s later the contact force
+/// within 20 % (the load cells' point force); in free motion it raises nothing.
 #[test]
 fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
     let delay_s = 0.075;
@@ -161,12 +163,51 @@ fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
                 "{name} seed {seed}: disk {}",
                 answer.disk
             );
+            // The force, 0.3 s after the detection, against the simulator's contact force then.
+            let delivered_s = answer.available_s.expect("answered after the detection");
+            assert!(delivered_s >= t_staged + 0.3 - 1e-9, "{name} seed {seed}");
+            let truth_n = t
+                .contacts
+                .force_at_n(delivered_s + scene.sensors.tracker.latency_s);
+            let f = answer.force_n.expect("a force");
+            let f_n = f.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!(
+                (f_n / truth_n - 1.0).abs() <= 0.2,
+                "{name} seed {seed}: {f_n} N against {truth_n} N"
+            );
         }
     }
     assert!(fast_wrong > 0, "the fast alarm alone was right every time");
     let free = Catalogue::Embedded.load("free-motion").unwrap();
     let t = run_methods(&free, &methods[1..], 0, 1, &mut NoObserver).unwrap();
     assert!(t.methods[0].results.segments.iter().all(|s| !s.detected));
+}
+
+/// Under the paper's tiered controller the actuators hold the corrected command, not the
+/// desired ψ the samples carry; the load cells' readings carry that command, and the statics
+/// read there keep `kastner` and `kastner-staged` quiet in free motion (at the desired ψ both
+/// alarmed in every trial at 2×, seeds 1..10).
+#[test]
+fn under_the_tiered_controller_the_load_cells_read_the_corrected_command() {
+    let fast = GridPoint::parse_assignments(&["speed=2".into()]).unwrap();
+    let mut free = fast
+        .apply(&Catalogue::Embedded.load("free-motion").unwrap())
+        .unwrap();
+    free.controller = ControllerConfig::Tiered(TieredGains::default());
+    let methods = [method("kastner"), method("kastner-staged")];
+    for seed in [1, 2] {
+        let t = run_methods(&free, &methods, 0, seed, &mut NoObserver).unwrap();
+        for m in &t.methods {
+            let alarmed: Vec<usize> = m
+                .results
+                .segments
+                .iter()
+                .filter(|s| s.detected)
+                .map(|s| s.segment)
+                .collect();
+            assert!(alarmed.is_empty(), "seed {seed}: segments {alarmed:?}");
+        }
+    }
 }
 
 /// Lines that rub (the robot file's μ = 0.15): the ideal-line model takes the capstan loss for a

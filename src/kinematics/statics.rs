@@ -218,6 +218,25 @@ mod tests {
         }
     }
 
+    /// A robot whose stiffness is scaled (a method's model that is off) stores that much more
+    /// energy: its gradient by finite differences of the energy, and the scale slice's.
+    #[test]
+    fn a_scaled_stiffness_scales_the_energy_s_gradient() {
+        let scaled = robot().with_stiffness_scaled(0.7);
+        let psi = psi();
+        let g = elastic_gradient(&scaled, &psi, &[]);
+        let by_slice = elastic_gradient(&robot(), &psi, &[0.7; 3]);
+        let h = 1e-6;
+        for i in 0..2 * scaled.n_segments() {
+            let bump = |d: f64| energy(&scaled, &bumped(&psi, i, d));
+            let fd = (bump(h) - bump(-h)) / (2.0 * h);
+            assert!((g[i] - fd).abs() < 1e-9, "entry {i}: {} vs {fd}", g[i]);
+            assert!((g[i] - by_slice[i]).abs() < 1e-15);
+        }
+        let file = elastic_gradient(&robot(), &psi, &[]);
+        assert!((g[0] - 0.7 * file[0]).abs() < 1e-12 * file[0].abs());
+    }
+
     #[test]
     fn the_tensions_that_hold_psi_leave_no_residual_and_a_torque_shows() {
         // The least-norm tensions with J_qψᵀ τ = −∇U hold ψ: the residual vanishes. Adding the

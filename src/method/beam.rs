@@ -31,7 +31,7 @@ use crate::math::{Iso3, Mat3, Rot3, Vec3};
 use crate::method::Localizer;
 use crate::pipeline::{PipelineError, SegmentSensors};
 use crate::robot::{Robot, Segment};
-use crate::sample::{Psi, Sample};
+use crate::sample::{LoadCellReading, Psi, Sample};
 use nalgebra::DVector;
 use posterior::{arm_posterior, log_mean_exp, log_sum_exp, normalized, Odds, Weighed};
 
@@ -360,6 +360,8 @@ pub struct BeamLocalizer {
     channels: Vec<Channel>,
     /// The lines' friction for the load cells' force, moved along by every sample's command.
     lines: Option<CapstanLines>,
+    /// Every segment's `stiffness_scale`, for the load cells' statics.
+    stiffness_scale: Vec<f64>,
     /// The arm's windows, oldest first (one per detection that found none gathering).
     arm_windows: Vec<ArmWindow>,
 }
@@ -493,6 +495,7 @@ impl BeamLocalizer {
             channels,
             lines: (config.rubbing && config.force_from_load_cells)
                 .then(|| CapstanLines::new(robot, kastner::DEFAULT_PRESLIDING_MM * 1e-3)),
+            stiffness_scale: vec![config.stiffness_scale; robot.n_segments()],
             arm_windows: Vec::new(),
         }
     }
@@ -514,14 +517,22 @@ impl BeamLocalizer {
             .map(|r| r.psi_all.clone())
     }
 
-    /// The load cells' residual Q_C (eq 5) of one reading at the sample's commanded ψ: the
-    /// ideal lines' statics, or with the lines' friction as it stands after this sample.
-    fn residual(&self, sample: &Sample, tension_n: &[f64]) -> DVector<f64> {
+    /// The load cells' residual Q_C (eq 5) of one reading at the sample's commanded ψ (the
+    /// reading's own where a controller corrected it): the ideal lines' statics, or with the
+    /// lines' friction as it stands after this sample.
+    fn residual(&self, sample: &Sample, reading: &LoadCellReading) -> DVector<f64> {
+        // The model's stiffness, as off as `stiffness_scale` makes the beam's.
+        let scale = &self.stiffness_scale;
+        let psi = match reading.psi_actuated.is_empty() {
+            true => &sample.psi,
+            false => &reading.psi_actuated,
+        };
+        let tension_n = &reading.tension_n;
         match &self.lines {
-            None => contact_residual(&self.robot, &sample.psi, tension_n, &[]),
+            None => contact_residual(&self.robot, psi, tension_n, scale),
             Some(lines) => {
-                elastic_gradient(&self.robot, &sample.psi, &[])
-                    + lines.generalized_force(&self.robot, &sample.psi, &sample.psi_dot, tension_n)
+                elastic_gradient(&self.robot, psi, scale)
+                    + lines.generalized_force(&self.robot, psi, &sample.psi_dot, tension_n)
             }
         }
     }
@@ -835,7 +846,7 @@ impl Localizer for BeamLocalizer {
                 sample
                     .load_cells
                     .iter()
-                    .map(|r| (r.t_s, self.residual(sample, &r.tension_n)))
+                    .map(|r| (r.t_s, self.residual(sample, r)))
                     .collect()
             } else {
                 Vec::new()

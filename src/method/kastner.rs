@@ -84,6 +84,7 @@ const DEFAULT_CHANGE_BASELINE_S: f64 = 0.1;
 /// 3σ of one degree of freedom, squared.
 const DEFAULT_CHANGE_MARGIN: f64 = 9.0;
 const DEFAULT_CHANGE_EVIDENCE: f64 = 16.0;
+const DEFAULT_FORCE_DELAY_S: f64 = 0.3;
 
 /// The parameters `kastner-staged` shares.
 pub(super) const PARAM_LEVEL: ParamSpec = ParamSpec {
@@ -126,6 +127,23 @@ pub(super) const PARAM_CHANGE_MARGIN: ParamSpec = ParamSpec {
     help: "attribution = change: how much more of the weighed change a more proximal \
            segment's best disk may leave unexplained than the best hypothesis and still \
            be blamed (χ² units; 9: 3σ of one degree of freedom)",
+};
+
+pub(super) const PARAM_FORCE_DELAY_S: ParamSpec = ParamSpec {
+    name: "force_delay_s",
+    kind: ParamKind::Float(Bound::NonNegative),
+    default: "0.3",
+    help: "attribution = change: how long after the detection the disk's answer is given, \
+           with the point force whose virtual work the newest load-cell reading's residual \
+           is, s (the disk is chosen at the detection)",
+};
+
+pub(super) const PARAM_STIFFNESS_SCALE: ParamSpec = ParamSpec {
+    name: "stiffness_scale",
+    kind: ParamKind::Float(Bound::Positive),
+    default: "1",
+    help: "the model's bending stiffness as a multiple of the robot file's (robustness \
+           studies; the calibrated scales are for 1)",
 };
 
 pub(super) const PARAM_LINE_FRICTION: ParamSpec = ParamSpec {
@@ -205,6 +223,7 @@ pub static KASTNER: MethodInfo = MethodInfo {
         PARAM_CHANGE_BASELINE_S,
         PARAM_CHANGE_EVIDENCE,
         PARAM_CHANGE_MARGIN,
+        PARAM_FORCE_DELAY_S,
         ParamSpec {
             name: "fit_ratio",
             kind: ParamKind::Float(Bound::Positive),
@@ -223,6 +242,7 @@ pub static KASTNER: MethodInfo = MethodInfo {
         },
         PARAM_LINE_FRICTION,
         PARAM_PRESLIDING_MM,
+        PARAM_STIFFNESS_SCALE,
         ParamSpec {
             name: "calibrated",
             kind: ParamKind::Bool,
@@ -309,13 +329,31 @@ enum Criterion {
 }
 
 fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError> {
+    build_with(ctx, params, None)
+}
+
+/// `kastner` with, for `attribution = change`, segment 1's disk from `segment_1` (the load
+/// cells cannot tell its disks apart; `kastner-staged` gives `beam`'s).
+pub(super) fn build_with(
+    ctx: &BuildContext<'_>,
+    params: &Params,
+    segment_1: Option<Box<dyn crate::method::Localizer>>,
+) -> Result<Built, PipelineError> {
     let criterion = match params.choice("criterion").unwrap_or("force") {
         "derivative" => Criterion::Derivative,
         "controller" => Criterion::Controller,
         "either" => Criterion::Either,
         _ => Criterion::Force,
     };
-    let robot = ctx.robot;
+    // The model's robot: the file's, its stiffness scaled where asked.
+    let scaled;
+    let robot = match params.f64("stiffness_scale") {
+        Some(scale) if scale != 1.0 => {
+            scaled = ctx.robot.with_stiffness_scaled(scale);
+            &scaled
+        }
+        _ => ctx.robot,
+    };
     let attribution = match params.choice("attribution").unwrap_or("hybrid") {
         "fit" => Attribution::Fit,
         "distal" => Attribution::Distal,
@@ -401,6 +439,8 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
             robot,
             LineResidual::new(robot, config.presliding_m),
             ChangeAttribution::new(config.change, change_sigma),
+            params.f64("force_delay_s").unwrap_or(DEFAULT_FORCE_DELAY_S),
+            segment_1,
         )) as Box<dyn crate::method::Localizer>
     });
     Ok(Built {

@@ -244,6 +244,16 @@ impl Robot {
         k.checked_sub(1).and_then(|i| self.segments.get(i))
     }
 
+    /// The same robot with every segment's bending stiffness multiplied by `factor`: a method's
+    /// model that is off (robustness studies; the simulator keeps the file's).
+    pub fn with_stiffness_scaled(&self, factor: f64) -> Robot {
+        let mut robot = self.clone();
+        for seg in &mut robot.segments {
+            seg.bending_stiffness_n_m2 *= factor;
+        }
+        robot
+    }
+
     /// Total backbone length Σ L_k, m.
     pub fn total_length_m(&self) -> f64 {
         self.segments.iter().map(|s| s.length_m).sum()

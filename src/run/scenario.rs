@@ -243,7 +243,8 @@ pub(super) fn run_trial(
         _ => ControlLoop::new(&scenario.controller, robot, &command.at(0.0).0),
     };
     let mut queue: VecDeque<TrackerSample> = VecDeque::new();
-    let mut force_queue: VecDeque<LoadCellSample> = VecDeque::new();
+    // (a reading, the ψ the actuators were commanded to then where a controller corrects ψ_d)
+    let mut force_queue: VecDeque<(LoadCellSample, Vec<Psi>)> = VecDeque::new();
     let mut truth: Vec<Option<GroundTruth>> = vec![None; robot.n_segments()];
     let mut tally = Tally::default();
     let mut t = 0.0;
@@ -280,7 +281,16 @@ pub(super) fn run_trial(
             queue.push_back(s);
         }
         if let Some(cells) = &mut load_cells {
-            force_queue.extend(cells.observe(&snap));
+            let actuated = match control.corrects_psi() {
+                true => psi_cmd.clone(),
+                false => Vec::new(),
+            };
+            force_queue.extend(
+                cells
+                    .observe(&snap)
+                    .into_iter()
+                    .map(|f| (f, actuated.clone())),
+            );
         }
         // The snapshot's last use: its poses move into the window (no copy per step).
         if recent.len() > APPROACH_STEPS {
@@ -298,12 +308,13 @@ pub(super) fn run_trial(
             let mut readings = Vec::new();
             while force_queue
                 .front()
-                .is_some_and(|f| f.delivered_s <= s.delivered_s + 1e-12)
+                .is_some_and(|(f, _)| f.delivered_s <= s.delivered_s + 1e-12)
             {
-                let f = force_queue.pop_front().expect("checked");
+                let (f, psi_actuated) = force_queue.pop_front().expect("checked");
                 readings.push(LoadCellReading {
                     t_s: f.t_s,
                     tension_n: f.tension_n,
+                    psi_actuated,
                 });
             }
             let sample = Sample {

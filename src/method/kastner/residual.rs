@@ -23,7 +23,7 @@ impl LineResidual {
         }
     }
 
-    /// The commanded ψ at `reading` (from the sample's ψ and ψ̇) and Q_C there. Readings must
+    /// The commanded ψ at `reading` ([`commanded_at`]) and Q_C there. Readings must
     /// come in time order: the lines' friction state moves with them.
     pub fn at(
         &mut self,
@@ -31,16 +31,7 @@ impl LineResidual {
         sample: &Sample,
         reading: &LoadCellReading,
     ) -> (Vec<Psi>, DVector<f64>) {
-        let dt = reading.t_s - sample.t_s;
-        let psi: Vec<Psi> = sample
-            .psi
-            .iter()
-            .zip(&sample.psi_dot)
-            .map(|(p, d)| Psi {
-                theta_l: p.theta_l + d.theta_l_dot * dt,
-                delta: p.delta + d.delta_dot * dt,
-            })
-            .collect();
+        let psi = commanded_at(sample, reading);
         let q_c = match &mut self.friction {
             None => contact_residual(robot, &psi, &reading.tension_n, &[]),
             Some(lines) => {
@@ -63,6 +54,24 @@ impl LineResidual {
     }
 }
 
+/// The ψ the actuators held at `reading`: the command it carries where a controller corrected
+/// the desired ψ, else the sample's ψ moved on by its ψ̇ to the reading's instant.
+pub(in crate::method) fn commanded_at(sample: &Sample, reading: &LoadCellReading) -> Vec<Psi> {
+    if !reading.psi_actuated.is_empty() {
+        return reading.psi_actuated.clone();
+    }
+    let dt = reading.t_s - sample.t_s;
+    sample
+        .psi
+        .iter()
+        .zip(&sample.psi_dot)
+        .map(|(p, d)| Psi {
+            theta_l: p.theta_l + d.theta_l_dot * dt,
+            delta: p.delta + d.delta_dot * dt,
+        })
+        .collect()
+}
+
 /// The mean of residuals (`None` of none).
 pub(super) fn mean_of<'a>(
     q_c: impl ExactSizeIterator<Item = &'a DVector<f64>>,
@@ -72,4 +81,53 @@ pub(super) fn mean_of<'a>(
         Some(s.map_or_else(|| q.clone(), |s| s + q))
     })?;
     Some(sum / n as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::fit::bent_bajo2012;
+    use super::*;
+    use crate::kinematics::jacobian_q_psi;
+    use crate::sample::PsiDot;
+
+    /// Under a controller that corrects ψ_d the lines hold the corrected command, which the
+    /// reading carries: the tensions that hold it leave no residual there, and would leave one
+    /// at the sample's desired ψ.
+    #[test]
+    fn a_reading_s_own_command_is_where_the_lines_are() {
+        let (robot, psi_cmd) = bent_bajo2012();
+        let j = jacobian_q_psi(&robot, &psi_cmd);
+        let pinv = j.transpose().pseudo_inverse(1e-12).unwrap();
+        let tau = &pinv * (-elastic_gradient(&robot, &psi_cmd, &[]));
+        let psi_d: Vec<Psi> = psi_cmd
+            .iter()
+            .map(|p| Psi {
+                theta_l: p.theta_l + 0.03,
+                delta: p.delta,
+            })
+            .collect();
+        let mut reading = LoadCellReading {
+            t_s: 1.0,
+            tension_n: tau.as_slice().to_vec(),
+            psi_actuated: psi_cmd.clone(),
+        };
+        let sample = Sample {
+            t_s: 1.0,
+            psi_dot: vec![PsiDot::default(); psi_d.len()],
+            psi: psi_d,
+            base: Default::default(),
+            base_dot: Default::default(),
+            sensors: Vec::new(),
+            indicators: Vec::new(),
+            load_cells: Vec::new(),
+        };
+        let mut lines = LineResidual::new(&robot, None);
+        let (psi, q_c) = lines.at(&robot, &sample, &reading);
+        assert_eq!(psi, psi_cmd);
+        assert!(q_c.norm() < 1e-12, "{q_c}");
+        reading.psi_actuated.clear();
+        let (psi, q_c) = lines.at(&robot, &sample, &reading);
+        assert_eq!(psi, sample.psi);
+        assert!(q_c.norm() > 1e-3, "{q_c}");
+    }
 }
