@@ -108,14 +108,11 @@ impl ChangeAttribution {
     /// `q_now` less the last residual at or before `baseline_s` ahead of the alarm at
     /// `armed_at_s` (the oldest kept if none is that old).
     pub fn change(&self, armed_at_s: f64, q_now: &DVector<f64>) -> Option<DVector<f64>> {
-        Some(q_now - self.before(armed_at_s)?)
-    }
-
-    /// What [`Self::change`] takes the change from.
-    pub fn before(&self, armed_at_s: f64) -> Option<&DVector<f64>> {
-        self.history
+        let then = self
+            .history
             .at_or_before(armed_at_s - self.settings.baseline_s)
-            .or(self.history.oldest())
+            .or(self.history.oldest())?;
+        Some(q_now - then)
     }
 }
 

@@ -159,10 +159,9 @@ impl Localizer for ChangeLocalizer {
         let Some((psi, q_c)) = &self.residual else {
             return Ok(None);
         };
-        let Some(before) = self.change.before(detection.window_start_t_s) else {
+        let Some(dq) = self.change.change(detection.window_start_t_s, q_c) else {
             return Ok(None);
         };
-        let dq = q_c - before;
         let weights = Some(&self.change.weights);
         let best = (1..=segment.disks)
             .map(|j| {

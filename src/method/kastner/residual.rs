@@ -56,7 +56,7 @@ impl LineResidual {
 
 /// The ψ the actuators held at `reading`: the command it carries where a controller corrected
 /// the desired ψ, else the sample's ψ moved on by its ψ̇ to the reading's instant.
-pub(in crate::method) fn commanded_at(sample: &Sample, reading: &LoadCellReading) -> Vec<Psi> {
+fn commanded_at(sample: &Sample, reading: &LoadCellReading) -> Vec<Psi> {
     if !reading.psi_actuated.is_empty() {
         return reading.psi_actuated.clone();
     }
