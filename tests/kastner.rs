@@ -6,15 +6,17 @@
 
 use axode::control::{ControllerConfig, TieredGains};
 use axode::kinematics::{contact_residual, disk_in_world, ConstrainedSegment};
+use axode::localize::Localization;
 use axode::math::Vec3;
 use axode::method::MethodConfig;
 use axode::observe::NoObserver;
 use axode::pipeline::PipelineConfig;
 use axode::replay::read_log;
+use axode::results::MethodResults;
 use axode::robot::Robot;
-use axode::run::{run_methods, run_stream_observed, StreamSource};
+use axode::run::{run_methods, run_stream_observed, StreamSource, TrialResult};
 use axode::sample::Psi;
-use axode::scenario::Catalogue;
+use axode::scenario::{Catalogue, Scenario};
 use axode::sim::{SimConfig, Simulator};
 use axode::sweep::GridPoint;
 use nalgebra::Vector2;
@@ -119,6 +121,26 @@ fn kastner_and_fused_detect_a_rod_on_segment_1_and_not_free_motion() {
     }
 }
 
+/// The segments a method detected.
+fn detected_segments(m: &MethodResults) -> Vec<usize> {
+    m.results
+        .segments
+        .iter()
+        .filter(|s| s.detected)
+        .map(|s| s.segment)
+        .collect()
+}
+
+/// An answer's force magnitude and the simulator's contact force when it was delivered, N.
+fn force_and_truth_n(t: &TrialResult, scene: &Scenario, answer: &Localization) -> (f64, f64) {
+    let delivered_s = answer.available_s.expect("answered after the detection");
+    let truth_n = t
+        .contacts
+        .force_at_n(delivered_s + scene.sensors.tracker.latency_s);
+    let f = answer.force_n.expect("a force");
+    (f.iter().map(|x| x * x).sum::<f64>().sqrt(), truth_n)
+}
+
 /// `kastner-staged` is the derivative's alarm plus the time it waits to choose the segment: on
 /// rods at segments 1 and 3, where the fast alarm's own point-force fit often names another
 /// segment first, it names the touched one, no later than the fast alarm plus its delay (the
@@ -166,11 +188,7 @@ fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
             // The force, 0.3 s after the detection, against the simulator's contact force then.
             let delivered_s = answer.available_s.expect("answered after the detection");
             assert!(delivered_s >= t_staged + 0.3 - 1e-9, "{name} seed {seed}");
-            let truth_n = t
-                .contacts
-                .force_at_n(delivered_s + scene.sensors.tracker.latency_s);
-            let f = answer.force_n.expect("a force");
-            let f_n = f.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let (f_n, truth_n) = force_and_truth_n(&t, &scene, answer);
             assert!(
                 (f_n / truth_n - 1.0).abs() <= 0.2,
                 "{name} seed {seed}: {f_n} N against {truth_n} N"
@@ -181,6 +199,53 @@ fn kastner_staged_names_the_touched_segment_a_moment_after_the_fast_alarm() {
     let free = Catalogue::Embedded.load("free-motion").unwrap();
     let t = run_methods(&free, &methods[1..], 0, 1, &mut NoObserver).unwrap();
     assert!(t.methods[0].results.segments.iter().all(|s| !s.detected));
+}
+
+/// The method's model 30 % softer or stiffer than the robot (the simulator unchanged). With the
+/// stiffness as given, the free-motion residual carries 30 % of the elastic force and the
+/// calibrated level alarms in free motion; identified from the readings before any alarm (the
+/// scene's pre-roll holds a bend), the same level stays quiet there, and a rod on segment 3 is
+/// found, its disk within one and its force within 20 % of the simulator's.
+#[test]
+fn an_identified_stiffness_keeps_kastner_staged_right_with_its_model_30_percent_off() {
+    let free = Catalogue::Embedded.load("free-motion").unwrap();
+    let given = [method(
+        "kastner-staged:stiffness_scale=0.7,identify_stiffness=false",
+    )];
+    let t = run_methods(&free, &given, 0, 1, &mut NoObserver).unwrap();
+    assert!(
+        t.methods[0].results.segments.iter().any(|s| s.detected),
+        "the softer model alone raised no alarm in free motion"
+    );
+    let identified = [
+        method("kastner-staged:stiffness_scale=0.7,identify_stiffness=true"),
+        method("kastner-staged:stiffness_scale=1.3,identify_stiffness=true"),
+    ];
+    let t = run_methods(&free, &identified, 0, 1, &mut NoObserver).unwrap();
+    for m in &t.methods {
+        assert!(
+            m.results.segments.iter().all(|s| !s.detected),
+            "{}: an alarm in free motion",
+            m.results.method.label
+        );
+    }
+    let scene = Catalogue::Embedded.load("single-seg3").unwrap();
+    let t = run_methods(&scene, &identified, 0, 1, &mut NoObserver).unwrap();
+    for m in &t.methods {
+        let label = &m.results.method.label;
+        assert_eq!(detected_segments(m), [3], "{label}");
+        let answer = m.results.segments[2].localization.as_ref().expect("a disk");
+        assert!(
+            answer.disk.abs_diff(4) <= 1,
+            "{label}: disk {}",
+            answer.disk
+        );
+        let (f_n, truth_n) = force_and_truth_n(&t, &scene, answer);
+        assert!(
+            (f_n / truth_n - 1.0).abs() <= 0.2,
+            "{label}: {f_n} N against {truth_n} N"
+        );
+    }
 }
 
 /// Under the paper's tiered controller the actuators hold the corrected command, not the
@@ -198,13 +263,7 @@ fn under_the_tiered_controller_the_load_cells_read_the_corrected_command() {
     for seed in [1, 2] {
         let t = run_methods(&free, &methods, 0, seed, &mut NoObserver).unwrap();
         for m in &t.methods {
-            let alarmed: Vec<usize> = m
-                .results
-                .segments
-                .iter()
-                .filter(|s| s.detected)
-                .map(|s| s.segment)
-                .collect();
+            let alarmed = detected_segments(m);
             assert!(alarmed.is_empty(), "seed {seed}: segments {alarmed:?}");
         }
     }

@@ -29,6 +29,6 @@ pub use point_load_fit::{stationarity_cost, FitScales, PointLoadFit};
 pub use preroll::preroll_psi;
 pub use soft_stationarity::soft_stationarity_cost;
 pub use statics::{
-    contact_residual, disk_position_jacobian, elastic_gradient, end_force_in_base, point_force_fit,
-    point_force_fit_weighted, point_force_log_bayes_factor,
+    contact_residual, disk_position_jacobian, elastic_gradient, end_force_in_base,
+    normal_force_fit, point_force_fit, point_force_fit_weighted, point_force_log_bayes_factor,
 };

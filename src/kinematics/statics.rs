@@ -141,6 +141,35 @@ pub fn point_force_fit_weighted(
     (Vec3::new(f[0], f[1], f[2]), unexplained)
 }
 
+/// [`point_force_fit`] for a force normal to the backbone at the disk (in the plane of the
+/// disk's x and y axes, [`disk_in_world`]): a rod or a wall pushes on a disk's rim, and its
+/// friction along the backbone is small. Where the residual barely sees one direction of F (a
+/// force next to a segment's base moves the distal entries little, and the proximal segments'
+/// entries not at all along the line from their base), the free fit amplifies the noise there;
+/// the normal fit drops the axial direction, which is near that one. F in {W}, N.
+pub fn normal_force_fit(
+    robot: &Robot,
+    psi: &[Psi],
+    q_c: &DVector<f64>,
+    segment: usize,
+    disk: usize,
+) -> Vec3 {
+    let a = disk_position_jacobian(robot, psi, segment, disk).transpose(); // 2n × 3
+    let r = disk_in_world(robot, psi, segment, disk).rotation;
+    let (x, y) = (r * Vec3::x(), r * Vec3::y());
+    let basis = nalgebra::DMatrix::from_columns(&[
+        DVector::from_column_slice(x.as_slice()),
+        DVector::from_column_slice(y.as_slice()),
+    ]); // 3 × 2
+    let a2 = &a * &basis;
+    let gram = a2.transpose() * &a2;
+    let eps = 1e-9 * gram.trace().max(1e-30);
+    let c = (gram + nalgebra::DMatrix::identity(2, 2) * eps)
+        .try_inverse()
+        .map_or_else(|| DVector::zeros(2), |g| g * a2.transpose() * q_c);
+    x * c[0] + y * c[1]
+}
+
 /// How much better a point force at disk `disk` of segment `segment` explains the residual
 /// `q_c` than no contact does, as a log Bayes factor: with q_c = Jᵀ F + e, e ~ N(0, σ_q² I)
 /// (`sigma_q`, the free-motion model's error in every entry, N·m/rad) and F ~ N(0, σ_F² I)
@@ -203,6 +232,38 @@ mod tests {
                 delta: 2.0,
             },
         ]
+    }
+
+    /// A force normal to the backbone at a disk is recovered whole from its virtual work, the
+    /// same as the free fit where every direction is seen; an axial part is left out (what the
+    /// fit returns is normal, and explains the rest).
+    #[test]
+    fn a_normal_force_is_recovered_from_its_virtual_work() {
+        let robot = robot();
+        let psi = psi();
+        for (segment, disk) in [(3, 4), (2, 1), (1, 5)] {
+            let r = disk_in_world(&robot, &psi, segment, disk).rotation;
+            // The disk's z axis is the backbone's tangent (its neighbours' chord, on an arc).
+            let p = |j: usize| disk_in_world(&robot, &psi, segment, j).translation.vector;
+            let chord = (p(disk + 1) - p(disk - 1)).normalize();
+            assert!((r * Vec3::z()).dot(&chord) > 1.0 - 1e-9, "{segment}/{disk}");
+            let f_true = r * Vec3::new(0.2, -0.15, 0.0);
+            let j = disk_position_jacobian(&robot, &psi, segment, disk);
+            let q_c = j.transpose() * DVector::from_column_slice(f_true.as_slice());
+            let f = normal_force_fit(&robot, &psi, &q_c, segment, disk);
+            assert!(
+                (f - f_true).norm() < 1e-6 * f_true.norm(),
+                "{segment}/{disk}: {f}"
+            );
+            if segment == 3 {
+                let (free, _) = point_force_fit(&robot, &psi, &q_c, segment, disk);
+                assert!((free - f_true).norm() < 1e-6 * f_true.norm(), "{free}");
+            }
+            let axial = r * Vec3::new(0.0, 0.0, 0.1);
+            let q_axial = j.transpose() * DVector::from_column_slice((f_true + axial).as_slice());
+            let f = normal_force_fit(&robot, &psi, &q_axial, segment, disk);
+            assert!((r.inverse() * f).z.abs() < 1e-12, "{f}");
+        }
     }
 
     #[test]

@@ -18,7 +18,9 @@
 //! `attribution = fit`, to the segment whose point force best explains the whole robot's
 //! residual by virtual work (`kinematics::point_force_fit`), or, with `attribution = change`,
 //! to the one that best explains how the residual changed across the alarm, read a moment
-//! after it (`kastner/change.rs`; `kastner-staged` is that with eq 12's alarm).
+//! after it (`kastner/change.rs`; `kastner-staged` is that with eq 12's alarm). With
+//! `identify_stiffness` the statics' stiffness is identified from the readings before the
+//! first alarm (`kastner/residual.rs`).
 
 mod change;
 mod fit;
@@ -50,6 +52,8 @@ use nalgebra::Vector2;
 const CRITERIA: &[&str] = &["force", "derivative", "controller", "either"];
 /// How the touched segment is chosen, as `attribution` names them.
 const ATTRIBUTIONS: &[&str] = &["distal", "fit", "hybrid", "change"];
+/// The force's direction at the answered disk, as `force_fit` names them.
+const FORCE_FITS: &[&str] = &["free", "normal"];
 /// The free-motion model's actuation lines, as `line_friction` names them.
 const LINE_MODELS: &[&str] = &["off", "robot"];
 /// The presliding length of the lines' friction model, mm.
@@ -85,6 +89,10 @@ const DEFAULT_CHANGE_BASELINE_S: f64 = 0.1;
 const DEFAULT_CHANGE_MARGIN: f64 = 9.0;
 const DEFAULT_CHANGE_EVIDENCE: f64 = 16.0;
 const DEFAULT_FORCE_DELAY_S: f64 = 0.3;
+const DEFAULT_STIFFNESS_GUARD_S: f64 = 0.5;
+/// The identified stiffness's correction starts beyond this share of eq 11's free-motion scale
+/// (chosen on calibration seeds, docs/methods.md "`kastner-staged`'s stiffness").
+const DEFAULT_STIFFNESS_BAND_SHARE: f64 = 0.5;
 
 /// The parameters `kastner-staged` shares.
 pub(super) const PARAM_LEVEL: ParamSpec = ParamSpec {
@@ -138,12 +146,52 @@ pub(super) const PARAM_FORCE_DELAY_S: ParamSpec = ParamSpec {
            is, s (the disk is chosen at the detection)",
 };
 
+pub(super) const PARAM_FORCE_FIT: ParamSpec = ParamSpec {
+    name: "force_fit",
+    kind: ParamKind::Choice(FORCE_FITS),
+    default: "normal",
+    help: "attribution = change: the answer's force in any direction (free) or normal to the \
+           backbone at the disk (normal: a rod's push on the rim, without friction along the \
+           backbone)",
+};
+
 pub(super) const PARAM_STIFFNESS_SCALE: ParamSpec = ParamSpec {
     name: "stiffness_scale",
     kind: ParamKind::Float(Bound::Positive),
     default: "1",
     help: "the model's bending stiffness as a multiple of the robot file's (robustness \
            studies; the calibrated scales are for 1)",
+};
+
+pub(super) const IDENTIFY_STIFFNESS_HELP: &str =
+    "identify each segment's bending stiffness from the load cells while the robot moves free \
+     (least squares on the readings older than stiffness_guard_s, held from the first alarm; \
+     stiffness_scale is then the prior) and correct the model by it beyond stiffness_band";
+
+const PARAM_IDENTIFY_STIFFNESS: ParamSpec = ParamSpec {
+    name: "identify_stiffness",
+    kind: ParamKind::Bool,
+    default: "false",
+    help: IDENTIFY_STIFFNESS_HELP,
+};
+
+pub(super) const PARAM_STIFFNESS_GUARD_S: ParamSpec = ParamSpec {
+    name: "stiffness_guard_s",
+    kind: ParamKind::Float(Bound::NonNegative),
+    default: "0.5",
+    help: "identify_stiffness: how old a reading must be to be taken in, s (a contact's first \
+           readings must raise the alarm before they could be explained as stiffness)",
+};
+
+pub(super) const PARAM_STIFFNESS_BAND: ParamSpec = ParamSpec {
+    name: "stiffness_band",
+    kind: ParamKind::Float(Bound::NonNegative),
+    default: "0.5",
+    help: "identify_stiffness: the identified stiffness's change of a segment's residual is \
+           left out up to this share of eq 11's free-motion scale (as a moment over the \
+           segment's length: the load cells' bias and the model's own error stay within it) \
+           and taken beyond it, where a force read off the residual takes all of it (0: all, \
+           always)",
 };
 
 pub(super) const PARAM_LINE_FRICTION: ParamSpec = ParamSpec {
@@ -224,6 +272,7 @@ pub static KASTNER: MethodInfo = MethodInfo {
         PARAM_CHANGE_EVIDENCE,
         PARAM_CHANGE_MARGIN,
         PARAM_FORCE_DELAY_S,
+        PARAM_FORCE_FIT,
         ParamSpec {
             name: "fit_ratio",
             kind: ParamKind::Float(Bound::Positive),
@@ -243,6 +292,9 @@ pub static KASTNER: MethodInfo = MethodInfo {
         PARAM_LINE_FRICTION,
         PARAM_PRESLIDING_MM,
         PARAM_STIFFNESS_SCALE,
+        PARAM_IDENTIFY_STIFFNESS,
+        PARAM_STIFFNESS_GUARD_S,
+        PARAM_STIFFNESS_BAND,
         ParamSpec {
             name: "calibrated",
             kind: ParamKind::Bool,
@@ -432,14 +484,39 @@ pub(super) fn build_with(
         window_s: params.f64("window_s").unwrap_or(DEFAULT_WINDOW_S),
         presliding_m: line_friction
             .then(|| params.f64("presliding_mm").unwrap_or(DEFAULT_PRESLIDING_MM) * 1e-3),
+        stiffness_guard_s: params.bool("identify_stiffness").unwrap_or(false).then(|| {
+            params
+                .f64("stiffness_guard_s")
+                .unwrap_or(DEFAULT_STIFFNESS_GUARD_S)
+        }),
+    };
+    // The identified stiffness corrects the model beyond half of eq 11's free-motion scale (as a
+    // moment over the segment's length): what the file's model leaves within is the load cells'
+    // bias and the model's own error, which the calibrated level already tolerates (residual.rs,
+    // `StiffnessId`).
+    let band_share = params
+        .f64("stiffness_band")
+        .unwrap_or(DEFAULT_STIFFNESS_BAND_SHARE);
+    let band_n_m: Vec<f64> = match (calibrated, config.stiffness_guard_s) {
+        (true, Some(_)) => scales()?
+            .force_n
+            .iter()
+            .zip(&robot.segments)
+            .map(|(f, seg)| band_share * f * seg.length_m)
+            .collect(),
+        _ => Vec::new(),
     };
     // The change's fit names the disk too, beyond segment 1.
     let localizer = (attribution == Attribution::Change).then(|| {
         Box::new(localizer::ChangeLocalizer::new(
             robot,
-            LineResidual::new(robot, config.presliding_m),
+            // Its guard is the detector's and the change's delay: at the detection it has taken
+            // in what the detector had at the alarm.
+            config.lines(robot, config.change.delay_s, &band_n_m),
             ChangeAttribution::new(config.change, change_sigma),
             params.f64("force_delay_s").unwrap_or(DEFAULT_FORCE_DELAY_S),
+            // Chosen on calibration seeds (docs/methods.md, "`kastner-staged`'s force").
+            params.choice("force_fit").unwrap_or("normal") == "normal",
             segment_1,
         )) as Box<dyn crate::method::Localizer>
     });
@@ -449,6 +526,7 @@ pub(super) fn build_with(
             config,
             [per_segment, force_scales],
             change_sigma,
+            config.lines(robot, 0.0, &band_n_m),
         )),
         localizer,
         pipeline: None,
@@ -486,6 +564,20 @@ struct Config {
     window_s: f64,
     /// The lines' presliding length where the model has their friction, m.
     presliding_m: Option<f64>,
+    /// Where the stiffness is identified: how old a reading must be to be taken in, s.
+    stiffness_guard_s: Option<f64>,
+}
+
+impl Config {
+    /// The free-motion model, its stiffness identified with the guard lengthened by `lag_s` and
+    /// applied beyond `band_n_m` per segment.
+    fn lines(&self, robot: &Robot, lag_s: f64, band_n_m: &[f64]) -> LineResidual {
+        let lines = LineResidual::new(robot, self.presliding_m);
+        match self.stiffness_guard_s {
+            Some(guard_s) => lines.identifying(robot, guard_s + lag_s, band_n_m),
+            None => lines,
+        }
+    }
 }
 
 /// The criteria's raw values for one segment at one instant.
@@ -547,7 +639,13 @@ struct Channel {
 
 impl Kastner {
     /// `scales`: the criterion's free-motion scale per segment, and eq 11's for `either`.
-    fn new(robot: &Robot, config: Config, scales: [&[f64]; 2], change_sigma: &[f64]) -> Self {
+    fn new(
+        robot: &Robot,
+        config: Config,
+        scales: [&[f64]; 2],
+        change_sigma: &[f64],
+        lines: LineResidual,
+    ) -> Self {
         let change = (config.attribution == Attribution::Change)
             .then(|| ChangeAttribution::new(config.change, change_sigma));
         let channels = (1..=robot.n_segments())
@@ -573,7 +671,7 @@ impl Kastner {
             first_t_s: None,
             readings_seen: false,
             residual: None,
-            lines: LineResidual::new(robot, config.presliding_m),
+            lines,
             change,
             armed_at_s: None,
         }
@@ -811,12 +909,15 @@ impl Detector for Kastner {
         // over the level, the most distal one with evidence (over `distal_share` of the level)
         // is the one touched.
         let undetected = |c: &Channel| c.detection.is_none();
-        if self
-            .channels
-            .iter()
-            .any(|c| undetected(c) && c.score > level)
+        if self.armed_at_s.is_none()
+            && self
+                .channels
+                .iter()
+                .any(|c| undetected(c) && c.score > level)
         {
-            self.armed_at_s.get_or_insert(sample.t_s);
+            self.armed_at_s = Some(sample.t_s);
+            // The identified stiffness is what free motion gave before the alarm.
+            self.lines.hold_at(sample.t_s);
         }
         // The segment is chosen at the crossing, or (`change`) its delay after it.
         let delay_s = self.change.as_ref().map_or(0.0, |c| c.settings.delay_s);
@@ -866,6 +967,10 @@ impl Detector for Kastner {
                 (None, Attribution::Distal) => distal,
             };
             self.armed_at_s = None;
+            if blamed.is_none() && self.channels.iter().all(undetected) {
+                // No contact: the robot was moving free after all.
+                self.lines.resume();
+            }
             // Its window runs from the alarm to the choice (one instant without a delay).
             if let Some(i) = blamed {
                 let d = Detection {

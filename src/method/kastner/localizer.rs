@@ -18,7 +18,9 @@ use nalgebra::DVector;
 use super::change::ChangeAttribution;
 use super::residual::{mean_of, LineResidual};
 use crate::detect::Detection;
-use crate::kinematics::{disk_in_world, point_force_fit, point_force_fit_weighted};
+use crate::kinematics::{
+    disk_in_world, normal_force_fit, point_force_fit, point_force_fit_weighted,
+};
 use crate::localize::Localization;
 use crate::method::Localizer;
 use crate::pipeline::PipelineError;
@@ -31,9 +33,11 @@ pub(super) struct ChangeLocalizer {
     change: ChangeAttribution,
     /// How long after its detection a segment's answer (with the force) is given, s.
     force_delay_s: f64,
+    /// The force normal to the backbone at the disk, else in any direction.
+    normal_force: bool,
     /// The commanded ψ and the mean residual of the last sample with readings.
     residual: Option<(Vec<Psi>, DVector<f64>)>,
-    /// The commanded ψ at the newest reading and its residual.
+    /// The commanded ψ at the newest reading and its residual as a force is read off it.
     newest: Option<(Vec<Psi>, DVector<f64>)>,
     /// Per segment: the answer waiting for its force.
     pending: Vec<Option<Pending>>,
@@ -57,6 +61,7 @@ impl ChangeLocalizer {
         lines: LineResidual,
         change: ChangeAttribution,
         force_delay_s: f64,
+        normal_force: bool,
         segment_1: Option<Box<dyn Localizer>>,
     ) -> Self {
         Self {
@@ -64,6 +69,7 @@ impl ChangeLocalizer {
             lines,
             change,
             force_delay_s,
+            normal_force,
             residual: None,
             newest: None,
             pending: (0..robot.n_segments()).map(|_| None).collect(),
@@ -82,7 +88,10 @@ impl ChangeLocalizer {
         let Some((psi, q_c)) = self.newest.as_ref() else {
             return p.answer;
         };
-        let (f_in_b1, _) = point_force_fit(&self.robot, psi, q_c, k, p.answer.disk);
+        let f_in_b1 = match self.normal_force {
+            true => normal_force_fit(&self.robot, psi, q_c, k, p.answer.disk),
+            false => point_force_fit(&self.robot, psi, q_c, k, p.answer.disk).0,
+        };
         let r_bk_in_b1 = disk_in_world(&self.robot, psi, k, 0).rotation;
         let f_in_bk = r_bk_in_b1.inverse() * f_in_b1;
         Localization {
@@ -126,8 +135,9 @@ impl Localizer for ChangeLocalizer {
             self.change.push(sample.t_s, &mean);
             self.residual = Some((sample.psi.clone(), mean));
         }
-        if let Some(newest) = each.into_iter().last() {
-            self.newest = Some(newest);
+        if let Some((psi, q_c)) = each.into_iter().last() {
+            let q_force = self.lines.for_force(&q_c);
+            self.newest = Some((psi, q_force));
         }
         Ok(())
     }
@@ -141,6 +151,7 @@ impl Localizer for ChangeLocalizer {
         detection: &Detection,
     ) -> Result<Option<Localization>, PipelineError> {
         if k == 1 {
+            self.lines.hold_at(detection.window_start_t_s);
             let Some(l) = self.segment_1.as_mut() else {
                 // Every disk of segment 1 explains its two entries alike.
                 return Ok(None);
@@ -153,6 +164,8 @@ impl Localizer for ChangeLocalizer {
                 }
             });
         }
+        // The stiffness identified before the alarm stands for the contact's force.
+        self.lines.hold_at(detection.window_start_t_s);
         let Some(segment) = self.robot.segments.get(k.wrapping_sub(1)) else {
             return Ok(None);
         };
@@ -230,8 +243,14 @@ mod tests {
             evidence: 16.0,
         };
         let change = ChangeAttribution::new(settings, &[1e-4; 6]);
-        let mut l =
-            ChangeLocalizer::new(&robot, LineResidual::new(&robot, None), change, 0.3, None);
+        let mut l = ChangeLocalizer::new(
+            &robot,
+            LineResidual::new(&robot, None),
+            change,
+            0.3,
+            false,
+            None,
+        );
         let f_in_w = Vec3::new(0.12, -0.3, 0.05);
         let j = disk_position_jacobian(&robot, &psi, 3, 4);
         let q_c = j.transpose() * DVector::from_column_slice(f_in_w.as_slice());
