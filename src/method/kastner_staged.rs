@@ -26,8 +26,8 @@ pub static KASTNER_STAGED: MethodInfo = MethodInfo {
     summary: "kastner's fastest alarm (eq 12, the load cells' filtered force derivative, or eq \
               11's force), then the touched segment from how the residual changed across it, \
               75 ms later, and its disk from the same fit beyond segment 1, beam's on it, with \
-              the load cells' point force there 0.3 s after the detection, its statics' \
-              stiffness identified in free motion (needs load cells)",
+              the load cells' force normal to the backbone there 0.3 s after the detection, \
+              its statics' stiffness identified in free motion (needs load cells)",
     params: &[
         PARAM_LEVEL,
         PARAM_CHANGE_DELAY_S,

@@ -9,9 +9,12 @@
 //! force in 2 of 54 segment-3 answers on report placements). The answer waits `force_delay_s`
 //! after the detection and gives, at the disk chosen then, the point force whose virtual work
 //! explains the newest reading's residual Q_C: the intrinsic wrench estimation of Xu & Simaan
-//! (2010) for a point force (docs/methods.md, "`kastner-staged`'s force"). On segment 1 the disk
-//! is another localizer's (`kastner-staged`: `beam`'s) and the force this one's; segment 1's
-//! two entries leave a point force's third component to the least-norm answer.
+//! (2010) for a point force, normal to the backbone at the disk by default (`force_fit`: a rod
+//! pushes on the rim, and the direction the residual sees least next to a segment's base is
+//! near the backbone; docs/methods.md, "`kastner-staged`'s force"). On segment 1 the disk is
+//! another localizer's (`kastner-staged`: `beam`'s) and the force this one's; its two entries
+//! fix the normal force's two components (the free fit leaves a third to the least-norm
+//! answer).
 
 use nalgebra::DVector;
 
