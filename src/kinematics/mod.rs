@@ -30,5 +30,6 @@ pub use preroll::preroll_psi;
 pub use soft_stationarity::soft_stationarity_cost;
 pub use statics::{
     contact_residual, disk_position_jacobian, elastic_gradient, end_force_in_base,
-    normal_force_fit, point_force_fit, point_force_fit_weighted, point_force_log_bayes_factor,
+    line_generalized_force, normal_force_fit, point_force_fit, point_force_fit_weighted,
+    point_force_log_bayes_factor,
 };

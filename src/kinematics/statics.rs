@@ -35,9 +35,14 @@ pub fn contact_residual(
     tension_n: &[f64],
     stiffness_scale: &[f64],
 ) -> DVector<f64> {
+    elastic_gradient(robot, psi, stiffness_scale) + line_generalized_force(robot, psi, tension_n)
+}
+
+/// The lines' share of [`contact_residual`]: their tensions' virtual work J_qψᵀ τ at ψ, N·m/rad.
+pub fn line_generalized_force(robot: &Robot, psi: &[Psi], tension_n: &[f64]) -> DVector<f64> {
     let j = jacobian_q_psi(robot, psi);
     let tau = DVector::from_iterator(j.nrows(), (0..j.nrows()).map(|a| tension_n[a]));
-    elastic_gradient(robot, psi, stiffness_scale) + j.transpose() * tau
+    j.transpose() * tau
 }
 
 /// The force on segment k's end disk (in its base frame {B}, N) that explains the segment's own
@@ -130,13 +135,7 @@ pub fn point_force_fit_weighted(
             &weighed
         }
     };
-    let gram = a.transpose() * &a;
-    // Tikhonov-regularised at 1e-9 of the Gram matrix's scale: a straight segment's ∂p/∂δ
-    // vanishes, leaving the normal equations singular.
-    let eps = 1e-9 * gram.trace().max(1e-30);
-    let f = (gram + nalgebra::DMatrix::identity(3, 3) * eps)
-        .try_inverse()
-        .map_or_else(|| DVector::zeros(3), |g| g * a.transpose() * q_c);
+    let f = regularised_least_squares(&a, q_c);
     let unexplained = (q_c - &a * &f).norm_squared();
     (Vec3::new(f[0], f[1], f[2]), unexplained)
 }
@@ -161,13 +160,20 @@ pub fn normal_force_fit(
         DVector::from_column_slice(x.as_slice()),
         DVector::from_column_slice(y.as_slice()),
     ]); // 3 × 2
-    let a2 = &a * &basis;
-    let gram = a2.transpose() * &a2;
-    let eps = 1e-9 * gram.trace().max(1e-30);
-    let c = (gram + nalgebra::DMatrix::identity(2, 2) * eps)
-        .try_inverse()
-        .map_or_else(|| DVector::zeros(2), |g| g * a2.transpose() * q_c);
+    let c = regularised_least_squares(&(&a * &basis), q_c);
     x * c[0] + y * c[1]
+}
+
+/// The least-squares x of a x = b, Tikhonov-regularised at 1e-9 of the Gram matrix's scale: a
+/// straight segment's ∂p/∂δ vanishes, leaving the normal equations singular (zeros if they
+/// still are).
+fn regularised_least_squares(a: &nalgebra::DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+    let n = a.ncols();
+    let gram = a.transpose() * a;
+    let eps = 1e-9 * gram.trace().max(1e-30);
+    (gram + nalgebra::DMatrix::identity(n, n) * eps)
+        .try_inverse()
+        .map_or_else(|| DVector::zeros(n), |g| g * a.transpose() * b)
 }
 
 /// How much better a point force at disk `disk` of segment `segment` explains the residual

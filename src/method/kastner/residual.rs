@@ -5,7 +5,7 @@ use std::collections::VecDeque;
 
 use nalgebra::DVector;
 
-use crate::kinematics::{elastic_gradient, jacobian_q_psi, CapstanLines};
+use crate::kinematics::{elastic_gradient, line_generalized_force, CapstanLines};
 use crate::robot::Robot;
 use crate::sample::{LoadCellReading, Psi, Sample};
 
@@ -62,11 +62,6 @@ impl LineResidual {
         }
     }
 
-    /// Each segment's identified stiffness as a multiple of the model robot's.
-    pub fn stiffness_factor(&self) -> Option<&[f64]> {
-        self.stiffness.as_ref().map(|id| id.factor.as_slice())
-    }
-
     /// The commanded ψ at `reading` ([`commanded_at`]) and Q_C there. Readings must
     /// come in time order: the lines' friction state moves with them.
     pub fn at(
@@ -78,11 +73,7 @@ impl LineResidual {
         let psi = commanded_at(sample, reading);
         let elastic = elastic_gradient(robot, &psi, &[]);
         let lines = match &mut self.friction {
-            None => {
-                let j = jacobian_q_psi(robot, &psi);
-                let tau = DVector::from_iterator(j.nrows(), reading.tension_n.iter().copied());
-                j.transpose() * tau
-            }
+            None => line_generalized_force(robot, &psi, &reading.tension_n),
             Some(lines) => {
                 lines.slide_to(robot, &psi);
                 lines.generalized_force(robot, &psi, &sample.psi_dot, &reading.tension_n)
@@ -191,7 +182,7 @@ impl StiffnessId {
             let theta = |v: &DVector<f64>| (0..n).map(|k| v[2 * k]).collect::<Vec<f64>>();
             self.young.push_back((t_s, theta(&elastic), theta(&lines)));
         }
-        let mut q_c = elastic.clone() + lines;
+        let mut q_c = &elastic + lines;
         for k in 0..n {
             self.excess[k] = (self.factor[k] - 1.0) * elastic[2 * k];
             let correction = soft_band(self.excess[k], self.band_n_m[k]);
@@ -273,6 +264,11 @@ mod tests {
     use super::*;
     use crate::kinematics::jacobian_q_psi;
     use crate::sample::PsiDot;
+
+    /// The identified factors of a model that identifies its stiffness.
+    fn factor(lines: &LineResidual) -> &[f64] {
+        &lines.stiffness.as_ref().expect("identifying").factor
+    }
 
     /// Under a controller that corrects ψ_d the lines hold the corrected command, which the
     /// reading carries: the tensions that hold it leave no residual there, and would leave one
@@ -371,7 +367,7 @@ mod tests {
             t += dt;
             lines.at(&robot, &sample, &reading(t, &tau_free));
         }
-        for f in lines.stiffness_factor().unwrap() {
+        for f in factor(&lines) {
             assert!((f - 0.7).abs() < 1e-3, "{f}");
         }
         // What is left is the band, on each θ_L entry, toward the softer robot's side; a force
@@ -397,7 +393,7 @@ mod tests {
         );
         // A contact at the alarm: the lines take up a generalized force on segment 2's bend.
         lines.hold_at(t);
-        let held = lines.stiffness_factor().unwrap().to_vec();
+        let held = factor(&lines).to_vec();
         let mut load = DVector::zeros(6);
         load[2] = 2e-3;
         let tau_loaded = &tau_free + &pinv * &load;
@@ -405,7 +401,7 @@ mod tests {
             t += dt;
             lines.at(&robot, &sample, &reading(t, &tau_loaded));
         }
-        assert_eq!(lines.stiffness_factor().unwrap(), held.as_slice());
+        assert_eq!(factor(&lines), held.as_slice());
         let (_, q_loaded) = lines.at(&robot, &sample, &reading(t, &tau_loaded));
         assert!((&q_loaded - &q_c - &load).norm() < 1e-9, "{q_loaded}");
         // Resumed (the alarm was dropped), the load is taken for stiffness once guard_s old.
@@ -414,6 +410,6 @@ mod tests {
             t += dt;
             lines.at(&robot, &sample, &reading(t, &tau_loaded));
         }
-        assert!(lines.stiffness_factor().unwrap()[1] != held[1]);
+        assert!(factor(&lines)[1] != held[1]);
     }
 }
