@@ -12,6 +12,11 @@ pub struct BackwardDifference {
     previous: Option<RelativePose>,
 }
 
+/// The instant a difference of the samples at `prev_t_s` and `t_s` is attributed to.
+pub(super) fn instant_between(prev_t_s: f64, t_s: f64) -> f64 {
+    0.5 * (prev_t_s + t_s)
+}
+
 impl TwistEstimator for BackwardDifference {
     fn push(&mut self, pose: &RelativePose) -> Option<SensedTwist> {
         let prev = self.previous.replace(*pose)?;
@@ -23,7 +28,7 @@ impl TwistEstimator for BackwardDifference {
         }
         let step = so3_log(&(pose.r_g_in_b * prev.r_g_in_b.transpose()));
         Some(SensedTwist {
-            t_s: 0.5 * (prev.t_s + pose.t_s),
+            t_s: instant_between(prev.t_s, pose.t_s),
             available_s: pose.t_s,
             p_g_in_b: 0.5 * (prev.p_g_in_b + pose.p_g_in_b),
             r_g_in_b: so3_exp(&(0.5 * step)) * prev.r_g_in_b,

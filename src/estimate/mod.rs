@@ -4,6 +4,7 @@ mod difference;
 mod fit_window;
 mod power_sums;
 mod relative;
+mod replay;
 mod savitzky_golay;
 mod savitzky_golay_refit;
 mod twist;
@@ -12,6 +13,7 @@ pub use difference::BackwardDifference;
 pub use fit_window::{FitMode, FitWindow};
 pub use power_sums::{FitAt, PowerSums, CHANNELS};
 pub use relative::{disk_pose_from_sensor, relative_pose, RelativePose};
+pub use replay::TwistReplay;
 pub use savitzky_golay::{SavitzkyGolay, REBUILD_WINDOWS};
 pub use savitzky_golay_refit::SavitzkyGolayRefit;
 pub use twist::{

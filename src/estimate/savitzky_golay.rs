@@ -80,7 +80,14 @@ impl Anchor {
     }
 }
 
-fn is_finite(pose: &RelativePose) -> bool {
+/// Whether a pose at `t_s` takes a new anchor and sums the window afresh, the last anchor taken at
+/// `anchor_t_s` (`None`: none yet): every [`REBUILD_WINDOWS`] of the `window_s` window (and, in
+/// [`SavitzkyGolay::push`], when the window is clean of a non-finite sample again).
+pub(super) fn rebuild_due(anchor_t_s: Option<f64>, t_s: f64, window_s: f64) -> bool {
+    anchor_t_s.is_none_or(|a| t_s - a >= REBUILD_WINDOWS * window_s)
+}
+
+pub(super) fn is_finite(pose: &RelativePose) -> bool {
     pose.p_g_in_b.iter().all(|x| x.is_finite()) && pose.r_g_in_b.iter().all(|x| x.is_finite())
 }
 
@@ -112,6 +119,49 @@ impl SavitzkyGolay {
             self.poisoned |= !entry_is_finite(e);
         }
         self.anchor = Some(anchor);
+    }
+
+    /// The estimator as the stream leaves it right after a rebuild at the newest of `held`, the
+    /// poses its window then held (oldest first, in time order, finite), and that push's estimate:
+    /// a rebuild sums the window afresh, so this is the streamed state bit for bit, whatever came
+    /// before ([`super::TwistReplay`] starts its replays here).
+    pub(super) fn rebuilt_on<'a>(
+        window: FitWindow,
+        held: impl IntoIterator<Item = &'a RelativePose>,
+    ) -> (Self, Option<SensedTwist>) {
+        let mut est = Self {
+            window,
+            buffer: VecDeque::new(),
+            sums: PowerSums::new(window.order),
+            anchor: None,
+            non_finite: 0,
+            poisoned: false,
+        };
+        for pose in held {
+            est.non_finite += usize::from(!is_finite(pose));
+            // Placeholder entries: the rebuild computes them.
+            est.buffer.push_back(Entry {
+                pose: *pose,
+                u: 0.0,
+                x: [0.0; CHANNELS],
+            });
+        }
+        let Some(newest) = est.buffer.back().map(|e| e.pose) else {
+            return (est, None);
+        };
+        est.rebuild(&newest);
+        let twist = est.estimate(window.eval_time(newest.t_s), newest.t_s);
+        (est, twist)
+    }
+
+    /// The fit at `t_e` once the window, whose newest sample is at `t_new`, is full.
+    fn estimate(&self, t_e: f64, t_new: f64) -> Option<SensedTwist> {
+        let span = t_new - self.buffer.front()?.pose.t_s;
+        if !self.window.is_full(self.buffer.len(), span) {
+            return None;
+        }
+        let anchor = self.anchor?;
+        self.fit(&anchor, t_e, t_new)
     }
 
     fn fit(&self, anchor: &Anchor, t_e: f64, available_s: f64) -> Option<SensedTwist> {
@@ -151,10 +201,7 @@ impl TwistEstimator for SavitzkyGolay {
             self.buffer.pop_front();
         }
         self.non_finite += usize::from(!is_finite(pose));
-        let due = match &self.anchor {
-            None => true,
-            Some(a) => pose.t_s - a.t_s >= REBUILD_WINDOWS * self.window.window_s,
-        };
+        let due = rebuild_due(self.anchor.map(|a| a.t_s), pose.t_s, self.window.window_s);
         let clean_again = self.poisoned && self.non_finite == 0;
         match self.anchor {
             Some(anchor) if !due && !clean_again => {
@@ -173,12 +220,7 @@ impl TwistEstimator for SavitzkyGolay {
                 self.rebuild(pose);
             }
         }
-        let span = pose.t_s - self.buffer.front()?.pose.t_s;
-        if !self.window.is_full(self.buffer.len(), span) {
-            return None;
-        }
-        let anchor = self.anchor?;
-        self.fit(&anchor, t_e, pose.t_s)
+        self.estimate(t_e, pose.t_s)
     }
 
     fn delay_s(&self, _dt_s: f64) -> f64 {

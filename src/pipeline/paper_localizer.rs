@@ -6,11 +6,11 @@
 use super::poses::{nearest_instant, CommandHistory, SegmentSensors};
 use super::{PipelineConfig, PipelineError};
 use crate::detect::Detection;
-use crate::estimate::{relative_pose, TwistEstimator};
+use crate::estimate::{relative_pose, TwistEstimator, TwistReplay};
 use crate::localize::{
     localize_anchored, Aggregate, BaseMotion, ContactAnchor, Localization, WindowSample,
 };
-use crate::math::{iso3, Vec3};
+use crate::math::iso3;
 use crate::method::Localizer;
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
@@ -40,25 +40,15 @@ pub struct PaperLocalizer {
     aggregate: Aggregate,
 }
 
-/// One estimate Algorithm 2 may score: the instant, the commanded ψ, ψ̇ there, and the sensed
-/// ISA's point r̄_k (`None` where the sensed twist has no axis).
-#[derive(Debug, Clone, Copy)]
-struct LocRecord {
-    t_s: f64,
-    psi: Psi,
-    psi_dot: PsiDot,
-    sensed_isa_point: Option<Vec3>,
-}
-
 struct LocChannel {
     sensors: SegmentSensors,
     length_m: f64,
     disks: usize,
-    estimator: Box<dyn TwistEstimator>,
     commanded: CommandHistory,
-    /// The estimates, by instant, of the last [`LocChannel::retain_s`] at least.
-    records: Vec<(f64, LocRecord)>,
-    /// How far back `records` and `base_track` reach: [`RETAIN_S`] beyond the detection window.
+    /// The localization fit's estimates, each with the commanded ψ, ψ̇ at its instant, worked out
+    /// over a detection's window when it asks (the same bits as fitting every sample).
+    twists: TwistReplay<(Psi, PsiDot)>,
+    /// How far back `twists` and `base_track` reach: [`RETAIN_S`] beyond the detection window.
     retain_s: f64,
     /// For [`ContactAnchor::World`] on segments 2..n: the sensed motion of {B_k} in {B_1}, from
     /// the same estimator run on the base's pose relative to the robot's base.
@@ -74,15 +64,15 @@ impl PaperLocalizer {
         let channels = (1..=robot.n_segments())
             .map(|k| {
                 let seg = &robot.segments[k - 1];
+                let retain_s =
+                    RETAIN_S + 4.0 * config.window_q_s.unwrap_or(seg.detection.window_s).max(0.0);
                 Ok(LocChannel {
                     sensors: SegmentSensors::of(robot, k),
                     length_m: seg.length_m,
                     disks: seg.disks,
-                    estimator: estimator.build()?,
                     commanded: CommandHistory::for_estimator(k, &estimator),
-                    records: Vec::new(),
-                    retain_s: RETAIN_S
-                        + 4.0 * config.window_q_s.unwrap_or(seg.detection.window_s).max(0.0),
+                    twists: TwistReplay::new(&estimator, retain_s)?,
+                    retain_s,
                     base_estimator: match config.contact_anchor {
                         ContactAnchor::World if k > 1 => Some(estimator.build()?),
                         _ => None,
@@ -125,22 +115,8 @@ impl LocChannel {
             return;
         };
         self.track_base(sample, &base);
-        let Some(est) = self.estimator.push(&rel) else {
-            return;
-        };
-        let Some((psi, psi_dot)) = self.commanded.at(est.t_s) else {
-            return;
-        };
-        self.records.push((
-            est.t_s,
-            LocRecord {
-                t_s: est.t_s,
-                psi,
-                psi_dot,
-                sensed_isa_point: isa(&est.p_g_in_b, &est.twist).map(|s| s.point),
-            },
-        ));
-        forget_before(&mut self.records, self.retain_s);
+        let commanded = &self.commanded;
+        self.twists.push(&rel, |t_s| commanded.at(t_s));
     }
 
     /// Feeds the base's pose relative to the robot's base to the base estimator, if any.
@@ -170,25 +146,18 @@ impl LocChannel {
         d: &Detection,
         aggregate: Aggregate,
     ) -> Result<Option<Localization>, PipelineError> {
-        let from = self
-            .records
-            .partition_point(|(t, _)| *t < d.window_start_t_s);
-        let in_window: Vec<&LocRecord> = self.records[from..]
-            .iter()
-            .map(|(_, r)| r)
-            .take_while(|r| r.t_s <= d.detected_t_s)
-            .collect();
-        let Some(first) = in_window.first() else {
+        let twists = self.twists.estimates_from(d.window_start_t_s);
+        let in_window = twists.iter().take_while(|(e, _)| e.t_s <= d.detected_t_s);
+        let Some((_, (psi_c, _))) = twists.first().filter(|(e, _)| e.t_s <= d.detected_t_s) else {
             return Ok(None);
         };
         let window: Vec<WindowSample> = in_window
-            .iter()
-            .filter_map(|r| {
+            .filter_map(|(est, (psi, psi_dot))| {
                 Some(WindowSample {
-                    psi: r.psi,
-                    psi_dot: r.psi_dot,
-                    sensed_isa_point: r.sensed_isa_point?,
-                    base: nearest_instant(&self.base_track, r.t_s).copied(),
+                    psi: *psi,
+                    psi_dot: *psi_dot,
+                    sensed_isa_point: isa(&est.p_g_in_b, &est.twist)?.point,
+                    base: nearest_instant(&self.base_track, est.t_s).copied(),
                 })
             })
             .collect();
@@ -201,7 +170,7 @@ impl LocChannel {
         localize_anchored(
             self.length_m,
             self.disks,
-            first.psi,
+            *psi_c,
             &window,
             aggregate,
             anchor,
