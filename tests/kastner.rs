@@ -131,6 +131,22 @@ fn detected_segments(m: &MethodResults) -> Vec<usize> {
         .collect()
 }
 
+/// Asserts that segment `k` alone was detected and localized within one disk of `disk`; its answer.
+fn only_segment_within_one_disk(m: &MethodResults, k: usize, disk: usize) -> &Localization {
+    let label = &m.results.method.label;
+    assert_eq!(detected_segments(m), [k], "{label}");
+    let answer = m.results.segments[k - 1]
+        .localization
+        .as_ref()
+        .expect("a disk");
+    assert!(
+        answer.disk.abs_diff(disk) <= 1,
+        "{label}: disk {}",
+        answer.disk
+    );
+    answer
+}
+
 /// An answer's force magnitude and the simulator's contact force when it was delivered, N.
 fn force_and_truth_n(t: &TrialResult, scene: &Scenario, answer: &Localization) -> (f64, f64) {
     let delivered_s = answer.available_s.expect("answered after the detection");
@@ -233,19 +249,44 @@ fn an_identified_stiffness_keeps_kastner_staged_right_with_its_model_30_percent_
     let t = run_methods(&scene, &identified, 0, 1, &mut NoObserver).unwrap();
     for m in &t.methods {
         let label = &m.results.method.label;
-        assert_eq!(detected_segments(m), [3], "{label}");
-        let answer = m.results.segments[2].localization.as_ref().expect("a disk");
-        assert!(
-            answer.disk.abs_diff(4) <= 1,
-            "{label}: disk {}",
-            answer.disk
-        );
+        let answer = only_segment_within_one_disk(m, 3, 4);
         let (f_n, truth_n) = force_and_truth_n(&t, &scene, answer);
         assert!(
             (f_n / truth_n - 1.0).abs() <= 0.2,
             "{label}: {f_n} N against {truth_n} N"
         );
     }
+}
+
+/// The identified stiffness is known only to a few per cent (the load cells' bias is in the
+/// fit), and at 2× the correction changes fast: its change across the alarm, taken as exact,
+/// put a rod on segment 1 on segment 2 (disk 1) with the model's EI 30 % off, and segment 1 was
+/// detected a second later. Taken as known to a tenth of itself (`stiffness_doubt`), the alarm
+/// names segment 1 (calibration seed 308, rod at disk 4).
+#[test]
+fn the_identified_stiffness_s_doubt_keeps_a_fast_contact_on_its_segment() {
+    let grid = GridPoint::parse_assignments(&["speed=2".into(), "hit_disk=4".into()]).unwrap();
+    let scene = grid
+        .apply(&Catalogue::Embedded.load("single-seg1").unwrap())
+        .unwrap();
+    let methods = [
+        method("kastner-staged:stiffness_scale=0.7,stiffness_doubt=0"),
+        method("kastner-staged:stiffness_scale=0.7"),
+        method("kastner-staged"),
+    ];
+    let t = run_methods(&scene, &methods, 0, 308, &mut NoObserver).unwrap();
+    let first = |m: &MethodResults| {
+        let s = m.results.segments.iter();
+        s.filter_map(|s| Some((s.detected_at_s?, s.segment)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, k)| k)
+    };
+    assert_eq!(first(&t.methods[0]), Some(2), "taken as exact");
+    for m in &t.methods[1..] {
+        only_segment_within_one_disk(m, 1, 4);
+    }
+    let at = |m: &MethodResults| m.results.segments[0].detected_at_s;
+    assert_eq!(at(&t.methods[1]), at(&t.methods[2]));
 }
 
 /// Under the paper's tiered controller the actuators hold the corrected command, not the

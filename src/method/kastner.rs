@@ -194,6 +194,19 @@ pub(super) const PARAM_STIFFNESS_BAND: ParamSpec = ParamSpec {
            always)",
 };
 
+/// The share of the identified stiffness's correction the change attribution takes as its error
+/// (chosen on calibration seeds, docs/methods.md "`kastner-staged`'s stiffness").
+pub(super) const DEFAULT_STIFFNESS_DOUBT: f64 = 0.1;
+
+pub(super) const PARAM_STIFFNESS_DOUBT: ParamSpec = ParamSpec {
+    name: "stiffness_doubt",
+    kind: ParamKind::Float(Bound::NonNegative),
+    default: "0.1",
+    help: "identify_stiffness: the share of the identified stiffness's correction the change \
+           attribution takes as its error when it chooses the segment (the correction's change \
+           across the alarm adds that share of itself to each entry's noise; 0: none)",
+};
+
 pub(super) const PARAM_LINE_FRICTION: ParamSpec = ParamSpec {
     name: "line_friction",
     kind: ParamKind::Choice(LINE_MODELS),
@@ -295,6 +308,7 @@ pub static KASTNER: MethodInfo = MethodInfo {
         PARAM_IDENTIFY_STIFFNESS,
         PARAM_STIFFNESS_GUARD_S,
         PARAM_STIFFNESS_BAND,
+        PARAM_STIFFNESS_DOUBT,
         ParamSpec {
             name: "calibrated",
             kind: ParamKind::Bool,
@@ -471,6 +485,9 @@ pub(super) fn build_with(
             evidence: params
                 .f64("change_evidence")
                 .unwrap_or(DEFAULT_CHANGE_EVIDENCE),
+            stiffness_doubt: params
+                .f64("stiffness_doubt")
+                .unwrap_or(DEFAULT_STIFFNESS_DOUBT),
         },
         fit_ratio: params.f64("fit_ratio").unwrap_or(DEFAULT_FIT_RATIO),
         distal_share: params.f64("distal_share").unwrap_or(DEFAULT_DISTAL_SHARE),
@@ -696,6 +713,7 @@ impl Kastner {
         }
         let mut best: Vec<Option<f64>> = vec![None; n];
         let mut readings = Vec::with_capacity(sample.load_cells.len());
+        let mut corrections = Vec::new();
         for ch in &mut self.channels {
             ch.force_now = 0.0;
         }
@@ -732,11 +750,13 @@ impl Kastner {
                 }
             }
             readings.push(q_c);
+            corrections.extend(self.lines.correction());
         }
         if self.config.attribution != Attribution::Distal {
             if let Some(mean) = residual::mean_of(readings.iter()) {
                 if let Some(change) = &mut self.change {
-                    change.push(sample.t_s, &mean);
+                    let correction = residual::mean_of(corrections.iter());
+                    change.push(sample.t_s, &mean, correction.as_ref());
                 }
                 self.residual = Some((sample.psi.clone(), mean));
             }
@@ -864,11 +884,11 @@ fn change_answer(
         return ChangeAnswer::NoResidual;
     };
     let rule = FitRule::Margin(change.settings.margin);
-    let Some((k, left)) = best_fit_segment(robot, psi, &dq, rule, Some(&change.weights), |_| true)
-    else {
+    let weights = change.weights_at(armed_at_s);
+    let Some((k, left)) = best_fit_segment(robot, psi, &dq, rule, Some(&weights), |_| true) else {
         return ChangeAnswer::NoResidual;
     };
-    let unexplained = dq.component_mul(&change.weights).norm_squared();
+    let unexplained = dq.component_mul(&weights).norm_squared();
     if force_over || unexplained - left >= change.settings.evidence {
         ChangeAnswer::Segment(k)
     } else {
@@ -1042,12 +1062,13 @@ mod tests {
             delay_s: 0.075,
             margin: 9.0,
             evidence: 16.0,
+            stiffness_doubt: 0.0,
         };
         let mut change = ChangeAttribution::new(settings, &[sigma; 6]);
         // A standing residual (the model's own error), far larger than the noise.
         let standing = DVector::from_vec(vec![3e-4, -1e-4, 2e-4, 5e-5, -8e-5, 4e-5]);
         for i in 0..40 {
-            change.push(i as f64 * 0.0125, &standing);
+            change.push(i as f64 * 0.0125, &standing, None);
         }
         let armed_at_s = 0.4;
         let answer = |q: &DVector<f64>, force_over| {

@@ -15,8 +15,8 @@
 use super::kastner::{
     self, IDENTIFY_STIFFNESS_HELP, PARAM_CHANGE_BASELINE_S, PARAM_CHANGE_DELAY_S,
     PARAM_CHANGE_EVIDENCE, PARAM_CHANGE_MARGIN, PARAM_FORCE_DELAY_S, PARAM_FORCE_FIT, PARAM_LEVEL,
-    PARAM_LINE_FRICTION, PARAM_PRESLIDING_MM, PARAM_STIFFNESS_BAND, PARAM_STIFFNESS_GUARD_S,
-    PARAM_STIFFNESS_SCALE,
+    PARAM_LINE_FRICTION, PARAM_PRESLIDING_MM, PARAM_STIFFNESS_BAND, PARAM_STIFFNESS_DOUBT,
+    PARAM_STIFFNESS_GUARD_S, PARAM_STIFFNESS_SCALE,
 };
 use super::{BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params};
 use crate::pipeline::PipelineError;
@@ -47,6 +47,7 @@ pub static KASTNER_STAGED: MethodInfo = MethodInfo {
         },
         PARAM_STIFFNESS_GUARD_S,
         PARAM_STIFFNESS_BAND,
+        PARAM_STIFFNESS_DOUBT,
     ],
     threshold: Some("level"),
     needs_load_cells: true,

@@ -31,6 +31,9 @@ pub(super) struct ChangeSettings {
     pub margin: f64,
     /// What the best contact must explain beyond no contact, χ² units.
     pub evidence: f64,
+    /// The share of the identified stiffness's correction taken as its error: the correction's
+    /// change across the alarm adds that share of itself to each entry's noise (0: none).
+    pub stiffness_doubt: f64,
 }
 
 /// The mean residuals of the last `span_s`, and the one before: what a change over `span_s` is
@@ -76,6 +79,18 @@ impl ResidualHistory {
         self.past.front().map(|(_, q)| q)
     }
 
+    /// The newest residual kept.
+    pub fn newest(&self) -> Option<&DVector<f64>> {
+        self.past.back().map(|(_, q)| q)
+    }
+
+    /// The newest residual less the last one at or before `t_s` (the oldest kept if none is that
+    /// old).
+    pub fn change_since(&self, t_s: f64) -> Option<DVector<f64>> {
+        let then = self.at_or_before(t_s).or(self.oldest())?;
+        Some(self.newest()? - then)
+    }
+
     pub fn clear(&mut self) {
         self.past.clear();
     }
@@ -89,6 +104,8 @@ pub(super) struct ChangeAttribution {
     pub weights: DVector<f64>,
     /// Back to `baseline_s + delay_s`.
     history: ResidualHistory,
+    /// What the identified stiffness added to each of them (empty where nothing is identified).
+    corrections: ResidualHistory,
 }
 
 impl ChangeAttribution {
@@ -97,12 +114,37 @@ impl ChangeAttribution {
             settings,
             weights: DVector::from_iterator(sigma.len(), sigma.iter().map(|s| 1.0 / s)),
             history: ResidualHistory::new(settings.baseline_s + settings.delay_s),
+            corrections: ResidualHistory::new(settings.baseline_s + settings.delay_s),
         }
     }
 
-    /// Keeps the sample's mean residual.
-    pub fn push(&mut self, t_s: f64, q_c: &DVector<f64>) {
+    /// Keeps the sample's mean residual, and what the identified stiffness added to it.
+    pub fn push(&mut self, t_s: f64, q_c: &DVector<f64>, correction: Option<&DVector<f64>>) {
         self.history.push(t_s, q_c);
+        if let Some(c) = correction {
+            self.corrections.push(t_s, c);
+        }
+    }
+
+    /// 1/σ of each entry's change across the alarm at `armed_at_s`, now: the free-motion noise,
+    /// and `stiffness_doubt` of the identified stiffness's change of the entry since the baseline
+    /// (the correction is known only as well as the factor: the load cells' bias leaves a few
+    /// per cent in it, which a fast motion's change carries into the test).
+    pub fn weights_at(&self, armed_at_s: f64) -> std::borrow::Cow<'_, DVector<f64>> {
+        let doubt = self.settings.stiffness_doubt;
+        let since = armed_at_s - self.settings.baseline_s;
+        match self.corrections.change_since(since).filter(|_| doubt > 0.0) {
+            None => std::borrow::Cow::Borrowed(&self.weights),
+            Some(dc) => std::borrow::Cow::Owned(DVector::from_fn(self.weights.len(), |i, _| {
+                let w = self.weights[i];
+                let extra = w * doubt * dc[i];
+                if extra == 0.0 {
+                    w
+                } else {
+                    w / (1.0 + extra * extra).sqrt()
+                }
+            })),
+        }
     }
 
     /// `q_now` less the last residual at or before `baseline_s` ahead of the alarm at
@@ -127,11 +169,12 @@ mod tests {
             delay_s: 0.05,
             margin: 9.0,
             evidence: 16.0,
+            stiffness_doubt: 0.0,
         };
         let mut a = ChangeAttribution::new(settings, &[1.0, 2.0]);
         for i in 0..40 {
             let t = i as f64 * 0.0125;
-            a.push(t, &DVector::from_vec(vec![t, 2.0 * t]));
+            a.push(t, &DVector::from_vec(vec![t, 2.0 * t]), None);
         }
         // Now 0.4875; alarm at 0.4375; baseline 0.1 before it: 0.3375 (exactly a sample).
         let q_now = DVector::from_vec(vec![0.4875, 0.975]);
@@ -141,5 +184,42 @@ mod tests {
         assert_eq!(a.weights.as_slice(), &[1.0, 0.5]);
         // Only what the span needs is kept: 0.3375 s (0.15 s back, exactly a sample) to now.
         assert_eq!(a.history.past.len(), 13);
+    }
+
+    #[test]
+    fn the_identified_stiffness_s_change_adds_its_doubt_to_the_noise() {
+        let settings = |doubt| ChangeSettings {
+            baseline_s: 0.1,
+            delay_s: 0.05,
+            margin: 9.0,
+            evidence: 16.0,
+            stiffness_doubt: doubt,
+        };
+        let sigma = [2e-4, 1e-4, 3e-4, 1e-4];
+        // The correction of entry 0 grows 1e-3 N·m a second; entry 2's stands still.
+        let feed = |a: &mut ChangeAttribution, with: bool| {
+            for i in 0..40 {
+                let t = i as f64 * 0.0125;
+                let c = DVector::from_vec(vec![1e-3 * t, 0.0, 5e-4, 0.0]);
+                a.push(t, &DVector::zeros(4), with.then_some(&c));
+            }
+        };
+        let mut a = ChangeAttribution::new(settings(0.1), &sigma);
+        feed(&mut a, true);
+        let w = a.weights_at(0.4375);
+        // Since 0.3375 s the correction of entry 0 moved 0.15 s × 1e-3: σ² + (0.1 × that)².
+        let want = 1.0 / (sigma[0].powi(2) + (0.1 * 1.5e-4f64).powi(2)).sqrt();
+        assert!((w[0] / want - 1.0).abs() < 1e-12, "{} {want}", w[0]);
+        // Where it did not move, the noise's own weight, to the bit.
+        for i in 1..4 {
+            assert_eq!(w[i], 1.0 / sigma[i], "entry {i}");
+        }
+        // No doubt, or nothing identified: the free-motion weights themselves.
+        let mut b = ChangeAttribution::new(settings(0.0), &sigma);
+        feed(&mut b, true);
+        assert_eq!(b.weights_at(0.4375).as_slice(), b.weights.as_slice());
+        let mut c = ChangeAttribution::new(settings(0.1), &sigma);
+        feed(&mut c, false);
+        assert_eq!(c.weights_at(0.4375).as_slice(), c.weights.as_slice());
     }
 }

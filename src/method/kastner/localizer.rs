@@ -135,7 +135,7 @@ impl Localizer for ChangeLocalizer {
             .map(|r| self.lines.at(&self.robot, sample, r))
             .collect();
         if let Some(mean) = mean_of(each.iter().map(|(_, q)| q)) {
-            self.change.push(sample.t_s, &mean);
+            self.change.push(sample.t_s, &mean, None);
             self.residual = Some((sample.psi.clone(), mean));
         }
         if let Some((psi, q_c)) = each.into_iter().last() {
@@ -244,6 +244,7 @@ mod tests {
             delay_s: 0.075,
             margin: 9.0,
             evidence: 16.0,
+            stiffness_doubt: 0.0,
         };
         let change = ChangeAttribution::new(settings, &[1e-4; 6]);
         let mut l = ChangeLocalizer::new(

@@ -53,6 +53,20 @@ impl LineResidual {
         }
     }
 
+    /// What the identified stiffness added to the last reading's residual ([`LineResidual::at`]),
+    /// per entry (`None` where nothing is identified).
+    pub fn correction(&self) -> Option<DVector<f64>> {
+        let id = self.stiffness.as_ref()?;
+        let n = id.applied.len();
+        Some(DVector::from_fn(2 * n, |i, _| {
+            if i % 2 == 0 {
+                id.applied[i / 2]
+            } else {
+                0.0
+            }
+        }))
+    }
+
     /// The last reading's residual `q_c` (from [`LineResidual::at`]) as a force is read off it:
     /// the identified stiffness's correction whole where it is beyond the band.
     pub fn for_force(&self, q_c: &DVector<f64>) -> DVector<f64> {
@@ -124,6 +138,8 @@ struct StiffnessId {
     factor: Vec<f64>,
     /// Per segment: the factor's change of the last reading's residual, (s_k − 1) g_k, N·m/rad.
     excess: Vec<f64>,
+    /// Per segment: what of it the residual took ([`soft_band`]), N·m/rad.
+    applied: Vec<f64>,
     /// Readings not yet `guard_s` old: (instant, g, b) of the θ_L entries.
     young: VecDeque<(f64, Vec<f64>, Vec<f64>)>,
     /// No reading after `until_s − guard_s` is taken in, s.
@@ -154,6 +170,7 @@ impl StiffnessId {
             gb: w,
             factor: vec![1.0; n],
             excess: vec![0.0; n],
+            applied: vec![0.0; n],
             young: VecDeque::new(),
             until_s: f64::INFINITY,
         }
@@ -186,6 +203,7 @@ impl StiffnessId {
         for k in 0..n {
             self.excess[k] = (self.factor[k] - 1.0) * elastic[2 * k];
             let correction = soft_band(self.excess[k], self.band_n_m[k]);
+            self.applied[k] = correction;
             if correction != 0.0 {
                 q_c[2 * k] += correction;
             }
@@ -391,6 +409,10 @@ mod tests {
             "{}",
             lines.for_force(&q_c)
         );
+        // What the correction added is the residual at the file's model less this one.
+        let added = lines.correction().unwrap();
+        assert!((&at_file + &added - &q_c).norm() < 1e-15, "{added}");
+        assert!(LineResidual::new(&robot, None).correction().is_none());
         // A contact at the alarm: the lines take up a generalized force on segment 2's bend.
         lines.hold_at(t);
         let held = factor(&lines).to_vec();
