@@ -84,11 +84,10 @@ impl ResidualHistory {
         self.past.back().map(|(_, q)| q)
     }
 
-    /// The newest residual less the last one at or before `t_s` (the oldest kept if none is that
-    /// old).
-    pub fn change_since(&self, t_s: f64) -> Option<DVector<f64>> {
+    /// `now` less the last residual at or before `t_s` (the oldest kept if none is that old).
+    pub fn change_since(&self, t_s: f64, now: &DVector<f64>) -> Option<DVector<f64>> {
         let then = self.at_or_before(t_s).or(self.oldest())?;
-        Some(self.newest()? - then)
+        Some(now - then)
     }
 
     pub fn clear(&mut self) {
@@ -133,7 +132,8 @@ impl ChangeAttribution {
     pub fn weights_at(&self, armed_at_s: f64) -> std::borrow::Cow<'_, DVector<f64>> {
         let doubt = self.settings.stiffness_doubt;
         let since = armed_at_s - self.settings.baseline_s;
-        match self.corrections.change_since(since).filter(|_| doubt > 0.0) {
+        let newest = self.corrections.newest().filter(|_| doubt > 0.0);
+        match newest.and_then(|now| self.corrections.change_since(since, now)) {
             None => std::borrow::Cow::Borrowed(&self.weights),
             Some(dc) => std::borrow::Cow::Owned(DVector::from_fn(self.weights.len(), |i, _| {
                 let w = self.weights[i];
@@ -150,11 +150,8 @@ impl ChangeAttribution {
     /// `q_now` less the last residual at or before `baseline_s` ahead of the alarm at
     /// `armed_at_s` (the oldest kept if none is that old).
     pub fn change(&self, armed_at_s: f64, q_now: &DVector<f64>) -> Option<DVector<f64>> {
-        let then = self
-            .history
-            .at_or_before(armed_at_s - self.settings.baseline_s)
-            .or(self.history.oldest())?;
-        Some(q_now - then)
+        self.history
+            .change_since(armed_at_s - self.settings.baseline_s, q_now)
     }
 }
 
