@@ -13,7 +13,7 @@ pub use difference::BackwardDifference;
 pub use fit_window::{FitMode, FitWindow};
 pub use power_sums::{FitAt, PowerSums, CHANNELS};
 pub use relative::{disk_pose_from_sensor, relative_pose, RelativePose};
-pub use replay::TwistReplay;
+pub use replay::{forget_before, TwistReplay};
 pub use savitzky_golay::{SavitzkyGolay, REBUILD_WINDOWS};
 pub use savitzky_golay_refit::SavitzkyGolayRefit;
 pub use twist::{

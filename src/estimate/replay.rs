@@ -101,7 +101,7 @@ impl<T: Clone> TwistReplay<T> {
                 if let Some(t) = tag(est.t_s) {
                     estimates.push((est, t));
                 }
-                forget_estimates(estimates, self.retain_s);
+                forget_before(estimates, |(e, _)| e.t_s, self.retain_s);
             }
             Mode::Kept(kept) => {
                 let newest = kept.poses.back().map(|(p, _)| p.t_s);
@@ -243,15 +243,16 @@ impl<T: Clone> Kept<T> {
     }
 }
 
-/// Drops the estimates older than `retain_s` before the newest, once they reach twice that.
-fn forget_estimates<T>(estimates: &mut Vec<(SensedTwist, T)>, retain_s: f64) {
-    let (Some((first, _)), Some((last, _))) = (estimates.first(), estimates.last()) else {
+/// Drops the entries of `track` (in time order, `t_s` their instants) older than `retain_s`
+/// before its newest, once they reach twice that (so each entry is moved O(1) times).
+pub fn forget_before<T>(track: &mut Vec<T>, t_s: impl Fn(&T) -> f64, retain_s: f64) {
+    let (Some(first), Some(last)) = (track.first(), track.last()) else {
         return;
     };
-    if first.t_s < last.t_s - 2.0 * retain_s {
-        let keep_from = last.t_s - retain_s;
-        let n = estimates.partition_point(|(e, _)| e.t_s < keep_from);
-        estimates.drain(..n);
+    let last_s = t_s(last);
+    if t_s(first) < last_s - 2.0 * retain_s {
+        let n = track.partition_point(|e| t_s(e) < last_s - retain_s);
+        track.drain(..n);
     }
 }
 

@@ -87,6 +87,17 @@ pub(super) fn rebuild_due(anchor_t_s: Option<f64>, t_s: f64, window_s: f64) -> b
     anchor_t_s.is_none_or(|a| t_s - a >= REBUILD_WINDOWS * window_s)
 }
 
+impl Entry {
+    /// A placeholder for `pose`, which the next rebuild computes.
+    fn unsummed(pose: &RelativePose) -> Self {
+        Self {
+            pose: *pose,
+            u: 0.0,
+            x: [0.0; CHANNELS],
+        }
+    }
+}
+
 pub(super) fn is_finite(pose: &RelativePose) -> bool {
     pose.p_g_in_b.iter().all(|x| x.is_finite()) && pose.r_g_in_b.iter().all(|x| x.is_finite())
 }
@@ -97,14 +108,19 @@ fn entry_is_finite(e: &Entry) -> bool {
 
 impl SavitzkyGolay {
     pub fn new(window_s: f64, order: usize, mode: FitMode) -> Result<Self, EstimatorError> {
-        Ok(Self {
-            window: FitWindow::new(window_s, order, mode)?,
+        Ok(Self::empty(FitWindow::new(window_s, order, mode)?))
+    }
+
+    /// Before its first sample.
+    fn empty(window: FitWindow) -> Self {
+        Self {
+            window,
             buffer: VecDeque::new(),
-            sums: PowerSums::new(order),
+            sums: PowerSums::new(window.order),
             anchor: None,
             non_finite: 0,
             poisoned: false,
-        })
+        }
     }
 
     /// Takes `pose` as the anchor and sums the window afresh.
@@ -129,22 +145,10 @@ impl SavitzkyGolay {
         window: FitWindow,
         held: impl IntoIterator<Item = &'a RelativePose>,
     ) -> (Self, Option<SensedTwist>) {
-        let mut est = Self {
-            window,
-            buffer: VecDeque::new(),
-            sums: PowerSums::new(window.order),
-            anchor: None,
-            non_finite: 0,
-            poisoned: false,
-        };
+        let mut est = Self::empty(window);
         for pose in held {
             est.non_finite += usize::from(!is_finite(pose));
-            // Placeholder entries: the rebuild computes them.
-            est.buffer.push_back(Entry {
-                pose: *pose,
-                u: 0.0,
-                x: [0.0; CHANNELS],
-            });
+            est.buffer.push_back(Entry::unsummed(pose));
         }
         let Some(newest) = est.buffer.back().map(|e| e.pose) else {
             return (est, None);
@@ -211,12 +215,7 @@ impl TwistEstimator for SavitzkyGolay {
                 self.buffer.push_back(e);
             }
             _ => {
-                // Placeholder entry: the rebuild computes it.
-                self.buffer.push_back(Entry {
-                    pose: *pose,
-                    u: 0.0,
-                    x: [0.0; CHANNELS],
-                });
+                self.buffer.push_back(Entry::unsummed(pose));
                 self.rebuild(pose);
             }
         }

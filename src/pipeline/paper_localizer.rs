@@ -6,7 +6,7 @@
 use super::poses::{nearest_instant, CommandHistory, SegmentSensors};
 use super::{PipelineConfig, PipelineError};
 use crate::detect::Detection;
-use crate::estimate::{relative_pose, TwistEstimator, TwistReplay};
+use crate::estimate::{forget_before, relative_pose, TwistEstimator, TwistReplay};
 use crate::localize::{
     localize_anchored, Aggregate, BaseMotion, ContactAnchor, Localization, WindowSample,
 };
@@ -20,19 +20,6 @@ use crate::screw::isa;
 /// scores only a detection's window [t_c, t_f], which ends at the newest estimate, so a run
 /// keeps a bounded tail rather than every estimate of an hour.
 const RETAIN_S: f64 = 60.0;
-
-/// Drops the entries of `track` (in time order) older than `retain_s` before its newest, once
-/// they reach twice that (so each entry is moved O(1) times).
-fn forget_before<T>(track: &mut Vec<(f64, T)>, retain_s: f64) {
-    let (Some(first), Some(last)) = (track.first(), track.last()) else {
-        return;
-    };
-    if first.0 < last.0 - 2.0 * retain_s {
-        let keep_from = last.0 - retain_s;
-        let n = track.partition_point(|(t, _)| *t < keep_from);
-        track.drain(..n);
-    }
-}
 
 /// Algorithm 2 on every segment of a robot.
 pub struct PaperLocalizer {
@@ -135,7 +122,7 @@ impl LocChannel {
                     twist_in_b1: est.twist,
                 },
             ));
-            forget_before(&mut self.base_track, self.retain_s);
+            forget_before(&mut self.base_track, |(t, _)| *t, self.retain_s);
         }
     }
 

@@ -153,8 +153,9 @@ impl Localizer for ChangeLocalizer {
         k: usize,
         detection: &Detection,
     ) -> Result<Option<Localization>, PipelineError> {
+        // The stiffness identified before the alarm stands for the contact's force.
+        self.lines.hold_at(detection.window_start_t_s);
         if k == 1 {
-            self.lines.hold_at(detection.window_start_t_s);
             let Some(l) = self.segment_1.as_mut() else {
                 // Every disk of segment 1 explains its two entries alike.
                 return Ok(None);
@@ -167,8 +168,6 @@ impl Localizer for ChangeLocalizer {
                 }
             });
         }
-        // The stiffness identified before the alarm stands for the contact's force.
-        self.lines.hold_at(detection.window_start_t_s);
         let Some(segment) = self.robot.segments.get(k.wrapping_sub(1)) else {
             return Ok(None);
         };

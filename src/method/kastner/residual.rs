@@ -57,13 +57,9 @@ impl LineResidual {
     /// per entry (`None` where nothing is identified).
     pub fn correction(&self) -> Option<DVector<f64>> {
         let id = self.stiffness.as_ref()?;
-        let n = id.applied.len();
-        Some(DVector::from_fn(2 * n, |i, _| {
-            if i % 2 == 0 {
-                id.applied[i / 2]
-            } else {
-                0.0
-            }
+        Some(DVector::from_fn(2 * id.excess.len(), |i, _| match i % 2 {
+            0 => soft_band(id.excess[i / 2], id.band_n_m[i / 2]),
+            _ => 0.0,
         }))
     }
 
@@ -136,10 +132,9 @@ struct StiffnessId {
     gb: Vec<f64>,
     /// Per segment: gb/gg, within [`FACTOR_RANGE`].
     factor: Vec<f64>,
-    /// Per segment: the factor's change of the last reading's residual, (s_k − 1) g_k, N·m/rad.
+    /// Per segment: the factor's change of the last reading's residual, (s_k − 1) g_k, N·m/rad
+    /// (the residual took its [`soft_band`] share).
     excess: Vec<f64>,
-    /// Per segment: what of it the residual took ([`soft_band`]), N·m/rad.
-    applied: Vec<f64>,
     /// Readings not yet `guard_s` old: (instant, g, b) of the θ_L entries.
     young: VecDeque<(f64, Vec<f64>, Vec<f64>)>,
     /// No reading after `until_s − guard_s` is taken in, s.
@@ -170,7 +165,6 @@ impl StiffnessId {
             gb: w,
             factor: vec![1.0; n],
             excess: vec![0.0; n],
-            applied: vec![0.0; n],
             young: VecDeque::new(),
             until_s: f64::INFINITY,
         }
@@ -203,7 +197,6 @@ impl StiffnessId {
         for k in 0..n {
             self.excess[k] = (self.factor[k] - 1.0) * elastic[2 * k];
             let correction = soft_band(self.excess[k], self.band_n_m[k]);
-            self.applied[k] = correction;
             if correction != 0.0 {
                 q_c[2 * k] += correction;
             }
