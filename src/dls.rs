@@ -22,15 +22,31 @@
 //! ramps linearly from ψ_k to ψ_{k+1} over the cycle (a motor controller interpolates between
 //! set points), so the commanded ψ̇ is dψ/T.
 //!
-//! **Units of λ.** J's rows are in mm (the paper's unit) and its columns in mm for d and rad for
-//! the angles, so λ = 0.15 mm² damps only near a singularity (JJᵀ is of order 100–1000 mm²
-//! elsewhere). In metres the same λ would swamp JJᵀ (~1e-4 m²) and make the update a tiny
-//! gradient step.
+//! **Units of λ.** J's rows are in mm (the paper's unit) and its columns per rad for the angles,
+//! so λ = 0.15 mm² damps only near a singularity (JJᵀ is of order 100–1000 mm² elsewhere). In
+//! metres the same λ would swamp JJᵀ (~1e-4 m²) and make the update a tiny gradient step.
 //!
-//! **Limits.** Each segment's bending |θ0 − θ_L| stays within N_k × the gap limit (±16° per gap,
-//! ±64° for DESectBot's four joint groups; π/2 where the robot gives none), the insertion within
-//! the robot's `[base] insertion_mm`; a joint the robot lacks keeps its column zeroed, so DLS
-//! never moves it.
+//! **The insertion in arm lengths.** ψ mixes a length (d) with angles, and DLS takes the
+//! smallest step in ψ's own units, so the unit of d decides how a tip error is shared. Per mm of
+//! d the tip moves 1 mm along the arm's axis, per rad of a bend by about the arm's length (tens
+//! of mm): with d in mm an error along the axis is cheapest as a bend, and a bend that barely
+//! moves the tip there becomes J's smallest singular value (2–3 mm/rad on desectbot-square).
+//! A tenth of a mm of error along it swings the bends by degrees in one cycle, and on the
+//! simulated robot, whose response along that direction is not the model's, the swing alternated
+//! from cycle to cycle and grew (the square's distal bend between 17° and 37° every 40 ms; on
+//! the SCD skeleton tip errors of 8–15 mm and lurches the guard took for faults). d's column is
+//! therefore taken per arm length L (the segments' summed length): a unit of d and a radian of
+//! bending then move the tip by about as much, and the axis error goes to the insertion, which
+//! moves the tip there directly. It is weighted least squares, dψ = W⁻¹Jᵀ(JW⁻¹Jᵀ + λI)⁻¹dP with
+//! W = diag(1/L², 1, …) in mm and rad (tested), and it changes nothing for a robot without
+//! insertion (its column is zero).
+//!
+//! **Limits.** Each segment's bending |θ0 − θ_L| stays within its skeleton's reach (π/2 where
+//! the robot gives no gap limit): N_k × the gap limit for ball joints, whose every gap bends in
+//! the plane δ, and N_k/2 × the gap limit for SCD disks, half of whose gaps bend about each axis
+//! (±64° for DESectBot's 8 disks, the seed's four joint groups of ±16°: the reach in the
+//! principal planes, the least of any δ); the insertion within the robot's `[base]
+//! insertion_mm`. A joint the robot lacks keeps its column zeroed, so DLS never moves it.
 
 use std::collections::VecDeque;
 
@@ -38,7 +54,7 @@ use nalgebra::{DMatrix, DVector, Matrix3};
 
 use crate::kinematics::{tip_in_world, tip_position_jacobian, BASE_COLUMNS};
 use crate::math::{Iso3, Vec3, THETA_0};
-use crate::robot::Robot;
+use crate::robot::{Robot, Skeleton};
 use crate::sample::{BaseJoints, BaseRates, Psi, PsiDot, Sample};
 
 /// λ of eq (10), mm² (the seed's 0.15).
@@ -281,7 +297,10 @@ impl DlsController {
     /// ψ + J⁺·dP (eqs 9–10) within the limits, for a tip error `dp_m` (m), at most
     /// [`MAX_STEP_MM`] of it per cycle.
     fn step(&self, now: &Configuration, dp_m: &Vec3) -> Configuration {
-        let j = self.jacobian_mm(now);
+        // d per arm length (the module's "The insertion in arm lengths").
+        let insertion_unit_mm = self.robot.total_length_m() * 1e3;
+        let mut j = self.jacobian_mm(now);
+        j.column_mut(0).scale_mut(insertion_unit_mm);
         let dp_mm = dp_m * 1e3;
         let n = dp_mm.norm();
         let dp_mm = if n > MAX_STEP_MM {
@@ -291,7 +310,7 @@ impl DlsController {
         };
         let dx = dls_step(&j, &dp_mm, self.path.gains.lambda_mm2);
         let mut next = now.clone();
-        next.base.insertion_m += dx[0] * 1e-3;
+        next.base.insertion_m += dx[0] * insertion_unit_mm * 1e-3;
         next.base.roll_rad += dx[1];
         for (k, p) in next.psi.iter_mut().enumerate() {
             p.theta_l += dx[BASE_COLUMNS + 2 * k];
@@ -323,9 +342,12 @@ impl DlsController {
             None => c.base.insertion_m = 0.0,
         }
         for (p, seg) in c.psi.iter_mut().zip(&self.robot.segments) {
-            let max = seg
-                .gap_limit_rad
-                .map_or(UNLIMITED_BEND_RAD, |g| g * seg.disks as f64);
+            let max = seg.gap_limit_rad.map_or(UNLIMITED_BEND_RAD, |g| {
+                g * match seg.skeleton {
+                    Skeleton::Ball => seg.disks as f64,
+                    Skeleton::Scd => seg.disks as f64 / 2.0,
+                }
+            });
             p.theta_l = THETA_0 - (THETA_0 - p.theta_l).clamp(-max, max);
         }
         c
@@ -528,6 +550,57 @@ mod tests {
             errors.iter().all(|e| *e <= e0 * 1.0001),
             "no overshoot: {errors:?}"
         );
+    }
+
+    /// A cycle's step is weighted least squares with the insertion per arm length: against
+    /// dψ = W⁻¹Jᵀ(JW⁻¹Jᵀ + λI)⁻¹dP with W = diag(1/L², 1, …) in mm and rad, worked out
+    /// directly; and an error along the arm's axis goes mostly to the insertion, where with d in
+    /// mm two thirds of it went to the bends.
+    #[test]
+    fn a_step_is_weighted_least_squares_with_the_insertion_per_arm_length() {
+        let robot = desectbot();
+        let l_mm = robot.total_length_m() * 1e3;
+        assert!((l_mm - 36.0).abs() < 1e-9);
+        let p = path(vec![(0.0, Vec3::zeros())]);
+        let c = DlsController::new(&robot, &p);
+        let now = Configuration {
+            base: p.base_start,
+            psi: p.psi_start.clone(),
+        };
+        let dp_m = Vec3::new(0.3e-3, -0.2e-3, 0.4e-3);
+        let next = c.step(&now, &dp_m);
+        let j = c.jacobian_mm(&now);
+        let mut w_inv = DMatrix::<f64>::identity(j.ncols(), j.ncols());
+        w_inv[(0, 0)] = l_mm * l_mm;
+        let a = &j * &w_inv * j.transpose() + DMatrix::identity(3, 3) * DEFAULT_LAMBDA_MM2;
+        let dp_mm = DVector::from_column_slice((dp_m * 1e3).as_slice());
+        let expected = &w_inv * j.transpose() * a.lu().solve(&dp_mm).unwrap();
+        let got = [
+            (next.base.insertion_m - now.base.insertion_m) * 1e3,
+            next.base.roll_rad - now.base.roll_rad,
+            next.psi[0].theta_l - now.psi[0].theta_l,
+            next.psi[0].delta - now.psi[0].delta,
+            next.psi[1].theta_l - now.psi[1].theta_l,
+            next.psi[1].delta - now.psi[1].delta,
+        ];
+        for (g, e) in got.iter().zip(expected.iter()) {
+            assert!(
+                (g - e).abs() < 1e-12 * (1.0 + e.abs()),
+                "{got:?} against {expected}"
+            );
+        }
+        // 0.5 mm along the axis: the insertion takes most of it, the bends little.
+        let along = c.step(&now, &Vec3::new(0.0, 0.0, 0.5e-3));
+        let dd_mm = (along.base.insertion_m - now.base.insertion_m) * 1e3;
+        let bend_rad = (along.psi[0].theta_l - now.psi[0].theta_l)
+            .abs()
+            .max((along.psi[1].theta_l - now.psi[1].theta_l).abs());
+        assert!(dd_mm > 0.4 && dd_mm < 0.6, "{dd_mm} mm of insertion");
+        assert!(bend_rad < 0.5e-3 / 0.036, "{bend_rad} rad of bend");
+        // With d per mm (eq 10 on `jacobian_mm` as it is) the insertion took a third of it
+        // (0.16 mm) and the bends the rest.
+        let per_mm = dls_step(&j, &Vec3::new(0.0, 0.0, 0.5), DEFAULT_LAMBDA_MM2);
+        assert!(per_mm[0] < 0.4 * dd_mm, "{per_mm}");
     }
 
     /// The controller's Jacobian is the model's in mm: a d column of mm per mm (by differences

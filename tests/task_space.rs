@@ -6,7 +6,7 @@
 
 use axode::kinematics::tip_in_world;
 use axode::math::{Iso3, Vec3};
-use axode::robot::{Robot, RobotError};
+use axode::robot::{Robot, RobotError, Skeleton};
 use axode::run::{run_scenario, run_scenario_observed, RunObserver};
 use axode::sample::{BaseJoints, Psi};
 use axode::scenario::{Scenario, ScenarioError};
@@ -203,6 +203,33 @@ fn a_target_step_is_reached_in_closed_loop() {
         let tracking = result.tracking.expect("a task-space run reports eq (15)");
         assert!(tracking.samples > 10);
         assert!(tracking.max_error_mm >= tracking.mean_error_mm);
+    }
+}
+
+/// Seed 001's square (on its own skeleton, the SCD disks, as the scene is), its first 10 s: the
+/// first side and corner. With the insertion per mm in the DLS step, seeds 2 and 5 lost the path here (the
+/// distal bend swinging by 20° between cycles; seed 2's true tip 17 mm off it, seed 5's two
+/// lurches taken by the guard for faults); with the insertion per arm length the true tip
+/// stays within the Aurora's accuracy and jitter (2 mm, as for the step above) and nothing is
+/// taken for a fault.
+#[test]
+fn the_square_on_the_scd_skeleton_tracks_without_lurching() {
+    let path = format!(
+        "{}/scenes/desectbot-square.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut s = Scenario::load(path.as_ref()).unwrap();
+    s.duration_s = 10.0;
+    assert!(s.robot.segments.iter().all(|g| g.skeleton == Skeleton::Scd));
+    for seed in [2, 5] {
+        let r = run_scenario(&s, 0, seed).unwrap();
+        assert!(
+            r.results.sensor_faults.is_empty(),
+            "seed {seed}: {:?}",
+            r.results.sensor_faults
+        );
+        let t = r.tracking.expect("a task-space run reports eq (15)");
+        assert!(t.true_max_error_mm < 2.0, "seed {seed}: {t:?}");
     }
 }
 
