@@ -360,15 +360,14 @@ impl RunObserver for Fastest {
 fn scenes_run_healthy_with_much_friction() {
     // μ = 0.3 (twice the robot files' value) through whole scenes, into a rod and without:
     // no disk ever moves faster than it does with ideal lines plus 20 % (no friction-driven
-    // oscillation), and the run finishes. On DESectBot the speeds are compared while the
-    // command moves (until 2.5 s): later its SCD chain, held against the rod by tendons that
-    // wind up to 60–84 N, chatters with ideal lines too (tip spikes of 0.3 m/s from 3.6 s;
-    // from 2.6 s and up to 1.0 m/s with μ = 0.3), an open issue of the SCD skeleton
-    // (docs/physics.md "The SCD skeleton").
+    // oscillation), and the run finishes: DESectBot's ball chain too, held against the rod by
+    // tendons wound up to their limit after its command ends at 2.5 s. (Its SCD chain still
+    // chatters there at μ = 0.3, docs/physics.md "The SCD skeleton"; with ideal lines and the
+    // file's friction it does not, tests/sim_scd.rs.)
     for (name, until_s) in [
         ("free-motion", None),
         ("single-seg1", None),
-        ("desectbot-contact", Some(2.5)),
+        ("desectbot-contact", None),
     ] {
         let ideal = scene(name);
         let mut rough = ideal.clone();

@@ -65,11 +65,38 @@ impl ActuatorPath {
         })
     }
 
-    /// Length across the gaps (the part that changes; the lengths inside disks are fixed), m.
+    /// Length across the gaps (the part that changes; the lengths inside disks are fixed), m:
+    /// the pieces' signed lengths ([`chord`]).
     pub fn length_m(&self, layout: &Layout, poses: &[Iso3]) -> f64 {
         self.pieces(layout, poses)
-            .map(|(_, a, _, b)| (b - a).norm())
+            .map(|(lower, a, upper, b)| chord(poses, lower, a, upper, b).1)
             .sum()
+    }
+}
+
+/// A piece of line from `a` on disk `lower` to `b` on disk `upper` as the line runs it: its
+/// direction (the way the tension pulls `a`) and its signed length, m.
+///
+/// A gap that closes on a hole brings the hole's two ends together: the piece's length is
+/// 2ρ·sin(β0 − β/2) (docs/physics.md, "The SCD skeleton"), zero at β = 2β0 — DESectBot's 16°,
+/// where its stops are. A stop lets the gap overshoot a little under a large tension, and
+/// b − a then points back down the line. The line cannot turn back on itself, so its length
+/// goes on through zero (negative: the disks overlap at the hole) and its direction stays the
+/// way it ran, along the two disks' axes. Read as |b − a| along b − a, the piece's length
+/// would turn back up through zero and its pull flip to the other side of the gap in one step:
+/// a tendon at 78 N across a 2.25 mm pitch threw the gap back by 4° at once, and wound by its
+/// servo it came back to do it again, a sawtooth of 0.2–0.6 m/s against `desectbot-contact`'s
+/// rod. Elsewhere this is |b − a| along b − a, to the bit.
+pub fn chord(poses: &[Iso3], lower: usize, a: Vec3, upper: usize, b: Vec3) -> (Vec3, f64) {
+    let d = b - a;
+    let l = d.norm();
+    let along = poses[lower].rotation * Vec3::z() + poses[upper].rotation * Vec3::z();
+    if l == 0.0 {
+        (along.normalize(), 0.0)
+    } else if d.dot(&along) >= 0.0 {
+        (d / l, l)
+    } else {
+        (-d / l, -l)
     }
 }
 
@@ -150,9 +177,55 @@ pub(super) fn calibrated_lengths_on_m(
 
 #[cfg(test)]
 mod tests {
-    use super::{actuator_paths, Layout};
-    use crate::math::Vec3;
+    use super::{actuator_paths, chord, Layout};
+    use crate::math::{Iso3, Vec3};
     use crate::robot::Robot;
+
+    /// A gap of DESectBot's SCD disks (pitch 2.25 mm, height 1.62 mm, holes at r = 2.25 mm)
+    /// turned by β about x at its middle: the piece through the hole on the inside of the bend
+    /// is the closed form l(β) = 2(h cos(β/2) − r sin(β/2)), h = (pitch − height)/2, through
+    /// zero at 2β0 = 2·atan(h/r) ≈ 16° and negative beyond (the disks overlapping at the hole,
+    /// as a soft stop lets them), and its direction turns smoothly through it; the hole on the
+    /// outside is |b − a| as before, bit for bit.
+    #[test]
+    fn a_piece_closed_past_its_hole_keeps_shortening_and_pulling_the_same_way() {
+        let (pitch, height, r): (f64, f64, f64) = (2.25e-3, 1.62e-3, 2.25e-3);
+        let h = 0.5 * (pitch - height);
+        let two_beta0 = 2.0 * (h / r).atan();
+        assert!((two_beta0.to_degrees() - 16.0).abs() < 0.1);
+        let mut last_u: Option<Vec3> = None;
+        for i in 0..=200 {
+            let beta = (i as f64 * 0.1).to_radians();
+            // Lower disk at the origin, the upper one turned by β about x at the gap's middle.
+            let lower = Iso3::identity();
+            let pivot = Iso3::translation(0.0, 0.0, 0.5 * pitch);
+            let turn = Iso3::rotation(Vec3::x() * beta);
+            let upper = pivot * turn * Iso3::translation(0.0, 0.0, 0.5 * pitch);
+            let poses = [lower, upper];
+            // Turning about +x lifts +y: the inside of the bend is −y.
+            for (lever, inside) in [(-r, true), (r, false)] {
+                let a = lower * nalgebra::Point3::new(0.0, lever, 0.5 * height);
+                let b = upper * nalgebra::Point3::new(0.0, lever, -0.5 * height);
+                let (u, l) = chord(&poses, 0, a.coords, 1, b.coords);
+                let signed = if inside { 1.0 } else { -1.0 };
+                let closed = 2.0 * (h * (0.5 * beta).cos() - signed * r * (0.5 * beta).sin());
+                assert!(
+                    (l - closed).abs() < 1e-15,
+                    "β {i}/10°: {l} against {closed}"
+                );
+                if !inside {
+                    let d = b.coords - a.coords;
+                    assert_eq!((u, l), (d / d.norm(), d.norm()));
+                } else {
+                    if let Some(prev) = last_u {
+                        assert!(u.dot(&prev) > 0.99, "β {i}/10°: the pull turned over");
+                    }
+                    last_u = Some(u);
+                }
+            }
+        }
+        assert!(last_u.is_some());
+    }
 
     #[test]
     fn a_hole_is_where_its_radius_and_angle_put_it() {

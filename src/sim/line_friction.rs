@@ -14,7 +14,7 @@
 //!
 //! The tension after the bends that lead into piece j is the tension that piece carries.
 
-use super::actuation::ActuatorPath;
+use super::actuation::{chord, ActuatorPath};
 use super::build::Layout;
 use crate::math::{Iso3, Vec3};
 
@@ -74,11 +74,7 @@ impl ActuatorPath {
     pub fn bends(&self, layout: &Layout, poses: &[Iso3]) -> PathBends {
         let pieces: Vec<(Vec3, f64)> = self
             .pieces(layout, poses)
-            .map(|(_, a, _, b)| {
-                let d = b - a;
-                let l = d.norm();
-                (d / l, l)
-            })
+            .map(|(lower, a, upper, b)| chord(poses, lower, a, upper, b))
             .collect();
         let total: f64 = pieces.iter().map(|(_, l)| l).sum();
         let mut bends = Vec::with_capacity(pieces.len() + self.tube_exit.unwrap_or(0));
@@ -250,7 +246,7 @@ pub fn line_loads(
     let mut loads = Vec::new();
     for (j, (lower, a_pt, upper, b_pt)) in path.pieces(layout, poses).enumerate() {
         let tension = after[bends.piece(j)];
-        let u = (b_pt - a_pt).normalize();
+        let (u, _) = chord(poses, lower, a_pt, upper, b_pt);
         loads.push((lower, tension * u, a_pt));
         loads.push((upper, -tension * u, b_pt));
     }

@@ -3,6 +3,7 @@
 use super::Simulator;
 use crate::math::{Iso3, Vec3};
 use crate::robot::Drive;
+use crate::sim::actuation::chord;
 use crate::sim::convert::to_glam_vec;
 use crate::sim::line_friction::{line_loads, tensions_n};
 
@@ -125,7 +126,7 @@ impl Simulator {
                 continue;
             }
             for (lower, a_pt, upper, b_pt) in path.pieces(&self.layout, poses) {
-                let u = (b_pt - a_pt).normalize();
+                let (u, _) = chord(poses, lower, a_pt, upper, b_pt);
                 loads.push((lower, tension * u, a_pt));
                 loads.push((upper, -tension * u, b_pt));
             }
