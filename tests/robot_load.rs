@@ -82,15 +82,15 @@ fn bajo2012_has_table_ii() {
 }
 
 #[test]
-fn desectbot_scd_differs_from_desectbot_in_its_name_and_skeleton_only() {
+fn desectbot_ball_differs_from_desectbot_in_its_name_and_skeleton_only() {
     let a = Robot::load(&robots_dir().join("desectbot.toml")).unwrap();
-    let mut b = Robot::load(&robots_dir().join("desectbot-scd.toml")).unwrap();
-    assert_eq!(b.name, "desectbot-scd");
-    assert!(b.segments.iter().all(|s| s.skeleton == Skeleton::Scd));
+    let mut b = Robot::load(&robots_dir().join("desectbot-ball.toml")).unwrap();
+    assert_eq!(b.name, "desectbot-ball");
+    assert!(b.segments.iter().all(|s| s.skeleton == Skeleton::Ball));
     b.name = a.name.clone();
     b.description = a.description.clone();
     for s in &mut b.segments {
-        s.skeleton = Skeleton::Ball;
+        s.skeleton = Skeleton::Scd;
     }
     assert_eq!(a, b);
 }
@@ -105,10 +105,9 @@ fn desectbot_has_the_seed_numbers() {
         assert_close!(s.disk_radius_m, 0.00275); // 5.5 mm diameter
         assert!(s.disk_height_m < s.disk_pitch_m());
         assert_close!(s.gap_limit_rad.unwrap(), 16f64.to_radians());
-        // Ball joints until the SCD chain's chatter is found (desectbot-scd.toml has the SCD),
-        // with the SCD's disks: crossed pairs of one-axis gaps, four pairs (eq (13)'s four
-        // joint groups) per segment.
-        assert_eq!(s.skeleton, Skeleton::Ball);
+        // The seed's SCD disks (desectbot-ball.toml has ball joints): crossed pairs of
+        // one-axis gaps, four pairs (eq (13)'s four joint groups) per segment.
+        assert_eq!(s.skeleton, Skeleton::Scd);
         assert_eq!(s.disks, 8);
         let a = &s.actuation;
         assert_eq!(a.kind, ActuatorKind::Tendon);

@@ -13,7 +13,7 @@ use axode::sim::{LineFriction, SimConfig, Simulator, Snapshot};
 
 fn desectbot() -> Robot {
     let path = format!(
-        "{}/scenes/robots/desectbot-scd.toml",
+        "{}/scenes/robots/desectbot.toml",
         env!("CARGO_MANIFEST_DIR")
     );
     Robot::load(path.as_ref()).unwrap()
@@ -304,10 +304,7 @@ fn held_against_the_rod_the_scd_chain_does_not_chatter() {
         "{}/scenes/desectbot-contact.toml",
         env!("CARGO_MANIFEST_DIR")
     );
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("robots/desectbot.toml", "robots/desectbot-scd.toml");
-    let scene = Scenario::from_toml_str(&text, path.as_ref()).unwrap();
+    let scene = Scenario::load(path.as_ref()).unwrap();
     assert!(scene
         .robot
         .segments

@@ -86,10 +86,13 @@ fn the_base_joints_follow_their_commands_and_carry_the_arm() {
 }
 
 /// Eq (6) with the base joints against the simulated tip on a few configurations, settled: as
-/// close as the fixed-base shapes are to the constant-curvature model (0.5 mm, 0.5°).
+/// close as the fixed-base shapes are to the constant-curvature model (0.5 mm, 0.5°). On ball
+/// joints (desectbot-ball), whose shapes are constant-curvature arcs; the SCD's crossed gaps
+/// are 0.3–1.1 mm and up to 3.7° off them (docs/physics.md, "The SCD skeleton"), which the
+/// base joints' part of eq (6) has nothing to do with (the test above carries the SCD arm).
 #[test]
 fn the_six_dof_forward_kinematics_matches_the_simulated_tip() {
-    let robot = robot("desectbot");
+    let robot = robot("desectbot-ball");
     let cases = [
         (base(0.0, 0.0), [64.0, 0.0, 64.0, 0.0]),
         (base(15.0, 40.0), [45.0, 120.0, 70.0, -30.0]),
@@ -383,7 +386,8 @@ fn rod_seg1_on_base(base: &str) -> Scenario {
 /// A hit rod on a moving base (desectbot-rod-seg1's rod at disk 6 of segment 1 at 1.5 s, the
 /// base inserted 10 mm and rolled 0 → 90° on the segments' quintic): placement puts it where
 /// the free model stands with the base's motion, so the first true contact is that disk's, near
-/// that instant (the simulated robot lags its free model by up to a tenth of a second); at
+/// that instant (the simulated robot lags its free model: by 0.1 s on ball joints, by up to 0.2 s
+/// on the SCD, whose crossed gaps leave its disks up to a millimetre off the model's arc); at
 /// 1.5 s the base has rolled 45°, which a fixed base's placement would miss by 45°. Inserted
 /// as it bends, the disk moves mostly along its own axis and its distal disks lead it: no rod
 /// across its motion clears the robot's earlier path, and the placement says so.
@@ -405,7 +409,7 @@ fn a_hit_rod_on_a_moving_base_is_met_by_its_disk_at_its_instant() {
     let g = &t.ground_truth[0];
     assert_eq!((g.segment, g.disk), (1, 6), "the named disk first: {g:?}");
     assert!(
-        (g.first_contact_s - 1.5).abs() < 0.15,
+        (g.first_contact_s - 1.5).abs() < 0.25,
         "first contact at {} s, planned 1.5 s",
         g.first_contact_s
     );

@@ -350,11 +350,19 @@ const CALIBRATION: &[Scales] = &[
             3.0045e-5, 1.9659e-5, 1.0320e-5, 6.9813e-6, 7.6852e-6, 4.5378e-6,
         ],
     },
-    // `-- desectbot-free 101 130` (2026-12-17, ball skeleton). The controller criterion is 0
-    // throughout: with the tip sensor alone no segment's ψ_c is sensed, so eq 13's tracking
+    // `-- desectbot-free 101 130` (2026-12-24, the SCD skeleton). The controller criterion is
+    // 0 throughout: with the tip sensor alone no segment's ψ_c is sensed, so eq 13's tracking
     // error is never known; an infinite scale keeps it from ever detecting.
     Scales {
         robot: "desectbot",
+        force_n: &[8.4066e-1, 6.3272e-1],
+        derivative_n_s: &[2.3557, 1.3258],
+        controller: &[f64::INFINITY, f64::INFINITY],
+        residual_change: &[5.3589e-4, 5.1716e-4, 3.1128e-4, 3.5749e-4],
+    },
+    // The same on desectbot-ball.toml (2026-12-17, when it was desectbot.toml).
+    Scales {
+        robot: "desectbot-ball",
         force_n: &[8.3782e-1, 6.3660e-1],
         derivative_n_s: &[2.2806, 1.3345],
         controller: &[f64::INFINITY, f64::INFINITY],
@@ -365,7 +373,7 @@ const CALIBRATION: &[Scales] = &[
 /// The same with `line_friction = robot` (presliding 0.2 mm) on scenes that turn the lines'
 /// friction on (`[physics] line_friction = "robot"`, the robot files' μ = 0.15):
 /// `calibrate_kastner -- free-motion 101 130 robot` (2026-12-18), `-- desectbot-free 101 130
-/// robot` (ball skeleton).
+/// robot` (2026-12-24, the SCD skeleton; desectbot-ball's on 2026-12-18).
 const CALIBRATION_LINE_FRICTION: &[Scales] = &[
     Scales {
         robot: "bajo2012",
@@ -378,6 +386,13 @@ const CALIBRATION_LINE_FRICTION: &[Scales] = &[
     },
     Scales {
         robot: "desectbot",
+        force_n: &[8.9732e-1, 7.4594e-1],
+        derivative_n_s: &[2.4532, 1.4717],
+        controller: &[f64::INFINITY, f64::INFINITY],
+        residual_change: &[5.2493e-4, 5.6355e-4, 4.5599e-4, 5.4811e-4],
+    },
+    Scales {
+        robot: "desectbot-ball",
         force_n: &[9.1997e-1, 7.8948e-1],
         derivative_n_s: &[2.5005, 1.4752],
         controller: &[f64::INFINITY, f64::INFINITY],

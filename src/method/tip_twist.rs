@@ -135,14 +135,24 @@ pub struct Scales {
     pub slope_angular: f64,
 }
 
-pub const CALIBRATION: &[Scales] = &[Scales {
-    // `-- desectbot-free 101 130` (2026-12-17, ball skeleton).
-    robot: "desectbot",
-    noise_m_s: 3.8539e-3,
-    noise_rad_s: 3.9857e-2,
-    slope_linear: 0.7031,
-    slope_angular: 8.2656,
-}];
+pub const CALIBRATION: &[Scales] = &[
+    // `-- desectbot-free 101 130` (2026-12-24, the SCD skeleton).
+    Scales {
+        robot: "desectbot",
+        noise_m_s: 3.8522e-3,
+        noise_rad_s: 3.9303e-2,
+        slope_linear: 0.6250,
+        slope_angular: 7.0781,
+    },
+    // The same on desectbot-ball.toml (2026-12-17, when it was desectbot.toml).
+    Scales {
+        robot: "desectbot-ball",
+        noise_m_s: 3.8539e-3,
+        noise_rad_s: 3.9857e-2,
+        slope_linear: 0.7031,
+        slope_angular: 8.2656,
+    },
+];
 
 /// How a residual becomes a score: each component against the free-motion envelope
 /// `noise + slope·‖model‖` (1 is the most free motion reached on the calibration seeds); the

@@ -126,8 +126,8 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenes/robots/bajo2012.toml"),
     ),
     (
-        "robots/desectbot-scd.toml",
-        include_str!("../../scenes/robots/desectbot-scd.toml"),
+        "robots/desectbot-ball.toml",
+        include_str!("../../scenes/robots/desectbot-ball.toml"),
     ),
     (
         "robots/desectbot.toml",

@@ -62,7 +62,7 @@ fn composite_and_quadform_mass_matrices_agree_to_rounding() {
     let cases = [
         ("bajo2012", SimConfig::default()),
         ("desectbot", SimConfig::default()),
-        ("desectbot-scd", SimConfig::default()),
+        ("desectbot-ball", SimConfig::default()),
     ];
     for (name, config) in cases {
         let r = robot(name);

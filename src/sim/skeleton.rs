@@ -141,7 +141,7 @@ mod tests {
     use crate::math::{so3_log, Vec3};
 
     fn desectbot() -> Robot {
-        Robot::load(std::path::Path::new("scenes/robots/desectbot-scd.toml")).unwrap()
+        Robot::load(std::path::Path::new("scenes/robots/desectbot.toml")).unwrap()
     }
 
     /// The product of the equal-gap rotations of one segment.

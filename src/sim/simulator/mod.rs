@@ -633,7 +633,7 @@ mod ignored_tests {
         };
         assert!(ignored_by_simulator(&load("bajo2012")).is_empty());
         // DESectBot's SCD joints stop at its gap limit.
-        let mut desectbot = load("desectbot-scd");
+        let mut desectbot = load("desectbot");
         assert!(ignored_by_simulator(&desectbot).is_empty());
         desectbot.segments[1].skeleton = Skeleton::Ball;
         let warnings = ignored_by_simulator(&desectbot);
