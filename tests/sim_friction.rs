@@ -370,8 +370,8 @@ fn scenes_run_healthy_with_much_friction() {
     // oscillation), and the run finishes. On DESectBot the speeds are compared while the
     // command moves (until 2.5 s): held against the rod after it, by tendons wound up to their
     // limit, its SCD chain still chatters at μ = 0.3 (0.19 m/s; docs/physics.md "The SCD
-    // skeleton"), an open issue; with ideal lines and the file's friction it does not
-    // (tests/sim_scd.rs), and nor does the ball chain at μ = 0.3 (desectbot-ball, below).
+    // skeleton"), an open issue; with ideal lines it does not (tests/sim_scd.rs), and nor does
+    // the ball chain at μ = 0.3 (desectbot-ball, below).
     for (name, until_s) in [
         ("free-motion", None),
         ("single-seg1", None),

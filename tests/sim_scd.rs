@@ -295,7 +295,8 @@ impl RunObserver for Fastest {
 /// `desectbot-contact` on the SCD skeleton: held against the rod with its command done, the
 /// tendons winding up to their 78.5 N limit and segment 2's last gaps at their 16° stops, no
 /// disk moves faster than 0.05 m/s (the ball chain's fastest there is 0.019 m/s), with ideal
-/// lines and with the robot file's friction. Before the pieces across a gap kept their sign
+/// lines and with the robot file's friction (at this speed and seed; at 0.5× rubbing lines still
+/// leave a burst, docs/physics.md "The SCD skeleton"). Before the pieces across a gap kept their sign
 /// (`sim::actuation::chord`), the gap beyond the rod closed past its hole at 16.0° and was thrown
 /// back by 4° in one step, over and over: 0.23 m/s.
 #[test]
