@@ -34,7 +34,7 @@
 //! A tenth of a mm of error along it swings the bends by degrees in one cycle, and on the
 //! simulated robot, whose response along that direction is not the model's, the swing alternated
 //! from cycle to cycle and grew (the square's distal bend between 17° and 37° every 40 ms; on
-//! the SCD skeleton tip errors of 8–15 mm and lurches the guard took for faults). d's column is
+//! the SCD skeleton tip errors of up to 23 mm and lurches the guard took for faults). d's column is
 //! therefore taken per arm length L (the segments' summed length): a unit of d and a radian of
 //! bending then move the tip by about as much, and the axis error goes to the insertion, which
 //! moves the tip there directly. It is weighted least squares, dψ = W⁻¹Jᵀ(JW⁻¹Jᵀ + λI)⁻¹dP with

@@ -83,10 +83,9 @@ impl ActuatorPath {
 /// b − a then points back down the line. The line cannot turn back on itself, so its length
 /// goes on through zero (negative: the disks overlap at the hole) and its direction stays the
 /// way it ran, along the two disks' axes. Read as |b − a| along b − a, the piece's length
-/// would turn back up through zero and its pull flip to the other side of the gap in one step:
-/// a tendon at 78 N across a 2.25 mm pitch threw the gap back by 4° at once, and wound by its
-/// servo it came back to do it again, a sawtooth of 0.2–0.6 m/s against `desectbot-contact`'s
-/// rod. Elsewhere this is |b − a| along b − a, to the bit.
+/// would turn back up through zero and its pull flip to the other side of the gap in one step,
+/// throwing the gap back by degrees under a wound-up tendon (docs/physics.md, "The SCD
+/// skeleton"). Elsewhere this is |b − a| along b − a, to the bit.
 pub fn chord(poses: &[Iso3], lower: usize, a: Vec3, upper: usize, b: Vec3) -> (Vec3, f64) {
     let d = b - a;
     let l = d.norm();
