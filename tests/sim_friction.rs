@@ -338,11 +338,13 @@ fn zero_friction_is_the_ideal_line_bit_for_bit() {
     assert_ne!(run(&r, LineFriction::Robot), ideal);
 }
 
-/// The fastest any disk moves between two physics steps until `until_s`, m/s.
+/// The fastest any disk moves between two physics steps within `[from_s, until_s]` of the
+/// scene's clock, m/s.
 #[derive(Default)]
 struct Fastest {
     last: Option<(f64, Vec<Iso3>)>,
     speed_m_s: f64,
+    from_s: f64,
     until_s: Option<f64>,
 }
 
@@ -351,12 +353,13 @@ impl RunObserver for Fastest {
         let poses = chain(snapshot);
         if let Some((t, before)) = &self.last {
             let dt = snapshot.t_s - t;
-            if self.until_s.is_some_and(|u| snapshot.t_s > u) {
-                return;
-            }
-            for (a, b) in before.iter().zip(&poses) {
-                let v = (b.translation.vector - a.translation.vector).norm() / dt;
-                self.speed_m_s = self.speed_m_s.max(v);
+            let inside =
+                snapshot.t_s > self.from_s && self.until_s.is_none_or(|u| snapshot.t_s <= u);
+            if inside {
+                for (a, b) in before.iter().zip(&poses) {
+                    let v = (b.translation.vector - a.translation.vector).norm() / dt;
+                    self.speed_m_s = self.speed_m_s.max(v);
+                }
             }
         }
         self.last = Some((snapshot.t_s, poses));
@@ -370,18 +373,18 @@ fn scenes_run_healthy_with_much_friction() {
     // oscillation), and the run finishes. On DESectBot the speeds are compared while the
     // command moves (until 2.5 s): held against the rod after it, by tendons wound up to their
     // limit, its SCD chain still chatters at μ = 0.3 (0.19 m/s; docs/physics.md "The SCD
-    // skeleton"), an open issue; with ideal lines it does not (tests/sim_scd.rs), and nor does
+    // skeleton"), an open issue; with ideal lines it does not (below), and nor does
     // the ball chain at μ = 0.3 (desectbot-ball, below).
-    for (name, until_s) in [
-        ("free-motion", None),
-        ("single-seg1", None),
-        ("desectbot-contact", Some(2.5)),
-        ("desectbot-contact on ball joints", None),
+    for (name, ideal, until_s) in [
+        ("free-motion", scene("free-motion"), None),
+        ("single-seg1", scene("single-seg1"), None),
+        ("desectbot-contact", scene("desectbot-contact"), Some(2.5)),
+        (
+            "desectbot-contact on ball joints",
+            on_ball_joints(&scene("desectbot-contact")),
+            None,
+        ),
     ] {
-        let ideal = match name.strip_suffix(" on ball joints") {
-            Some(scene_name) => on_ball_joints(&scene(scene_name)),
-            None => scene(name),
-        };
         let mut rough = ideal.clone();
         rough.physics.line_friction = Some(LineFriction::Coulomb(0.3));
         let fastest = |s: &Scenario| {
@@ -422,5 +425,37 @@ fn bad_line_friction_settings_are_errors() {
             Err(other) => panic!("{field}: {other}"),
             Ok(_) => panic!("{field}: accepted"),
         }
+    }
+}
+
+/// `desectbot-contact` on the SCD skeleton: held against the rod with its command done (2.5 s
+/// on the scene's clock), the tendons winding up to their 78.5 N limit and segment 2's last gaps
+/// at their 16° stops, no disk moves faster than 0.05 m/s (the ball chain's fastest there is
+/// 0.019 m/s), with ideal lines and with the robot file's friction (at this speed and seed; at
+/// 0.5× rubbing lines still leave a burst, docs/physics.md "The SCD skeleton"). Before the
+/// pieces across a gap kept their sign (`sim::actuation::chord`), the gap beyond the rod closed
+/// past its hole at 16.0° and was thrown back by 4° in one step, over and over: 0.58 m/s.
+#[test]
+fn held_against_the_rod_the_scd_chain_does_not_chatter() {
+    let scene = scene("desectbot-contact");
+    assert!(scene
+        .robot
+        .segments
+        .iter()
+        .all(|s| s.skeleton == Skeleton::Scd));
+    for friction in [LineFriction::Off, LineFriction::Robot] {
+        let mut s = scene.clone();
+        s.physics.line_friction = Some(friction);
+        let mut fastest = Fastest {
+            from_s: 2.5,
+            ..Fastest::default()
+        };
+        run_scenario_observed(&s, 0, 1, &mut fastest).unwrap();
+        assert!(fastest.last.is_some());
+        assert!(
+            fastest.speed_m_s < 0.05,
+            "{friction:?}: a disk at {} m/s",
+            fastest.speed_m_s
+        );
     }
 }

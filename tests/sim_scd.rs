@@ -6,10 +6,8 @@
 
 use axode::math::{so3_log, Vec3, THETA_0};
 use axode::robot::{Robot, Skeleton};
-use axode::run::{run_scenario_observed, RunObserver};
 use axode::sample::Psi;
-use axode::scenario::Scenario;
-use axode::sim::{LineFriction, SimConfig, Simulator, Snapshot};
+use axode::sim::{SimConfig, Simulator, Snapshot};
 
 fn desectbot() -> Robot {
     let path = format!(
@@ -263,69 +261,4 @@ fn tendon_path_lengths_are_the_hinge_chords_and_follow_the_seeds_eqs_11_to_14() 
         worst_printed = worst_printed.max((printed + delta_sim).abs() / bound);
     }
     assert!(worst_printed > 3.0, "{worst_printed}");
-}
-
-/// The fastest any disk moves between two physics steps from `from_s` on, m/s.
-struct Fastest {
-    from_s: f64,
-    last: Option<(f64, Vec<Vec3>)>,
-    speed_m_s: f64,
-}
-
-impl RunObserver for Fastest {
-    fn physics_step(&mut self, snapshot: &Snapshot) {
-        let centres: Vec<Vec3> = snapshot
-            .disks
-            .iter()
-            .flatten()
-            .map(|p| p.translation.vector)
-            .collect();
-        if let Some((t, before)) = &self.last {
-            if snapshot.t_s > self.from_s {
-                let dt = snapshot.t_s - t;
-                for (a, b) in before.iter().zip(&centres) {
-                    self.speed_m_s = self.speed_m_s.max((b - a).norm() / dt);
-                }
-            }
-        }
-        self.last = Some((snapshot.t_s, centres));
-    }
-}
-
-/// `desectbot-contact` on the SCD skeleton: held against the rod with its command done, the
-/// tendons winding up to their 78.5 N limit and segment 2's last gaps at their 16° stops, no
-/// disk moves faster than 0.05 m/s (the ball chain's fastest there is 0.019 m/s), with ideal
-/// lines and with the robot file's friction (at this speed and seed; at 0.5× rubbing lines still
-/// leave a burst, docs/physics.md "The SCD skeleton"). Before the pieces across a gap kept their sign
-/// (`sim::actuation::chord`), the gap beyond the rod closed past its hole at 16.0° and was thrown
-/// back by 4° in one step, over and over: 0.23 m/s.
-#[test]
-fn held_against_the_rod_the_scd_chain_does_not_chatter() {
-    let path = format!(
-        "{}/scenes/desectbot-contact.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let scene = Scenario::load(path.as_ref()).unwrap();
-    assert!(scene
-        .robot
-        .segments
-        .iter()
-        .all(|s| s.skeleton == Skeleton::Scd));
-    for friction in [LineFriction::Off, LineFriction::Robot] {
-        let mut s = scene.clone();
-        s.physics.line_friction = Some(friction);
-        // The command ends at 2.5 s on the scene's clock (the snapshots').
-        let mut fastest = Fastest {
-            from_s: 2.5,
-            last: None,
-            speed_m_s: 0.0,
-        };
-        run_scenario_observed(&s, 0, 1, &mut fastest).unwrap();
-        assert!(fastest.last.is_some());
-        assert!(
-            fastest.speed_m_s < 0.05,
-            "{friction:?}: a disk at {} m/s",
-            fastest.speed_m_s
-        );
-    }
 }

@@ -135,14 +135,11 @@ impl ChangeAttribution {
         let newest = self.corrections.newest().filter(|_| doubt > 0.0);
         match newest.and_then(|now| self.corrections.change_since(since, now)) {
             None => std::borrow::Cow::Borrowed(&self.weights),
+            // Where the correction did not move, w / √1 is w to the bit.
             Some(dc) => std::borrow::Cow::Owned(DVector::from_fn(self.weights.len(), |i, _| {
                 let w = self.weights[i];
                 let extra = w * doubt * dc[i];
-                if extra == 0.0 {
-                    w
-                } else {
-                    w / (1.0 + extra * extra).sqrt()
-                }
+                w / (1.0 + extra * extra).sqrt()
             })),
         }
     }
