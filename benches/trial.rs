@@ -2,7 +2,8 @@
 //! pipeline, scoring) through the entry point `axode run free-motion --trials 1` calls, and the
 //! same trial through the sweep's simulate-once-evaluate-many path (`axode sweep`'s
 //! [`plan_rows`]) scored by 1 and by 10 configurations of the paper's method, whose difference
-//! is the marginal cost of one more method on a simulated trial. Run with
+//! is the marginal cost of one more method on a simulated trial; and a further trial of the
+//! scene, which starts from the first one's pre-roll. Run with
 //! `cargo bench --bench trial`; the last figures are in docs/measurements.md ("Whole-trial
 //! throughput").
 //!
@@ -10,7 +11,8 @@
 //! the real-time factor is the scene's 7 simulated seconds (8.5 with the 1.5 s pre-roll) times
 //! that rate.
 
-use axode::run::run_trials_with;
+use axode::observe::NoObserver;
+use axode::run::{forget_preroll, run_methods, run_trials_with};
 use axode::scenario::Catalogue;
 use axode::sweep::{plan_rows, Plan, SweepSpec};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode, Throughput};
@@ -49,15 +51,37 @@ fn bench(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(10))
         .throughput(Throughput::Elements(1));
     // `axode run free-motion --trials 1` without a recording: the scene's own method, no
-    // progress bar (one trial shows none).
+    // progress bar (one trial shows none), and a pre-roll of its own, as a process's first
+    // trial has (so have the sweep benches below).
     group.bench_function("axode_run", |b| {
-        b.iter(|| run_trials_with(&scenario, &[], seed, 0..1, false).expect("runs"))
+        b.iter(|| {
+            forget_preroll();
+            run_trials_with(&scenario, &[], seed, 0..1, false).expect("runs")
+        })
+    });
+    // The same trial on this thread, with a pre-roll of its own and as a further trial of the
+    // scene, which starts from the first one's (`axode run`'s pool may run a trial on any of
+    // its threads, each with its own pre-roll, so these two run here).
+    group.bench_function("trial_own_preroll", |b| {
+        b.iter(|| {
+            forget_preroll();
+            run_methods(&scenario, &[], 0, seed, &mut NoObserver).expect("runs")
+        })
+    });
+    group.bench_function("further_trial", |b| {
+        b.iter(|| run_methods(&scenario, &[], 0, seed, &mut NoObserver).expect("runs"))
     });
     group.bench_function("sweep_one_method", |b| {
-        b.iter(|| plan_rows(&one, None).expect("runs"))
+        b.iter(|| {
+            forget_preroll();
+            plan_rows(&one, None).expect("runs")
+        })
     });
     group.bench_function("sweep_ten_methods", |b| {
-        b.iter(|| plan_rows(&ten, None).expect("runs"))
+        b.iter(|| {
+            forget_preroll();
+            plan_rows(&ten, None).expect("runs")
+        })
     });
     group.finish();
 }

@@ -489,8 +489,9 @@ fn evidence_mm_answers_once_the_command_has_moved_that_far() {
     let scene = Catalogue::Embedded.load("single-seg3").unwrap();
     let methods = [
         // The arm's window at evidence_s (arm_mm = 0), so that the whole evidence's answer
-        // comes when it is complete.
-        MethodConfig::parse("beam:arm_mm=0").unwrap(),
+        // comes when it is complete; the disks stop there too (gather = evidence), as
+        // `evidence_mm`'s, which answer without the window, do.
+        MethodConfig::parse("beam:arm_mm=0,gather=evidence").unwrap(),
         MethodConfig::parse("beam:arm_mm=0,evidence_mm=5").unwrap(),
         MethodConfig::parse("beam:arm_mm=0,evidence_mm=1000").unwrap(),
     ];

@@ -48,7 +48,16 @@ fn every_sensor_local_fault_is_reported_masked_and_never_a_contact() {
             "{kind:?}: {}",
             f.since_s
         );
-        let resumed = f.resumed_s.expect("it ends within the run");
+        // A sensor that jumped has lost its registration and is not trusted again; the others
+        // end within the run.
+        let resumed = match kind {
+            FaultKind::Jump => {
+                assert_eq!(f.resumed_s, None, "{kind:?}: {}", f.cause);
+                assert!(f.cause.contains("registration is lost"), "{}", f.cause);
+                r.segments[1].unmonitored_s[0][1]
+            }
+            _ => f.resumed_s.expect("it ends within the run"),
+        };
         // Sensor 2 serves segments 2 and 3; segment 1 stays watched.
         assert!(r.segments[0].unmonitored_s.is_empty(), "{kind:?}");
         for k in [1, 2] {
@@ -57,6 +66,9 @@ fn every_sensor_local_fault_is_reported_masked_and_never_a_contact() {
                 [[f.since_s, resumed]],
                 "{kind:?}"
             );
+        }
+        if kind == FaultKind::Jump {
+            assert!(resumed >= 3.0 - 1.0 / 80.0, "masked to the end: {resumed}");
         }
         assert!(
             r.segments.iter().all(|s| !s.detected),
@@ -118,7 +130,7 @@ fn a_metal_object_is_told_by_the_distortion_indicator_and_suspends_the_whole_tra
 /// the tip) then detects nothing, and the largest residual stays what the same run without
 /// the jump has (within the model's drift over the masked stretch).
 #[test]
-fn pose_residual_re_registers_a_jumped_sensor_and_detects_nothing() {
+fn a_jumped_sensor_stays_masked_and_pose_residual_detects_nothing() {
     let methods = [MethodConfig::parse("pose-residual").unwrap()];
     let clean = {
         let mut s = scene("free-motion");
@@ -142,7 +154,9 @@ fn pose_residual_re_registers_a_jumped_sensor_and_detects_nothing() {
                 "sensor {sensor}: segment {} detected",
                 seg.segment
             );
-            let (peak, free_peak) = (seg.max_gated_smd_m.unwrap(), free.max_gated_smd_m.unwrap());
+            let (Some(peak), Some(free_peak)) = (seg.max_gated_smd_m, free.max_gated_smd_m) else {
+                continue;
+            };
             assert!(
                 peak < free_peak + 1.5e-3,
                 "sensor {sensor}, segment {}: peak residual {peak} m against {free_peak} m",
@@ -152,10 +166,87 @@ fn pose_residual_re_registers_a_jumped_sensor_and_detects_nothing() {
     }
 }
 
+/// Reseated sensors that were contacts once trusted again with their offset (a probe's finds,
+/// free motion, the jump 0.5 s into the quintic): 30 mm at the tip to four methods (seed 1),
+/// 5 mm at sensor 2 to the paper's (seed 3). Masked to the end, they are no contact.
+#[test]
+fn a_reseated_sensor_is_never_a_contact_however_far_it_jumped() {
+    let methods: Vec<MethodConfig> = ["paper", "smd-cusum", "smd-glr", "pose-residual"]
+        .iter()
+        .map(|m| MethodConfig::parse(m).unwrap())
+        .collect();
+    for (sensor, mm, seed) in [(3, 30.0, 1), (2, 5.0, 3)] {
+        let mut s = scene("free-motion");
+        s.sensors.faults = vec![FaultSpec {
+            sensor: Some(sensor),
+            start_s: Some(1.5),
+            magnitude_mm: Some(mm),
+            ..FaultSpec::drawn(FaultKind::Jump)
+        }];
+        let trial = run_methods(&s, &methods, 0, seed, &mut NoObserver).unwrap();
+        for (m, config) in trial.methods.iter().zip(&methods) {
+            let doc = &m.results;
+            assert_eq!(
+                doc.sensor_faults.len(),
+                1,
+                "{mm} mm: {:?}",
+                doc.sensor_faults
+            );
+            assert_eq!(doc.sensor_faults[0].resumed_s, None);
+            assert!(
+                doc.segments.iter().all(|seg| !seg.detected),
+                "{} detected sensor {sensor}'s {mm} mm jump as a contact",
+                config.label()
+            );
+        }
+    }
+}
+
+/// A rod on segment 3 whose sensor was reseated before the contact: segment 3 cannot see it, and
+/// segment 2, which carries its load (A3), detects it. That is the contact's effect, for the
+/// sweep's `false_alarm` and `[expect] no_false_detections` alike (`Results::distal_effect`).
+#[test]
+fn a_proximal_detection_of_a_contact_its_masked_segment_cannot_see_is_its_effect() {
+    let mut found = 0;
+    for seed in 1..=6 {
+        let mut s = scene("single-seg3");
+        s.sensors.faults = vec![FaultSpec {
+            sensor: Some(3),
+            start_s: Some(1.0),
+            ..FaultSpec::drawn(FaultKind::Jump)
+        }];
+        s.expect.no_false_detections = true;
+        let trial = run_scenario(&s, 0, seed).unwrap();
+        let r = &trial.results;
+        let (seg2, seg3) = (&r.segments[1], &r.segments[2]);
+        assert!(!seg3.detected, "seed {seed}: the masked segment detected");
+        let Some(d) = seg2.detected_at_s.filter(|_| r.reading.affected.is_empty()) else {
+            continue;
+        };
+        found += 1;
+        assert!(r.distal_effect(2, d, &trial.ground_truth), "seed {seed}");
+        let verdict = axode::run::check_trial(&s, &trial);
+        assert!(
+            !verdict
+                .failures
+                .iter()
+                .any(|f| f.contains("segment 2: false detection")),
+            "seed {seed}: {:?}",
+            verdict.failures
+        );
+        // Without the ground truth's distal contact it would be a false detection.
+        assert!(!r.distal_effect(2, d, &[]), "seed {seed}");
+    }
+    assert!(
+        found > 0,
+        "no seed had segment 2 detect behind the masked segment 3"
+    );
+}
+
 /// DESectBot's tip sensor reseated mid-motion at 25 Hz: within the motion check's reach (16 mm
 /// of acceleration at that rate), so it is the command check that sees it (the sensor moved
-/// 5 mm more than the commanded model's tip in one sample); masked, trusted again with its new
-/// offset, and `tip-twist` (which took it for a contact before the check) detects nothing.
+/// 5 mm more than the commanded model's tip in one sample); masked to the end (its registration
+/// is lost), and `tip-twist` (which took it for a contact before the check) detects nothing.
 #[test]
 fn a_jump_at_25_hz_is_off_the_commanded_motion_and_no_contact() {
     let methods = [MethodConfig::parse("tip-twist").unwrap()];
@@ -182,7 +273,7 @@ fn a_jump_at_25_hz_is_off_the_commanded_motion_and_no_contact() {
             "{}",
             f.since_s
         );
-        assert!(f.resumed_s.is_some(), "{start_s}: trusted again");
+        assert!(f.resumed_s.is_none(), "{start_s}: not trusted again");
         assert!(
             doc.segments.iter().all(|seg| !seg.detected),
             "{start_s}: a jump detected as a contact"

@@ -24,6 +24,21 @@ fn the_same_seed_gives_byte_identical_json_and_another_seed_does_not() {
     assert!(a.contains("\"seed\":4"));
 }
 
+#[test]
+fn a_trial_from_a_shared_pre_roll_is_the_trial_from_its_own() {
+    // The trials of a scene on one thread start from a fork of the first one's pre-roll
+    // (axode::run's preroll module); the seed enters only after it.
+    for name in ["single-seg2", "desectbot-contact"] {
+        let s = scene(name);
+        let json = |seed| serde_json::to_string(&run_scenario(&s, 0, seed).unwrap()).unwrap();
+        axode::run::forget_preroll();
+        let own = json(4);
+        axode::run::forget_preroll();
+        let _ = json(5);
+        assert_eq!(json(4), own, "{name}");
+    }
+}
+
 /// Counts what the loop tells an observer.
 #[derive(Default)]
 struct Tally {
@@ -607,6 +622,16 @@ fn a_stopped_run_ends_where_it_is_with_what_it_saw_marked_incomplete() {
     let stopped = AtomicBool::new(true);
     let none = run_trials_until(&s, &[], s.seed, 0..3, false, &stopped).unwrap();
     assert!(none.is_empty());
+    // Stopped in its pre-roll (a fine step makes it minutes long): it ends there, and the cut
+    // pre-roll is not what the next trial starts from.
+    axode::run::forget_preroll();
+    let early = run_methods_until(&s, &[], 0, s.seed, &mut NoObserver, &stopped).unwrap();
+    assert!(early.incomplete && early.results.source.samples == 0);
+    let again = run_scenario(&s, 0, s.seed).unwrap();
+    assert_eq!(
+        serde_json::to_string(&again).unwrap(),
+        serde_json::to_string(&whole).unwrap()
+    );
     let doc: serde_json::Value =
         serde_json::from_str(&trials_json_marked(&[whole.clone(), whole], true)).unwrap();
     assert_eq!(doc["incomplete"], true);

@@ -600,6 +600,14 @@ fn top_level_rules() {
     let t = m.clone() + "";
     let t = t.replacen("duration_s = 8.0", "duration_s = 8.0\ntrials = 0", 1);
     assert_invalid(&t, "trials", "trials = 0", "0");
+    // A run keeps every trial's records until it writes them: a cap, not an allocation failure.
+    let t = m.replacen(
+        "duration_s = 8.0",
+        "duration_s = 8.0\ntrials = 9223372036854775807",
+        1,
+    );
+    let msg = assert_invalid(&t, "trials", "trials = 9", "9");
+    assert!(msg.contains("axode sweep"), "{msg}");
     let t = m.replacen("duration_s = 8.0", "duration_s = 8.0\nseed = -3", 1);
     assert_invalid(&t, "seed", "seed = -3", "-3");
 

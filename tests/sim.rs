@@ -187,6 +187,67 @@ fn identical_inputs_give_bit_identical_snapshots() {
 }
 
 #[test]
+fn a_fork_continues_bit_for_bit() {
+    // What lets trials share a pre-roll: a fork taken mid-contact (warm-started contacts, servo
+    // integrators, line friction, a compliant actuation's shadow robot, the SCD's joint limits)
+    // steps exactly as the simulator it was taken from.
+    use axode::sim::LineFriction;
+    let cases = [
+        ("bajo2012", SimConfig::default()),
+        (
+            "bajo2012",
+            SimConfig {
+                line_friction: LineFriction::Robot,
+                actuation_yield: Some(0.5),
+                ..SimConfig::default()
+            },
+        ),
+        ("desectbot", SimConfig::default()),
+    ];
+    for (name, config) in cases {
+        let robot = robot(name);
+        let n = robot.n_segments();
+        let mut sim = Simulator::new(&robot, config).unwrap();
+        sim.set_command(&psi_deg(&vec![(70.0, 20.0); n])).unwrap();
+        sim.run_until(0.3).unwrap();
+        // A ball in the way of the last segment's end disk, where the next command carries it.
+        let tip = |s: &Simulator| s.snapshot().disks[n - 1].last().unwrap().translation.vector;
+        let now = tip(&sim);
+        let mut ahead = Simulator::new(&robot, sim.config().clone()).unwrap();
+        ahead.set_command(&psi_deg(&vec![(70.0, 20.0); n])).unwrap();
+        ahead.run_until(0.3).unwrap();
+        ahead.set_command(&psi_deg(&vec![(60.0, 20.0); n])).unwrap();
+        ahead.run_until(0.4).unwrap();
+        let later = tip(&ahead);
+        sim.add_obstacle(&Obstacle {
+            name: "ball".into(),
+            shape: ObstacleShape::Sphere {
+                center_m: now + (later - now) * 0.5 + (later - now).normalize() * 0.004,
+                radius_m: 0.004,
+            },
+            friction: 0.5,
+            compliance: None,
+        })
+        .unwrap();
+        sim.set_command(&psi_deg(&vec![(60.0, 20.0); n])).unwrap();
+        sim.run_until(0.4).unwrap();
+        let mut fork = sim.fork();
+        assert_eq!(fork.snapshot(), sim.snapshot(), "{name}: at the fork");
+        assert!(
+            !sim.snapshot().contacts.is_empty(),
+            "{name}: no contact at the fork"
+        );
+        sim.set_command(&psi_deg(&vec![(55.0, -30.0); n])).unwrap();
+        fork.set_command(&psi_deg(&vec![(55.0, -30.0); n])).unwrap();
+        for step in 0..40 {
+            sim.step().unwrap();
+            fork.step().unwrap();
+            assert_eq!(fork.snapshot(), sim.snapshot(), "{name}: step {step}");
+        }
+    }
+}
+
+#[test]
 fn the_commanded_lengths_are_the_calibrated_map_of_the_command() {
     // The simulator computes the commanded lengths on the layout and paths it built once; the
     // public map rebuilds both from the robot file: the same bits, on central routing with
@@ -353,6 +414,16 @@ fn bad_settings_are_errors() {
             solver_iterations: 0,
             ..SimConfig::default()
         },
+        // Runs that would take days: a step far below the accuracy tests', a solver asked
+        // for a billion iterations.
+        SimConfig {
+            dt_s: 1e-9,
+            ..SimConfig::default()
+        },
+        SimConfig {
+            solver_iterations: 1_000_000_000,
+            ..SimConfig::default()
+        },
         SimConfig {
             actuator_gain: f64::NAN,
             ..SimConfig::default()
@@ -372,6 +443,33 @@ fn bad_settings_are_errors() {
         sim.set_command(&psi_deg(&[(45.0, 0.0)])),
         Err(SimError::CommandShape { .. })
     ));
+    // Obstacles beyond a room (parry's queries panic at ~1e197 m) and meshes' poses likewise.
+    for shape in [
+        ObstacleShape::Sphere {
+            center_m: Vec3::new(0.0, 0.0, 0.1),
+            radius_m: 1e197,
+        },
+        ObstacleShape::Sphere {
+            center_m: Vec3::new(1e3, 0.0, 0.1),
+            radius_m: 0.01,
+        },
+        ObstacleShape::Rod {
+            a_m: Vec3::new(-1e197, 0.0, 0.05),
+            b_m: Vec3::new(1e197, 0.0, 0.05),
+            radius_m: 0.003,
+        },
+    ] {
+        let err = sim
+            .add_obstacle(&Obstacle {
+                name: "far".into(),
+                shape,
+                friction: 0.5,
+                compliance: None,
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("far") && err.contains("100 m"), "{err}");
+    }
 }
 
 /// Compliant actuation follows the stiff servo exactly in free motion (the shadow robot's

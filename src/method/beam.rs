@@ -185,6 +185,13 @@ static PARAMS: &[ParamSpec] = &[
                evidence_s; the answers wait for it (0: evidence_s), mm",
     },
     ParamSpec {
+        name: "gather",
+        kind: ParamKind::Choice(&["window", "evidence"]),
+        default: "window",
+        help: "how long a segment's disks and force gather: until the answer, over the arm's \
+               whole window (window), or for evidence_s (evidence)",
+    },
+    ParamSpec {
         name: "arm_max_s",
         kind: ParamKind::Float(Bound::Positive),
         default: "3",
@@ -241,6 +248,7 @@ fn build(ctx: &BuildContext<'_>, params: &Params) -> Result<Built, PipelineError
         distal_s: params.f64("distal_s").unwrap_or(1.0),
         arm_m: params.f64("arm_mm").unwrap_or(15.0) * mm,
         arm_max_s: params.f64("arm_max_s").unwrap_or(3.0),
+        gather_to_answer: params.choice("gather").unwrap_or("window") == "window",
         arm_proximal: match params.choice("arm_proximal").unwrap_or("load-or-none") {
             "held" => ArmProximal::Held,
             "held-or-none" => ArmProximal::HeldOrNone,
@@ -319,6 +327,8 @@ struct Config {
     /// `evidence_s`), and the window's longest span.
     arm_m: f64,
     arm_max_s: f64,
+    /// A segment's disks gather until its answer (the arm's window closes), not `evidence_s`.
+    gather_to_answer: bool,
     stiffness_scale: f64,
     force_from_load_cells: bool,
     normal_from_sensed_base: bool,
@@ -639,7 +649,13 @@ impl Channel {
         i: usize,
     ) -> bool {
         ev.now_s = sample.t_s;
-        if !ev.open_ended && (ev.moved_enough || sample.t_s > ev.started_s + config.evidence_s) {
+        // Until the answer, the own evidence gathers as long as the arm's window does (which
+        // spans at least evidence_s): `poll` then takes it whole.
+        let to_answer = config.gather_to_answer && config.evidence_m <= 0.0;
+        if !ev.open_ended
+            && !to_answer
+            && (ev.moved_enough || sample.t_s > ev.started_s + config.evidence_s)
+        {
             return false;
         }
         if let Some(start) = ev

@@ -179,6 +179,15 @@ struct Track {
     steady_since_s: Option<f64>,
     /// Its last pose the command check compares with, and the command then.
     last_commanded: Option<Commanded>,
+    /// It moved as no disk can, so its fault never ends: reseated, swapped or turned in its
+    /// holder, its registration to the robot is lost. Trusted again with its new offset, a
+    /// jump of 5–30 mm of a sensor 0.5 s into free motion was a contact to `paper` (5 mm: 3 of
+    /// 20 trials, 7 mm 3 of 10), `smd-cusum`, `smd-glr` and `pose-residual`, which read the
+    /// poses against the commanded model (docs/methods.md). Re-registering from
+    /// the jump was tried and dropped (docs/methods.md, "Sensor faults"): a disk slipping
+    /// along a wall under load moves as suddenly, and the guard cannot tell how much of a jump
+    /// was the sensor's; so a wall's slip masks its sensor to the end too.
+    lost: bool,
 }
 
 /// What the guard keeps of one consistency check (a segment's rigid distance, or the base's
@@ -521,14 +530,20 @@ impl SensorGuard {
                     Some(pose)
                 }
                 Some(why) => {
+                    // `Track::lost`: not trusted again.
+                    let why = format!("{why}; its registration is lost: masked to the end");
                     self.open_on_sensor(id, t, t, &why, changes);
                     let track = &mut self.tracks[id];
+                    track.lost = true;
                     track.recovering = vec![(t, pose)];
                     track.steady_since_s = None;
                     None
                 }
             };
         };
+        if track.lost {
+            return None;
+        }
         // Trusted again after a steady stretch.
         let steady =
             breaks_motion(&c, &track.recovering, t, &pose).is_none() && off_command.is_none();
@@ -817,10 +832,11 @@ const K_NORM: f64 = 6.0;
 /// `kastner-wall-x`'s slip at 2×, which the motion check already reports.
 const A_DYN_M: f64 = 1.0e-3;
 
-/// How far a disk may bend beyond its commanded bend within one sample, rad: twice the largest
-/// excess in the same runs (4.5°, `desectbot-square`'s tip at 2×, which turns faster than
-/// its command while the closed loop corrects it), so it stops only a sensor turned in its
-/// holder; a reseated sensor's jump is told by its position.
+/// How far a disk may bend beyond its commanded bend within one sample, rad. It stops a sensor
+/// turned in its holder; a reseated sensor's jump is told by its position. The fault-free runs
+/// of the same seeds bend at most 1.2° beyond their command (`kastner-wall-x`'s slips 2.7°);
+/// a bound near that would catch few more jumps and mask more slips (docs/methods.md,
+/// "Sensor faults").
 const B_DYN_RAD: f64 = 9.0 * std::f64::consts::PI / 180.0;
 
 /// A sensor's last pose the command check compares with, and the command at it.
@@ -979,7 +995,7 @@ mod tests {
     }
 
     #[test]
-    fn a_jump_is_a_motion_fault_and_its_offset_stays() {
+    fn a_jump_is_a_motion_fault_and_the_sensor_is_not_trusted_again() {
         let (faults, _) = run(300, |i, s| {
             if i >= 100 {
                 s.sensors[3].as_mut().unwrap().translation.vector.y += 5e-3;
@@ -992,7 +1008,9 @@ mod tests {
             "{}",
             faults[0].cause
         );
-        assert!(faults[0].resumed_s.is_some());
+        // Its offset stays, its registration is lost: masked to the end.
+        assert!(faults[0].cause.contains("registration is lost"));
+        assert_eq!(faults[0].resumed_s, None);
     }
 
     /// At 25 Hz (DESectBot's Aurora) a reseated sensor's 5 mm is inside what the motion check
@@ -1028,9 +1046,9 @@ mod tests {
             "{}",
             jumped[0].cause
         );
-        assert!(
-            jumped[0].resumed_s.is_some(),
-            "its offset stays: trusted again"
+        assert_eq!(
+            jumped[0].resumed_s, None,
+            "its offset stays: not trusted again"
         );
         // Every sensor stops where it was at sample 60 while the command goes on.
         let stopped = guarded(&|i, s| {

@@ -17,6 +17,7 @@ mod log_write;
 
 pub use error::LogError;
 pub use log_read::{
-    read_log, read_log_from, scan_log, LogStream, LogSummary, ReplayLog, QUATERNION_NORM_TOLERANCE,
+    read_log, read_log_from, scan_log, scan_log_until, LogStream, LogSummary, ReplayLog,
+    QUATERNION_NORM_TOLERANCE,
 };
 pub use log_write::{write_log, write_log_file};

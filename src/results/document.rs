@@ -1,5 +1,6 @@
 //! The results document (docs/design.md, "Results"): what a replay or one trial found, per segment.
 
+use super::trial::GroundTruth;
 use crate::localize::Localization;
 use crate::method::MethodId;
 use crate::pipeline::{read_detection_order, Pipeline, PipelineConfig, Reading, SensorFault};
@@ -74,7 +75,34 @@ pub struct Results {
     pub sensor_faults: Vec<SensorFault>,
 }
 
+impl SegmentResult {
+    /// Whether the segment was unwatched (a sensor fault masked it) at any time from `from_s`
+    /// to `until_s`.
+    pub fn unwatched_between(&self, from_s: f64, until_s: f64) -> bool {
+        self.unmonitored_s
+            .iter()
+            .any(|[a, b]| *a <= until_s && *b >= from_s)
+    }
+}
+
 impl Results {
+    /// Whether segment `k`'s detection at `detected_s` is a more distal contact's effect (A3),
+    /// not a contact of its own: the paper's reading puts it after a distal segment's detection,
+    /// or a distal contact of `truth` began before it while its own segment was unwatched (a
+    /// sensor fault masked it from the contact to this detection), so that this segment was the
+    /// first that could feel its load.
+    pub fn distal_effect(&self, k: usize, detected_s: f64, truth: &[GroundTruth]) -> bool {
+        self.reading.affected.iter().any(|a| a.segment == k)
+            || truth
+                .iter()
+                .filter(|g| g.segment > k && g.first_contact_s <= detected_s)
+                .any(|g| {
+                    self.segments.iter().any(|s| {
+                        s.segment == g.segment && s.unwatched_between(g.first_contact_s, detected_s)
+                    })
+                })
+    }
+
     /// The document of what `pipeline` found on the stream `source` describes.
     pub fn of_pipeline(pipeline: &Pipeline, source: SourceInfo) -> Self {
         let outcomes = pipeline.outcomes();

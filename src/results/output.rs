@@ -43,6 +43,9 @@ pub fn check_file_writable(path: &Path) -> Result<(), OutputError> {
             path: path.to_path_buf(),
         });
     }
+    if is_special(path) {
+        return write_into(path, b"");
+    }
     let probe = temp_sibling(path);
     std::fs::write(&probe, b"").map_err(io_err(path))?;
     std::fs::remove_file(&probe).map_err(io_err(path))
@@ -92,12 +95,31 @@ pub fn check_dir_creatable(dir: &Path) -> Result<(), OutputError> {
 /// # Errors
 /// [`OutputError`] naming `path`; the temporary file is removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    // A device or a pipe (`/dev/null`, `/dev/stdout`, a FIFO) is written into: renaming over
+    // it would replace it with a file, and it has no half-written state to avoid.
+    if is_special(path) {
+        return write_into(path, bytes);
+    }
     let tmp = temp_sibling(path);
     let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(io_err(path))
+}
+
+/// Writes `bytes` into `path` as it is, without creating or truncating it.
+fn write_into(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .and_then(|mut f| io::Write::write_all(&mut f, bytes))
+        .map_err(io_err(path))
+}
+
+/// Whether `path` (through its links) is something other than a file or a directory.
+fn is_special(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
 }
 
 /// `dir/.name.tmp-<pid>` beside `path` (same directory, so a rename never crosses devices).
@@ -125,6 +147,26 @@ mod tests {
             0,
             "no probe left"
         );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_written_into_not_replaced() {
+        let null = Path::new("/dev/null");
+        check_file_writable(null).unwrap();
+        write_atomic(null, b"results").unwrap();
+        let meta = std::fs::metadata(null).unwrap();
+        assert!(!meta.is_file(), "/dev/null is still a device");
+        assert!(std::fs::read_dir("/dev").unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".null.tmp")));
+        if Path::new("/dev/full").exists() {
+            let err = write_atomic(Path::new("/dev/full"), b"results").unwrap_err();
+            assert!(err.to_string().contains("/dev/full"), "{err}");
+            assert!(!std::fs::metadata("/dev/full").unwrap().is_file());
+        }
     }
 
     #[test]

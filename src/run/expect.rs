@@ -17,8 +17,8 @@ pub struct Verdict {
 /// Checks one trial: the paper's method (the document at its top) against the scene's
 /// `[expect]`, and every method of `[expect.method."…"]` against its own document (the trial
 /// must have run them: [`check_methods`]). A detection is false when its segment was never truly
-/// touched before it detected, unless the paper's reading explains it as the effect of a distal
-/// contact (A3).
+/// touched before it detected, unless it is a distal contact's effect (A3,
+/// [`Results::distal_effect`](crate::results::Results::distal_effect)).
 pub fn check_trial(scenario: &Scenario, trial: &TrialResult) -> Verdict {
     let mut failures = check_document(&scenario.expect, &trial.results, &trial.latency_s, trial);
     for m in &scenario.expect.methods {
@@ -112,7 +112,9 @@ fn check_document(
             let touched_before = truth(s.segment)
                 .zip(s.detected_at_s)
                 .is_some_and(|(g, d)| g.first_contact_s <= d + trial.tracker_latency_s);
-            let explained = r.reading.affected.iter().any(|a| a.segment == s.segment);
+            let explained = s
+                .detected_at_s
+                .is_some_and(|d| r.distal_effect(s.segment, d, &trial.ground_truth));
             if !touched_before && !explained {
                 failures.push(format!("segment {}: false detection", s.segment));
             }

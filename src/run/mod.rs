@@ -7,6 +7,7 @@ mod expect;
 mod methods;
 mod parallel;
 mod placement;
+mod preroll;
 mod scenario;
 mod stream;
 
@@ -16,6 +17,7 @@ pub use decoupling::segment_bend_rad;
 pub use expect::{check_methods, check_trial, Verdict};
 pub use methods::build_pipelines;
 pub use parallel::{par_map_progress, run_trials, run_trials_until, run_trials_with, Progress};
+pub use preroll::forget_preroll;
 pub use scenario::{
     run_methods, run_methods_until, run_scenario, run_scenario_observed, trial_seed, RunError,
 };

@@ -33,8 +33,18 @@ const MOTION_HALF_SPAN_S: f64 = 0.02;
 const CLEARANCE_GRACE_S: f64 = 0.5;
 /// A shortened rod is at least this many disk radii long, so that it still blocks the disk.
 const MIN_ROD_LENGTH_FACTOR: f64 = 2.0;
-/// Disk centres are recorded for the clearance check every this long, s.
+/// Disk centres are recorded for the clearance check every this long, s ...
 const PATH_STEP_S: f64 = 0.01;
+/// ... or, over a look-ahead longer than this many steps (16 min at the step above, beyond
+/// every shipped scene), at this many instants spread over it: the path's memory stays bounded
+/// (a scene slowed 10⁴-fold asked for gigabytes), and a robot that slow moves micrometres
+/// between them.
+const PATH_MAX_SLICES: f64 = 100_000.0;
+
+/// The clearance check's recording interval for a look-ahead up to `until_s`, s.
+fn path_step_s(until_s: f64) -> f64 {
+    PATH_STEP_S.max(until_s / PATH_MAX_SLICES)
+}
 
 /// The obstacles of trial `trial` (seed `seed`) of `scenario`, in the scene's order.
 pub(super) fn place_obstacles(
@@ -217,13 +227,14 @@ fn clear_rod(
 }
 
 /// Every disk centre (t, segment, centre in {W}) of the free model along `free_path`, every
-/// [`PATH_STEP_S`] from 0 to `until_s`: what a look-ahead run's [`DiskProbe`] records, before
+/// [`path_step_s`] from 0 to `until_s`: what a look-ahead run's [`DiskProbe`] records, before
 /// any contact.
 fn model_path(robot: &Robot, free_path: &dyn FreePath, until_s: f64) -> Vec<(f64, usize, Vec3)> {
     let mut path = Vec::new();
+    let step_s = path_step_s(until_s);
     let mut i = 0u32;
     loop {
-        let t = f64::from(i) * PATH_STEP_S;
+        let t = f64::from(i) * step_s;
         if t >= until_s {
             return path;
         }
@@ -277,8 +288,9 @@ struct DiskProbe {
     before: Option<(f64, Iso3)>,
     nearest: Option<(f64, Iso3)>,
     after: Option<(f64, Iso3)>,
-    /// Every disk centre (t, segment, centre in {W}) every [`PATH_STEP_S`].
+    /// Every disk centre (t, segment, centre in {W}) every `step_s`.
     path: Vec<(f64, usize, Vec3)>,
+    step_s: f64,
 }
 
 impl DiskProbe {
@@ -291,6 +303,7 @@ impl DiskProbe {
             nearest: None,
             after: None,
             path: Vec::new(),
+            step_s: path_step_s(at_s + 2.0 * MOTION_HALF_SPAN_S),
         }
     }
 
@@ -309,7 +322,7 @@ impl RunObserver for DiskProbe {
         if self
             .path
             .last()
-            .is_none_or(|(t_last, ..)| t - t_last >= PATH_STEP_S - 1e-9)
+            .is_none_or(|(t_last, ..)| t - t_last >= self.step_s - 1e-9)
         {
             for (i, disks) in snapshot.disks.iter().enumerate() {
                 // Disk 0 of segment k > 1 is segment k − 1's end disk, already recorded.
@@ -357,6 +370,16 @@ mod tests {
             friction: 0.5,
             compliance: None,
         }
+    }
+
+    #[test]
+    fn the_clearance_path_keeps_its_step_and_bounds_its_length() {
+        // Every shipped scene's look-ahead is recorded every 10 ms, as before the bound.
+        assert_eq!(path_step_s(60.0), PATH_STEP_S);
+        assert_eq!(path_step_s(1000.0), PATH_STEP_S);
+        // A scene slowed 10⁴-fold: the instants stay at PATH_MAX_SLICES.
+        let until_s = 70_000.0;
+        assert!(until_s / path_step_s(until_s) <= PATH_MAX_SLICES + 1e-9);
     }
 
     #[test]

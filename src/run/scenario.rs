@@ -4,6 +4,7 @@
 
 use super::decoupling::DecouplingProbe;
 use super::methods::{build_pipelines, new_records};
+use super::preroll::{prerolled, PREROLL_HOLD_S, PREROLL_RAMP_S};
 use super::stream::SpacingMedian;
 use crate::control::ControlLoop;
 use crate::dls::TrackingTally;
@@ -26,10 +27,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The stop flag of a run nobody interrupts.
 pub(super) static NEVER: AtomicBool = AtomicBool::new(false);
-
-/// Simulated time before t = 0 in which the robot goes from straight to ψ(0) and settles, s.
-const PREROLL_RAMP_S: f64 = 1.0;
-const PREROLL_HOLD_S: f64 = 0.5;
 
 /// Why a trial cannot run.
 #[derive(Debug, thiserror::Error)]
@@ -181,10 +178,10 @@ pub(super) fn run_trial(
     };
     let config = scenario.physics.apply(SimConfig::default());
     let dt_s = config.dt_s;
-    let mut sim = Simulator::new(robot, config).map_err(sim_err)?;
     // A divergence is reported on the scenario's clock (negative: in the pre-roll).
-    let t0 = preroll(&mut sim, scenario, dt_s)
+    let mut sim = prerolled(scenario, config, plan.stop)
         .map_err(|e| sim_err(e.on_clock_from(PREROLL_RAMP_S + PREROLL_HOLD_S)))?;
+    let t0 = sim.t_s();
 
     for obstacle in obstacles {
         sim.add_obstacle(obstacle)
@@ -375,21 +372,6 @@ pub(super) fn run_trial(
 /// Steps over which a first contact's approach speed is measured (ending the step before it):
 /// 50 ms at the default step, short against the motion, long against the disks' vibration.
 const APPROACH_STEPS: usize = 5;
-
-/// Pre-roll: from straight to ψ(0), settled, before the scenario's clock starts; returns the
-/// simulator time at which scenario time 0 begins.
-fn preroll(sim: &mut Simulator, scenario: &Scenario, dt_s: f64) -> Result<f64, SimError> {
-    let psi0 = scenario.trajectory.at(0.0).0;
-    // The base stands where the scene starts it (the straight robot is inserted and rolled
-    // there before it bends).
-    sim.set_base(&scenario.base_path.at(0.0).0)?;
-    while sim.t_s() < PREROLL_RAMP_S + PREROLL_HOLD_S - 0.5 * dt_s {
-        let now = crate::kinematics::preroll_psi(&psi0, sim.t_s(), PREROLL_RAMP_S);
-        sim.set_command(&now)?;
-        sim.step()?;
-    }
-    Ok(sim.t_s())
-}
 
 /// Records the first true contact of every segment that has just had one (scenario time, from
 /// the simulator time `t0` at which the scenario started).

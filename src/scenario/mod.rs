@@ -188,4 +188,5 @@ pub use error::ScenarioError;
 pub use model::{
     inline_obstacles, Expect, HitShape, Measure, MethodExpect, ObstacleSpec, PhysicsSpec, Reaction,
     Scenario, SensorOverrides, SensorSpec, Trajectory, DEFAULT_SENSOR_PRESET, MAX_DURATION_S,
+    MAX_TRIALS,
 };

@@ -285,6 +285,10 @@ pub const DEFAULT_SENSOR_PRESET: &str = "trakstar";
 /// more, and a typo such as `1e308` would otherwise run until the machine gives out.
 pub const MAX_DURATION_S: f64 = 86_400.0;
 
+/// The most trials one `axode run` may ask for: it keeps every trial's records until it writes
+/// them (about 0.4 MB each); `axode sweep` streams each trial to its journal and takes more.
+pub const MAX_TRIALS: usize = 1000;
+
 /// Changes to a tracker preset, SI; `None` keeps the preset's value.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct SensorOverrides {

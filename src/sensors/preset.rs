@@ -72,6 +72,10 @@ pub struct TrackerPreset {
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
+/// The fastest tracker a scene may ask for, Hz: EM trackers sample at 40–420 Hz, and beyond the
+/// physics' 1/dt_s the samples repeat poses (each sample is kept, so memory grows with it).
+pub const MAX_RATE_HZ: f64 = 1000.0;
+
 impl TrackerPreset {
     /// Ascension (NDI) 3D Guidance trakSTAR with a Model 130 sensor.
     ///
@@ -200,6 +204,13 @@ impl TrackerPreset {
                 return bad(field, v, "must be finite and > 0");
             }
         }
+        if self.rate_hz > MAX_RATE_HZ {
+            return bad(
+                "rate_hz",
+                self.rate_hz,
+                "must be at most 1000 Hz (EM trackers sample at 40-420 Hz; the physics steps every 10 ms by default)",
+            );
+        }
         let non_negative = [
             ("jitter_position_m", self.jitter_position_m),
             ("jitter_rotation_rad", self.jitter_rotation_rad),
@@ -285,5 +296,10 @@ mod tests {
         let mut p = TrackerPreset::ideal();
         p.rate_hz = 0.0;
         assert!(p.validate().unwrap_err().to_string().contains("rate_hz"));
+        // Every sample is kept: a gigahertz tracker filled 2 GB in seconds.
+        p.rate_hz = 1e9;
+        assert!(p.validate().unwrap_err().to_string().contains("1000 Hz"));
+        p.rate_hz = MAX_RATE_HZ;
+        assert!(p.validate().is_ok());
     }
 }

@@ -130,14 +130,15 @@ impl TrackerSystem {
     /// restarts the sampling schedule (the next snapshot is treated as the first).
     ///
     /// # Errors
-    /// [`SensorError::InvalidPreset`] (field `rate_hz`) unless the rate is finite and > 0.
+    /// [`SensorError::InvalidPreset`] (field `rate_hz`) unless the rate is finite, > 0 and at most
+    /// [`MAX_RATE_HZ`](super::preset::MAX_RATE_HZ).
     pub fn with_rate_hz(mut self, rate_hz: f64) -> Result<Self, SensorError> {
-        if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        if !(rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= super::preset::MAX_RATE_HZ) {
             return Err(SensorError::InvalidPreset {
                 preset: self.preset.name.clone(),
                 field: "rate_hz",
                 value: rate_hz,
-                reason: "must be finite and > 0",
+                reason: "must be finite, > 0 and at most 1000 Hz",
             });
         }
         self.rate_hz = rate_hz;

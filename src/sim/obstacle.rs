@@ -76,6 +76,9 @@ pub enum ObstacleError {
 /// scale, so it follows its spring and not its inertia).
 const SOFT_MASS_KG: f64 = 1e-3;
 
+/// The farthest an obstacle's points and the largest its sizes may be, m.
+const MAX_EXTENT_M: f64 = 100.0;
+
 /// Half the side of the cube that stands for a half-space, m.
 const HALF_SPACE_HALF_M: f64 = 0.1;
 
@@ -88,14 +91,17 @@ impl Obstacle {
     }
 
     fn validate(&self) -> Result<(), ObstacleError> {
-        let finite = |v: &Vec3| v.iter().all(|x| x.is_finite());
-        let positive = |x: f64| x.is_finite() && x > 0.0;
+        // Within a room: the robot is a few decimetres long, a tracker's volume 3 m, and far
+        // beyond this parry's contact queries lose their precision (and fail at ~1e197 m).
+        let within = |v: &Vec3| v.iter().all(|x| x.is_finite() && x.abs() <= MAX_EXTENT_M);
+        let positive = |x: f64| x.is_finite() && x > 0.0 && x <= MAX_EXTENT_M;
+        let m = MAX_EXTENT_M;
         match &self.shape {
             ObstacleShape::Rod { a_m, b_m, radius_m } => {
-                if !(finite(a_m) && finite(b_m) && positive(*radius_m)) || a_m == b_m {
-                    return Err(
-                        self.invalid("a rod needs two distinct finite ends and a positive radius")
-                    );
+                if !(within(a_m) && within(b_m) && positive(*radius_m)) || a_m == b_m {
+                    return Err(self.invalid(format!(
+                        "a rod needs two distinct ends and a positive radius, within {m} m"
+                    )));
                 }
             }
             ObstacleShape::Box {
@@ -103,25 +109,28 @@ impl Obstacle {
                 half_extents_m,
                 rotation_rad,
             } => {
-                if !(finite(center_m)
-                    && finite(rotation_rad)
+                if !(within(center_m)
+                    && rotation_rad.iter().all(|x| x.is_finite())
                     && half_extents_m.iter().all(|&h| positive(h)))
                 {
-                    return Err(self.invalid("a box needs a finite pose and positive half extents"));
+                    return Err(self.invalid(format!(
+                        "a box needs a finite pose and positive half extents, within {m} m"
+                    )));
                 }
             }
             ObstacleShape::Sphere { center_m, radius_m } => {
-                if !(finite(center_m) && positive(*radius_m)) {
-                    return Err(
-                        self.invalid("a sphere needs a finite centre and a positive radius")
-                    );
+                if !(within(center_m) && positive(*radius_m)) {
+                    return Err(self.invalid(format!(
+                        "a sphere needs a centre and a positive radius within {m} m"
+                    )));
                 }
             }
             ObstacleShape::HalfSpace { point_m, normal } => {
-                if !(finite(point_m) && finite(normal) && normal.norm() > 0.0) {
-                    return Err(
-                        self.invalid("a half-space needs a finite point and a non-zero normal")
-                    );
+                let direction = normal.iter().all(|x| x.is_finite()) && normal.norm() > 0.0;
+                if !(within(point_m) && direction) {
+                    return Err(self.invalid(format!(
+                        "a half-space needs a point within {m} m and a finite, non-zero normal"
+                    )));
                 }
             }
             ObstacleShape::Mesh {
@@ -130,8 +139,14 @@ impl Obstacle {
                 scale,
                 ..
             } => {
-                if !(finite(position_m) && finite(rotation_rad) && positive(*scale)) {
-                    return Err(self.invalid("a mesh needs a finite pose and a positive scale"));
+                if !(within(position_m)
+                    && rotation_rad.iter().all(|x| x.is_finite())
+                    && positive(*scale))
+                {
+                    return Err(self.invalid(format!(
+                        "a mesh needs a position within {m} m, a finite rotation and a positive \
+                         scale up to {m}"
+                    )));
                 }
             }
         }
@@ -272,8 +287,23 @@ impl SoftCarrier {
     }
 }
 
-/// Vertices (m) and triangles of an OBJ or STL file, by its extension.
+/// Vertices (m) and triangles of an OBJ or STL file, by its extension; every vertex finite
+/// and within [`MAX_EXTENT_M`].
 fn read_mesh(path: &Path, scale: f64) -> Result<(Vec<Vector>, Vec<[u32; 3]>), String> {
+    let (vertices, indices) = read_mesh_file(path, scale)?;
+    let bad = |v: &Vector| !v.is_finite() || v.abs().max_element() > MAX_EXTENT_M;
+    if let Some(i) = vertices.iter().position(bad) {
+        return Err(format!(
+            "vertex {} is {:?} m after the scale: every vertex must be finite and within \
+             {MAX_EXTENT_M} m",
+            i + 1,
+            vertices[i].to_array()
+        ));
+    }
+    Ok((vertices, indices))
+}
+
+fn read_mesh_file(path: &Path, scale: f64) -> Result<(Vec<Vector>, Vec<[u32; 3]>), String> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())

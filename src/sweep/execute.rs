@@ -505,8 +505,8 @@ fn row(
         .find(|l| l.segment == k)
         .filter(|l| l.latency_s >= 0.0);
     // A detection delivered before the segment's first true contact knew of no contact of its
-    // own: a false alarm, unless the paper's reading explains it as the effect of a distal
-    // contact detected before it (A3) — as `[expect] no_false_detections` counts it.
+    // own: a false alarm, unless it is a distal contact's effect (A3, `Results::distal_effect`)
+    // — as `[expect] no_false_detections` counts it.
     let latency_s = scored.map(|l| l.latency_s);
     // Forces for any detection, the touched segment's or not: Kastner's force when the robot
     // is first told to stop.
@@ -514,7 +514,9 @@ fn row(
         .detected_at_s
         .map(|d| d + scenario.sensors.tracker.latency_s);
     let first_contact_s = truth.iter().map(|g| g.first_contact_s).reduce(f64::min);
-    let explained = m.results.reading.affected.iter().any(|a| a.segment == k);
+    let explained = s
+        .detected_at_s
+        .is_some_and(|d| m.results.distal_effect(k, d, truth));
     let loc = s.localization.as_ref();
     // The arm's posterior as the trial's first answer carrying one gave it: every row of the
     // trial reads its own segment there, detected or not.
@@ -572,10 +574,7 @@ fn row(
         // Unwatched at any time from the contact to its detection (or the run's end): the
         // fault may have delayed the detection or hidden the contact.
         contact_unmonitored: g.is_some_and(|g| {
-            let until = s.detected_at_s.unwrap_or(f64::INFINITY);
-            s.unmonitored_s
-                .iter()
-                .any(|[a, b]| *a <= until && *b >= g.first_contact_s)
+            s.unwatched_between(g.first_contact_s, s.detected_at_s.unwrap_or(f64::INFINITY))
         }),
     }
 }

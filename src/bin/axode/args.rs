@@ -82,8 +82,9 @@ pub struct ReproduceArgs {
     /// Directory for report.md, the figures (SVG, PNG), summary.json and runs/.
     #[arg(long, default_value = "target/reproduce")]
     pub out: PathBuf,
-    /// Trials of the repeating scenes (Fig 11, Tables III–V; default: each scene's own).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Trials of the repeating scenes (Fig 11, Tables III–V; default: each scene's own), 1 to
+    /// 1000.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=axode::scenario::MAX_TRIALS as u64))]
     pub trials: Option<u64>,
     /// Skip the second set of runs with the paper's tiered controller (Section VII) on: open
     /// loop only, in half the time.
@@ -185,8 +186,9 @@ pub struct RunArgs {
     /// Seed of the first trial (default: the scene's); trial i uses seed + i.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Number of trials (default: the scene's); --save/--spawn/--connect record trial 0 only.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Number of trials, 1 to 1000 (default: the scene's; `axode sweep` runs more);
+    /// --save/--spawn/--connect record trial 0 only.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=axode::scenario::MAX_TRIALS as u64))]
     pub trials: Option<u64>,
     /// Write the results document (JSON) here.
     #[arg(long)]

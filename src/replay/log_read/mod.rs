@@ -38,7 +38,7 @@ use super::error::LogError;
 use crate::sample::Sample;
 
 pub(crate) use columns::{indicator_column, segment_columns, sensor_columns, BASE_COLUMNS};
-pub use stream::{scan_log, LogStream, LogSummary};
+pub use stream::{scan_log, scan_log_until, LogStream, LogSummary};
 
 /// Largest accepted `| |q| − 1 |` of a logged quaternion; accepted ones are normalized.
 pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-3;

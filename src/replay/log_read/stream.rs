@@ -148,11 +148,25 @@ impl<R: Read> LogStream<R> {
     }
 
     /// Reads the rest of the log, checking every row, and says what it held.
-    pub fn summary(mut self) -> Result<LogSummary, LogError> {
+    pub fn summary(self) -> Result<LogSummary, LogError> {
+        let never = std::sync::atomic::AtomicBool::new(false);
+        Ok(self
+            .summary_until(&never)?
+            .expect("a scan nobody stops ends"))
+    }
+
+    /// [`LogStream::summary`] that gives up, with `Ok(None)`, once `stop` is set.
+    pub fn summary_until(
+        mut self,
+        stop: &std::sync::atomic::AtomicBool,
+    ) -> Result<Option<LogSummary>, LogError> {
         while let Some(sample) = self.next_sample() {
             sample?;
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                return Ok(None);
+            }
         }
-        Ok(self.summary)
+        Ok(Some(self.summary))
     }
 
     fn read_row(&mut self) -> Option<Result<Sample, LogError>> {
@@ -207,4 +221,17 @@ impl<R: Read> Iterator for LogStream<R> {
 /// sample: the first pass of `axode replay`.
 pub fn scan_log(path: &Path, n_segments: usize) -> Result<LogSummary, LogError> {
     LogStream::open(path, n_segments)?.summary()
+}
+
+/// [`scan_log`] that gives up, with `Ok(None)`, once `stop` is set (Ctrl-C while a long log is
+/// checked, before anything has run).
+///
+/// # Errors
+/// As [`scan_log`].
+pub fn scan_log_until(
+    path: &Path,
+    n_segments: usize,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<Option<LogSummary>, LogError> {
+    LogStream::open(path, n_segments)?.summary_until(stop)
 }

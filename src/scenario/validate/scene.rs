@@ -18,7 +18,7 @@ use super::trajectory::trajectory;
 use crate::scenario::error::ScenarioError;
 use crate::scenario::model::{
     Expect, Measure, ObstacleSpec, PhysicsSpec, Reaction, Scenario, SensorOverrides, SensorSpec,
-    Trajectory, DEFAULT_SENSOR_PRESET, MAX_DURATION_S,
+    Trajectory, DEFAULT_SENSOR_PRESET, MAX_DURATION_S, MAX_TRIALS,
 };
 use crate::scenario::schema::RawScenario;
 use crate::text_pos::SpannedChecks;
@@ -72,7 +72,13 @@ pub(crate) fn build(
         None => 0,
     };
     let trials = match &raw.trials {
-        Some(t) => cx.int_at_least(t, "trials", 1)?,
+        Some(t) => cx.int_in(
+            t,
+            "trials",
+            1,
+            MAX_TRIALS,
+            &format!("from 1 to {MAX_TRIALS} (axode sweep runs more)"),
+        )?,
         None => 1,
     };
     let reaction = raw

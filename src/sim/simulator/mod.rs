@@ -164,6 +164,60 @@ impl Simulator {
         self.t_s
     }
 
+    /// A copy whose steps continue bit for bit as this simulator's would: the same bodies,
+    /// joints, contacts and their warm starts, servo state and clock. Rapier's pipelines are
+    /// workspaces that every step overwrites, so the copy starts fresh ones. This is what lets
+    /// the trials of one scene share its pre-roll (`run::preroll`), tested against a pre-roll
+    /// of their own in `tests/sim.rs`.
+    pub fn fork(&self) -> Simulator {
+        let w = &self.world;
+        let world = PhysicsWorld {
+            gravity: w.gravity,
+            integration_parameters: w.integration_parameters,
+            physics_pipeline: PhysicsPipeline::new(),
+            collision_pipeline: CollisionPipeline::new(),
+            islands: w.islands.clone(),
+            broad_phase: w.broad_phase.clone(),
+            narrow_phase: w.narrow_phase.clone(),
+            bodies: w.bodies.clone(),
+            colliders: w.colliders.clone(),
+            impulse_joints: w.impulse_joints.clone(),
+            multibody_joints: w.multibody_joints.clone(),
+            soft_bodies: w.soft_bodies.clone(),
+            ccd_solver: w.ccd_solver.clone(),
+        };
+        Simulator {
+            robot: self.robot.clone(),
+            config: self.config.clone(),
+            world,
+            layout: self.layout.clone(),
+            bodies: self.bodies.clone(),
+            joints: self.joints.clone(),
+            skeleton: self.skeleton.clone(),
+            bending_k: self.bending_k.clone(),
+            twist_k: self.twist_k.clone(),
+            paths: self.paths.clone(),
+            k_len: self.k_len.clone(),
+            commanded_m: self.commanded_m.clone(),
+            integral_m_s: self.integral_m_s.clone(),
+            previous_m: self.previous_m.clone(),
+            tension_n: self.tension_n.clone(),
+            friction: self.friction.clone(),
+            lengths_m: self.lengths_m.clone(),
+            shadow: self.shadow.as_ref().map(|s| Box::new(s.fork())),
+            actuation: self.actuation,
+            disk_colliders: self.disk_colliders.clone(),
+            obstacles: self.obstacles.clone(),
+            soft: self.soft.clone(),
+            first_contact_s: self.first_contact_s.clone(),
+            torques: self.torques.clone(),
+            max_rate_rad_s: self.max_rate_rad_s.clone(),
+            max_penetration_m: self.max_penetration_m.clone(),
+            base: self.base,
+            t_s: self.t_s,
+        }
+    }
+
     pub fn config(&self) -> &SimConfig {
         &self.config
     }
@@ -588,14 +642,35 @@ fn validate(c: &SimConfig) -> Result<(), SimError> {
             });
         }
     }
-    if c.solver_iterations == 0 {
+    if !(1..=MAX_SOLVER_ITERATIONS).contains(&c.solver_iterations) {
         return Err(SimError::Config {
             field: "solver_iterations",
-            message: "must be at least 1".into(),
+            message: format!(
+                "must be from 1 to {MAX_SOLVER_ITERATIONS}, got {}",
+                c.solver_iterations
+            ),
+        });
+    }
+    if c.dt_s < MIN_DT_S {
+        return Err(SimError::Config {
+            field: "dt_s",
+            message: format!(
+                "must be at least {MIN_DT_S} s (a trial's steps grow as 1/dt_s: the accuracy \
+                 tests pass at 2 ms and the default is 10 ms), got {}",
+                c.dt_s
+            ),
         });
     }
     Ok(())
 }
+
+/// The shortest step a run may ask for, s: 20× finer than the finest accuracy test's, and
+/// already 100 steps per step of the default (a trial of minutes).
+const MIN_DT_S: f64 = 1e-4;
+
+/// The most solver iterations a run may ask for: each costs nearly a step (docs/physics.md,
+/// "Speed"), Rapier's own default is 4.
+const MAX_SOLVER_ITERATIONS: usize = 100;
 
 /// What of `robot` the simulator does not model and so ignores, one sentence each, for the
 /// caller to warn about (an option that silently does nothing is a bug): the gap limit of a

@@ -8,7 +8,7 @@
 use anyhow::{Context, Result};
 use axode::observe::{NoObserver, RunObserver};
 use axode::pipeline::PipelineEvent;
-use axode::replay::{scan_log, LogError, LogStream};
+use axode::replay::{scan_log_until, LogError, LogStream};
 use axode::robot::Robot;
 use axode::run::{run_stream_until, StreamSource};
 
@@ -21,7 +21,13 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
     check_outputs([&args.json])?;
     recording::check_target(&args.rerun)?;
     let robot = Robot::load(&args.robot)?;
-    let log = scan_log(&args.log, robot.n_segments())?;
+    let stop = crate::interrupt::on_ctrl_c()?;
+    let Some(log) = scan_log_until(&args.log, robot.n_segments(), &stop)? else {
+        anyhow::bail!(
+            "interrupted while checking {}: nothing replayed, nothing written",
+            args.log.display()
+        );
+    };
     for col in &log.ignored_columns {
         eprintln!(
             "axode: warning: {}: ignoring unknown column {col:?}",
@@ -67,7 +73,6 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
         Some(r) => r,
         None => &mut no_viewer,
     };
-    let stop = crate::interrupt::on_ctrl_c()?;
     let mut late: Option<LogError> = None;
     let samples = LogStream::open(&args.log, robot.n_segments())?
         .map_while(|sample| sample.map_err(|e| late = Some(e)).ok());
