@@ -33,7 +33,51 @@ impl Psi {
             })
             .collect()
     }
+
+    /// Why the `i`-th number (0-based) of a `[θ_L1, δ1, θ_L2, δ2, …]` command in degrees is no
+    /// command, or `None` when it is one: θ_L within [θ_0 − MAX_BEND_DEG, θ_0 + MAX_BEND_DEG]
+    /// (θ_0 = 90°, straight), |δ| ≤ [`MAX_DELTA_DEG`].
+    ///
+    /// # Examples
+    /// ```
+    /// use axode::sample::Psi;
+    /// assert_eq!(Psi::deg_pair_problem(0, 45.0), None);
+    /// assert!(Psi::deg_pair_problem(2, 300.0).unwrap().contains("θ_L of segment 2"));
+    /// assert!(Psi::deg_pair_problem(3, 1e308).unwrap().contains("δ of segment 2"));
+    /// assert!(Psi::deg_pair_problem(1, f64::NAN).is_some());
+    /// ```
+    pub fn deg_pair_problem(i: usize, deg: f64) -> Option<String> {
+        let segment = i / 2 + 1;
+        let got = crate::text_pos::shown(deg);
+        let within = if i % 2 == 0 {
+            (90.0 - deg).abs() <= MAX_BEND_DEG
+        } else {
+            deg.abs() <= MAX_DELTA_DEG
+        };
+        if within {
+            None
+        } else if i % 2 == 0 {
+            Some(format!(
+                "θ_L of segment {segment} must be within [{}, {}]° (a segment bends at most \
+                 {MAX_BEND_DEG}° from straight, θ_L = 90°), got {got}°",
+                90.0 - MAX_BEND_DEG,
+                90.0 + MAX_BEND_DEG
+            ))
+        } else {
+            Some(format!(
+                "δ of segment {segment} must be within ±{MAX_DELTA_DEG}°, got {got}°"
+            ))
+        }
+    }
 }
+
+/// Largest bend a commanded ψ may ask of a segment, degrees: |θ_0 − θ_L| ≤ half a turn
+/// (docs/design.md, the paper's angle convention; as the controller's correction limit).
+pub const MAX_BEND_DEG: f64 = 180.0;
+
+/// Largest |δ| a commanded ψ may give, degrees: two turns, room for a sweep that winds past
+/// ±360° and none for a number that is no angle.
+pub const MAX_DELTA_DEG: f64 = 720.0;
 
 /// Rate of one segment's configuration, ψ̇_k = (θ̇_L, δ̇) in rad/s.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]

@@ -8,6 +8,7 @@ use crate::kinematics::{ConstrainedSegment, KinematicsError};
 use crate::math::{so3_exp, Iso3, Quat, Rot3, Vec3};
 use crate::robot::Robot;
 use crate::sample::{Psi, PsiDot, Sample};
+use crate::sensors::MAX_RATE_HZ;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -184,6 +185,19 @@ pub enum SynthError {
     TrajectoryShape { got: usize, expected: usize },
     #[error("{field} must be positive and finite, got {value}")]
     NotPositive { field: &'static str, value: f64 },
+    #[error(
+        "rate_hz must be at most {max} Hz (as a scene's tracker: every sample is kept), got {value}"
+    )]
+    RateTooHigh { value: f64, max: f64 },
+    #[error(
+        "duration_s × rate_hz = {duration_s:e} s × {rate_hz} Hz asks for more than {max} samples, \
+         the most a log holds (it is kept in memory before it is written)"
+    )]
+    TooLong {
+        duration_s: f64,
+        rate_hz: f64,
+        max: usize,
+    },
     #[error("noise {field} must be finite and ≥ 0 (a probability ≤ 1), got {value}")]
     BadNoise { field: &'static str, value: f64 },
     #[error(transparent)]
@@ -265,6 +279,10 @@ pub fn synthesize(robot: &Robot, config: &SynthConfig) -> Result<Vec<Sample>, Sy
     Ok(samples)
 }
 
+/// The most samples a synthetic log holds: 1000 s at the 1000 Hz limit, 3.5 h at 80 Hz (a few
+/// hundred MB in memory).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 fn validate(robot: &Robot, config: &SynthConfig) -> Result<(), SynthError> {
     let n = robot.n_segments();
     let tr = &config.trajectory;
@@ -282,6 +300,20 @@ fn validate(robot: &Robot, config: &SynthConfig) -> Result<(), SynthError> {
         if !(value.is_finite() && value > 0.0) {
             return Err(SynthError::NotPositive { field, value });
         }
+    }
+    if config.rate_hz > MAX_RATE_HZ {
+        return Err(SynthError::RateTooHigh {
+            value: config.rate_hz,
+            max: MAX_RATE_HZ,
+        });
+    }
+    let samples = (config.duration_s * config.rate_hz).floor() + 1.0;
+    if samples > MAX_SAMPLES as f64 {
+        return Err(SynthError::TooLong {
+            duration_s: config.duration_s,
+            rate_hz: config.rate_hz,
+            max: MAX_SAMPLES,
+        });
     }
     let nz = &config.noise;
     for (field, value) in [

@@ -18,7 +18,11 @@ pub(crate) trait SpannedChecks {
         if x.is_finite() && x > 0.0 {
             Ok(x)
         } else {
-            Err(self.err(v.span(), field, format!("must be positive, got {x}")))
+            Err(self.err(
+                v.span(),
+                field,
+                format!("must be positive, got {}", shown(x)),
+            ))
         }
     }
 
@@ -31,7 +35,7 @@ pub(crate) trait SpannedChecks {
             Err(self.err(
                 v.span(),
                 field,
-                format!("must be zero or positive, got {x}"),
+                format!("must be zero or positive, got {}", shown(x)),
             ))
         }
     }
@@ -45,7 +49,7 @@ pub(crate) trait SpannedChecks {
             Err(self.err(
                 v.span(),
                 field,
-                format!("must be a probability in [0, 1], got {x}"),
+                format!("must be a probability in [0, 1], got {}", shown(x)),
             ))
         }
     }
@@ -55,7 +59,11 @@ pub(crate) trait SpannedChecks {
         if x.is_finite() {
             Ok(x)
         } else {
-            Err(self.err(v.span(), field, format!("must be a finite number, got {x}")))
+            Err(self.err(
+                v.span(),
+                field,
+                format!("must be a finite number, got {}", shown(x)),
+            ))
         }
     }
 
@@ -70,6 +78,17 @@ pub(crate) trait SpannedChecks {
                 format!("must be three finite numbers, got {a:?}"),
             ))
         }
+    }
+}
+
+/// `x` as an error message shows it: plain where plain is short, in e-notation where plain would
+/// run to hundreds of digits (`1e308`, `1e-300`) — the message is about the number, not its digits.
+pub(crate) fn shown(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e9).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -96,6 +115,20 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shown_numbers_stay_short_and_exact() {
+        assert_eq!(shown(45.5), "45.5");
+        assert_eq!(shown(-0.001), "-0.001");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(1e308), "1e308");
+        assert_eq!(shown(-2.5e-300), "-2.5e-300");
+        assert_eq!(shown(f64::NAN), "NaN");
+        // e-notation loses no digits: it reads back to the same number.
+        for x in [1e308, 1.2345678901234567e-7, 3e9] {
+            assert_eq!(shown(x).parse::<f64>().unwrap(), x);
+        }
+    }
 
     #[test]
     fn line_column_is_one_based_and_counts_characters() {

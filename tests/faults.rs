@@ -36,6 +36,7 @@ fn every_sensor_local_fault_is_reported_masked_and_never_a_contact() {
         (FaultKind::OutOfRange, Some(0.2), "beyond its range"),
         (FaultKind::NonUnit, Some(0.2), "quaternion"),
         (FaultKind::Jump, None, "off its course"),
+        (FaultKind::Frozen, Some(0.5), "the same pose to the bit"),
     ] {
         let trial = run_scenario(&free_with(kind, duration_s), 0, 11).unwrap();
         let r = &trial.results;

@@ -338,6 +338,22 @@ fn values_out_of_range_are_refused_with_what_is_expected() {
             "a number > 0",
         ),
         ("pose-residual:hold_s=-0.1", "hold_s", "a number ≥ 0"),
+        // Above the range: values no experiment uses, which ran for minutes or without end.
+        ("paper:window_s=61", "window_s", "a number > 0 and ≤ 60"),
+        ("beam:evidence_s=1e308", "evidence_s", "≤ 60"),
+        ("beam:force_n=1001", "force_n", "≤ 100"),
+        (
+            "beam:angle_deg=1e-9",
+            "angle_deg",
+            "a number ≥ 0.001 and ≤ 90",
+        ),
+        ("beam:angle_deg=0.2/1e-9/0.5", "angle_deg", "≥ 0.001"),
+        (
+            "kastner-staged:stiffness_scale=0.05",
+            "stiffness_scale",
+            "≥ 0.1",
+        ),
+        ("kastner:stiffness_scale=11", "stiffness_scale", "≤ 10"),
     ] {
         let e = parse_err(text);
         assert!(
@@ -351,6 +367,37 @@ fn values_out_of_range_are_refused_with_what_is_expected() {
     parse("paper:q_s=0,order=1,zeta_deg_s=0");
     parse("paper:order=4");
     parse("pose-residual:hold_s=0");
+    parse("paper:window_s=60,localization_window_s=60");
+    parse("beam:angle_deg=0.001/90/0.001,force_n=100,evidence_s=60");
+}
+
+/// Every number a method takes is bounded above as well as below, and each default written as
+/// a number lies in its range: a probe of absurd values finds an error, never a run of minutes.
+#[test]
+fn every_number_a_method_takes_is_bounded_and_its_default_is_in_range() {
+    for info in METHODS {
+        for spec in info.params {
+            let (axode::method::ParamKind::Float(bound)
+            | axode::method::ParamKind::FloatPerSegment(bound)) = spec.kind
+            else {
+                continue;
+            };
+            let name = format!("{}:{}", info.name, spec.name);
+            assert!(!bound.admits(f64::MAX), "{name} admits f64::MAX");
+            assert!(!bound.admits(-f64::MAX), "{name} admits -f64::MAX");
+            let numbers: Option<Vec<f64>> = spec
+                .default
+                .split('/')
+                .map(|s| s.trim().parse().ok())
+                .collect();
+            if let Some(numbers) = numbers {
+                for x in numbers {
+                    assert!(bound.admits(x), "{name}'s default {x} is outside its range");
+                }
+                parse(&format!("{}:{}={}", info.name, spec.name, spec.default));
+            }
+        }
+    }
 }
 
 #[test]

@@ -159,6 +159,31 @@ fn free_motion_detects_nothing_with_jitter() {
 }
 
 #[test]
+fn a_synthetic_log_that_asks_too_much_is_refused_before_it_is_made() {
+    use axode::synth::{SynthError, MAX_SAMPLES};
+    let robot = robot("bajo2012");
+    let mut cfg = SynthConfig::paper(&robot, 40.0);
+    cfg.duration_s = 1e308;
+    match synthesize(&robot, &cfg) {
+        Err(e @ SynthError::TooLong { max, .. }) => {
+            assert_eq!(max, MAX_SAMPLES);
+            assert!(e.to_string().contains("1e308 s × 40 Hz"), "{e}");
+        }
+        other => panic!("{:?}", other.map(|s| s.len())),
+    }
+    let mut cfg = SynthConfig::paper(&robot, 1e308);
+    cfg.duration_s = 1e-300;
+    assert!(matches!(
+        synthesize(&robot, &cfg),
+        Err(SynthError::RateTooHigh { .. })
+    ));
+    // At the bound it is made: 1000 s at 1000 Hz would be slow here, so the last sample fits.
+    let mut cfg = SynthConfig::paper(&robot, 1000.0);
+    cfg.duration_s = 0.999;
+    assert_eq!(synthesize(&robot, &cfg).unwrap().len(), 1000);
+}
+
+#[test]
 fn dropouts_are_skipped_not_fatal() {
     let robot = robot("bajo2012");
     let mut cfg = SynthConfig::paper(&robot, 40.0);
@@ -282,6 +307,31 @@ fn detection_order_reads_as_section_viii_b() {
     );
     let none = read_detection_order(&[outcome(1, None)]);
     assert!(none.contacts.is_empty() && none.order.is_empty());
+    assert_eq!(none.text, "no contact detected");
+}
+
+/// A segment without a tracked base and end disk watched nothing: its silence is not "no
+/// contact".
+#[test]
+fn silence_on_an_unmonitored_segment_is_not_read_as_no_contact() {
+    let unwatched = |k| SegmentOutcome {
+        monitored: false,
+        ..outcome(k, None)
+    };
+    let none = read_detection_order(&[unwatched(1), unwatched(2)]);
+    assert!(none.contacts.is_empty());
+    assert!(
+        none.text.contains("no segment is monitored"),
+        "{}",
+        none.text
+    );
+    let some = read_detection_order(&[outcome(1, None), unwatched(2), unwatched(3)]);
+    assert!(
+        some.text
+            .contains("no contact detected; segment(s) 2, 3 not monitored"),
+        "{}",
+        some.text
+    );
 }
 
 #[test]

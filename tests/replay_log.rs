@@ -574,6 +574,34 @@ fn bad_numbers_name_row_column_and_text() {
 }
 
 #[test]
+fn finite_but_absurd_quantities_are_refused_and_clock_times_are_not() {
+    // A commanded 1e308 rad is finite but no command; every robot quantity is bounded.
+    let cases = [
+        ("0.04,1e308,0,0,0,0.1,0.2,0.3,0,1,0,0", "theta_l.1"),
+        ("0.04,1.5,0,-2e6,0,0.1,0.2,0.3,0,1,0,0", "theta_l_dot.1"),
+        ("0.04,1.5,0,0,0,0.1,3e7,0.3,0,1,0,0", "sensor1.y"),
+    ];
+    for (row, column) in cases {
+        let e = read(&log1(&[ROW0, row]), 1).unwrap_err();
+        expect_cell(e, 3, column, "is beyond ±1e6");
+    }
+    // 1e6 itself is admitted; a Unix-epoch clock (≈ 1.8e9 s) is a time, not a quantity.
+    read(&log1(&[ROW0, "0.04,1e6,0,0,0,0.1,0.2,0.3,0,1,0,0"]), 1).unwrap();
+    let epoch = [
+        "1766636000.00,1.5,0,0,0,0.1,0.2,0.3,1,0,0,0",
+        "1766636000.04,1.5,0,0,0,0.1,0.2,0.3,0,1,0,0",
+    ];
+    read(&log1(&epoch), 1).unwrap();
+    // The writer refuses what the reader would.
+    let mut s = samples();
+    s[1].psi[0].theta_l = 1e308;
+    assert!(matches!(
+        write_log(Vec::new(), &s, 2),
+        Err(LogError::InvalidSample { index: 1, .. })
+    ));
+}
+
+#[test]
 fn empty_commanded_or_time_cell_is_an_error() {
     let e = read(&log1(&[ROW0, "0.04,1.5,,0,0,0.1,0.2,0.3,0,1,0,0"]), 1).unwrap_err();
     expect_cell(e, 3, "delta.1", "empty");
@@ -710,9 +738,17 @@ fn writer_rejects_samples_that_would_not_read_back() {
 
 // ---- property: any finite samples round-trip bit for bit ----
 
+/// Any finite number a log's quantity may be: every bit pattern within ±1e6 (the reader's bound;
+/// a larger one is folded in by `%`, which is exact).
 fn finite() -> impl Strategy<Value = f64> {
     use proptest::num::f64::{NEGATIVE, NORMAL, POSITIVE, SUBNORMAL, ZERO};
-    POSITIVE | NEGATIVE | NORMAL | SUBNORMAL | ZERO
+    (POSITIVE | NEGATIVE | NORMAL | SUBNORMAL | ZERO).prop_map(|x| {
+        if x.abs() > 1e6 {
+            x % 1e6
+        } else {
+            x
+        }
+    })
 }
 
 fn pose_strategy() -> impl Strategy<Value = Option<Iso3>> {

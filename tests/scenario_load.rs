@@ -643,6 +643,19 @@ fn trajectory_rules() {
     let t = m.replace("[72, 0, 72, 0, 72, 45]", "[72, 0, 72, 0, 72]");
     let msg = assert_invalid(&t, "trajectory.psi_start_deg", "[72, 0, 72, 0, 72]", "[");
     assert!(msg.contains("6") && msg.contains("got 5"), "{msg}");
+    // Each angle is a command a segment can follow: a bend of at most half a turn, |δ| ≤ 720°.
+    for (psi, index, bad, what) in [
+        ("[72, 0, 300, 0, 72, 45]", 3, "300", "θ_L of segment 2"),
+        ("[72, 0, 72, 0, 72, 1e308]", 6, "1e308", "δ of segment 3"),
+    ] {
+        let t = m.replace("[72, 0, 72, 0, 72, 45]", psi);
+        let field = format!("trajectory.psi_start_deg[{index}]");
+        let msg = assert_invalid(&t, &field, psi, bad);
+        assert!(
+            msg.contains(what) && msg.ends_with(&format!("got {bad}°")),
+            "{msg}"
+        );
+    }
     let t = m.replace(
         "[45, 45, 45, -45, 45, 45]",
         "[45, 45, 45, -45, 45, 45, 0, 0]",

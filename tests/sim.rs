@@ -585,3 +585,22 @@ fn a_tendon_s_tension_saturates_at_its_maximum_and_free_motion_does_not_feel_it(
     assert_eq!(with_default, without);
     assert_eq!(end_default, end_without);
 }
+
+#[test]
+fn a_settle_that_asks_too_much_is_refused_before_a_step() {
+    let robot = robot("bajo2012");
+    let psi = Psi::from_deg_pairs(&[60.0, 0.0, 60.0, 0.0, 60.0, 0.0]);
+    for (ramp_s, hold_s, field) in [
+        (1.0, 1e308, "hold_s"),
+        (-1.0, 1.0, "ramp_s"),
+        (f64::NAN, 1.0, "ramp_s"),
+    ] {
+        match settle_shape(&robot, &psi, SimConfig::default(), ramp_s, hold_s, &[]) {
+            Err(SimError::Config { field: f, message }) => {
+                assert_eq!(f, field);
+                assert!(message.contains("within [0, 100] s"), "{message}");
+            }
+            other => panic!("{:?}", other.map(|_| ())),
+        }
+    }
+}

@@ -20,6 +20,7 @@ use std::collections::VecDeque;
 
 use super::{
     kastner, Bound, BuildContext, Built, MethodConfig, MethodInfo, ParamKind, ParamSpec, Params,
+    MAX_SPAN_S,
 };
 use crate::detect::Detection;
 use crate::kinematics::{
@@ -60,13 +61,13 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "evidence_s",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
         default: "0.6",
         help: "how long after a detection the posterior gathers samples before it answers, s",
     },
     ParamSpec {
         name: "evidence_mm",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
         default: "0",
         help: "the posterior answers sooner once the commanded robot has moved the segment's end \
                disk this far since the detection (0: after evidence_s only), without the arm's \
@@ -74,27 +75,27 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "position_mm",
-        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        kind: ParamKind::FloatPerSegment(Bound::within(1e-3, 100.0)),
         default: "0.2/0.2/0.5",
         help: "scale of the end disk's sensed position relative to its base, per segment (by \
                default a segment beyond the third takes the third's), mm",
     },
     ParamSpec {
         name: "angle_deg",
-        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        kind: ParamKind::FloatPerSegment(Bound::within(1e-3, 90.0)),
         default: "0.2/0.2/0.5",
         help: "scale of the end disk's sensed tilt relative to its base, per segment (by default \
                a segment beyond the third takes the third's), °",
     },
     ParamSpec {
         name: "bend_deg",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::within(1e-3, 90.0)),
         default: "1",
         help: "prior on the segment's total bending away from the commanded, °",
     },
     ParamSpec {
         name: "force_n",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::within(1e-3, 100.0)),
         default: "1",
         help: "prior on each component of the contact force, N",
     },
@@ -107,27 +108,27 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "normal_span_s",
-        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        kind: ParamKind::FloatPerSegment(Bound::above(0.0, MAX_SPAN_S)),
         default: "0.5/0.5/1",
         help: "the span before the detection the normals' motion is taken over, per segment (by \
                default a segment beyond the third takes the third's), s",
     },
     ParamSpec {
         name: "slack_mm",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::within(1e-3, 100.0)),
         default: "0.1",
         help: "how far the touching disk may roll or sink across the obstacle's plane, mm",
     },
     ParamSpec {
         name: "compliance_mm_n",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
         default: "0",
         help: "the obstacle's compliance the touching disk may sink by in proportion to its \
                force, a half-normal prior's scale (0: a rigid obstacle), mm/N",
     },
     ParamSpec {
         name: "temperature",
-        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        kind: ParamKind::FloatPerSegment(Bound::within(1e-3, 1000.0)),
         default: "0.25/0.7/1",
         help: "the disk posterior's log weights over this before they are normalized, per \
                segment (below 1 sharpens it; the answered disk is the same at any temperature; \
@@ -135,19 +136,19 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "correlation_s",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
         default: "0.05",
         help: "samples closer than this count as one piece of evidence, s",
     },
     ParamSpec {
         name: "fit_weight",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
         default: "0",
         help: "weight of the fits' own cost in the posterior beside the disk's stationarity",
     },
     ParamSpec {
         name: "load_cells_nm",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
         default: "0",
         help: "the free-motion statics' error in each entry of the load cells' residual, which \
                then weighs every disk and no contact by how a point force there explains it \
@@ -161,7 +162,7 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "distal_s",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
         default: "1",
         help: "a more distal segment detected before this one, still gathering or answered at \
                most this long before this segment's evidence began, is a hypothesis too: its \
@@ -178,7 +179,7 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "arm_mm",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
         default: "15",
         help: "the arm's window (segment_posterior) gathers until the commanded robot has moved \
                its tip this far since the window began (or has stopped), and at least \
@@ -193,13 +194,13 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "arm_max_s",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
         default: "3",
         help: "the arm's window's longest span, however little the command moved, s",
     },
     ParamSpec {
         name: "reference_s",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
         default: "0",
         help: "how long before a detection the sensed end pose is taken as contact-free, to \
                remove the trackers' slowly varying bias (0: not removed), s",
@@ -220,7 +221,9 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "stiffness_scale",
-        kind: ParamKind::Float(Bound::Positive),
+        // A robot file ten times off is past every robustness study (30 % is docs/methods.md's);
+        // at 0.01 a trial ran 65 times as long, every alarm false.
+        kind: ParamKind::Float(Bound::within(0.1, 10.0)),
         default: "1",
         help: "the model's EI over the robot file's (to measure a wrong stiffness)",
     },

@@ -17,20 +17,20 @@ pub static FUSED: MethodInfo = MethodInfo {
     params: &[
         ParamSpec {
             name: "level",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1000.0)),
             default: "1",
             help: "detection level on the sum of the two normalised scores (1: either alone at \
                    its threshold)",
         },
         ParamSpec {
             name: "cusum_h",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1e9)),
             default: "40",
             help: "smd-cusum's threshold h, the unit of its score",
         },
         ParamSpec {
             name: "kastner_level",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1000.0)),
             default: "3",
             help: "kastner's level, the unit of its score",
         },

@@ -34,7 +34,9 @@ use std::collections::VecDeque;
 
 use super::error::calibration_for;
 use super::force_filter::ForceDerivative;
-use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
+use super::{
+    Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params, MAX_SPAN_S,
+};
 use crate::detect::{Detection, DetectorStep, WindowEvent};
 use crate::kinematics::{end_disk_in_base, end_force_in_base, ConstrainedSegment};
 use crate::math::Vec3;
@@ -97,7 +99,7 @@ const DEFAULT_STIFFNESS_BAND_SHARE: f64 = 0.5;
 /// The parameters `kastner-staged` shares.
 pub(super) const PARAM_LEVEL: ParamSpec = ParamSpec {
     name: "level",
-    kind: ParamKind::Float(Bound::Positive),
+    kind: ParamKind::Float(Bound::above(0.0, 1000.0)),
     default: "3",
     help: "detection level, in units of the criterion's largest free-motion value on \
            the calibration seeds",
@@ -105,7 +107,7 @@ pub(super) const PARAM_LEVEL: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_CHANGE_DELAY_S: ParamSpec = ParamSpec {
     name: "change_delay_s",
-    kind: ParamKind::Float(Bound::NonNegative),
+    kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
     default: "0.075",
     help: "attribution = change: how long after a segment goes over the level the \
            touched segment is chosen, s (the detection comes that much later)",
@@ -113,7 +115,7 @@ pub(super) const PARAM_CHANGE_DELAY_S: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_CHANGE_BASELINE_S: ParamSpec = ParamSpec {
     name: "change_baseline_s",
-    kind: ParamKind::Float(Bound::Positive),
+    kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
     default: "0.1",
     help: "attribution = change: the change is taken from this long before the alarm, \
            s (the noise calibration is for 0.1 with the delay 0.075)",
@@ -121,7 +123,7 @@ pub(super) const PARAM_CHANGE_BASELINE_S: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_CHANGE_EVIDENCE: ParamSpec = ParamSpec {
     name: "change_evidence",
-    kind: ParamKind::Float(Bound::NonNegative),
+    kind: ParamKind::Float(Bound::within(0.0, 1e9)),
     default: "16",
     help: "attribution = change: how much more of the weighed change the best contact \
            must explain than no contact does for the alarm to stand, unless eq 11's \
@@ -130,7 +132,7 @@ pub(super) const PARAM_CHANGE_EVIDENCE: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_CHANGE_MARGIN: ParamSpec = ParamSpec {
     name: "change_margin",
-    kind: ParamKind::Float(Bound::Positive),
+    kind: ParamKind::Float(Bound::above(0.0, 1e9)),
     default: "9",
     help: "attribution = change: how much more of the weighed change a more proximal \
            segment's best disk may leave unexplained than the best hypothesis and still \
@@ -139,7 +141,7 @@ pub(super) const PARAM_CHANGE_MARGIN: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_FORCE_DELAY_S: ParamSpec = ParamSpec {
     name: "force_delay_s",
-    kind: ParamKind::Float(Bound::NonNegative),
+    kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
     default: "0.3",
     help: "attribution = change: how long after the detection the disk's answer is given, \
            with the point force whose virtual work the newest load-cell reading's residual \
@@ -157,7 +159,9 @@ pub(super) const PARAM_FORCE_FIT: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_STIFFNESS_SCALE: ParamSpec = ParamSpec {
     name: "stiffness_scale",
-    kind: ParamKind::Float(Bound::Positive),
+    // A robot file ten times off is past every robustness study (30 % is docs/methods.md's);
+    // at 0.01 a trial ran 65 times as long, every alarm false.
+    kind: ParamKind::Float(Bound::within(0.1, 10.0)),
     default: "1",
     help: "the model's bending stiffness as a multiple of the robot file's (robustness \
            studies; the calibrated scales are for 1)",
@@ -177,7 +181,7 @@ const PARAM_IDENTIFY_STIFFNESS: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_STIFFNESS_GUARD_S: ParamSpec = ParamSpec {
     name: "stiffness_guard_s",
-    kind: ParamKind::Float(Bound::NonNegative),
+    kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
     default: "0.5",
     help: "identify_stiffness: how old a reading must be to be taken in, s (a contact's first \
            readings must raise the alarm before they could be explained as stiffness)",
@@ -185,7 +189,7 @@ pub(super) const PARAM_STIFFNESS_GUARD_S: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_STIFFNESS_BAND: ParamSpec = ParamSpec {
     name: "stiffness_band",
-    kind: ParamKind::Float(Bound::NonNegative),
+    kind: ParamKind::Float(Bound::within(0.0, 100.0)),
     default: "0.5",
     help: "identify_stiffness: the identified stiffness's change of a segment's residual is \
            left out up to this share of eq 11's free-motion scale (as a moment over the \
@@ -200,7 +204,7 @@ pub(super) const DEFAULT_STIFFNESS_DOUBT: f64 = 0.1;
 
 pub(super) const PARAM_STIFFNESS_DOUBT: ParamSpec = ParamSpec {
     name: "stiffness_doubt",
-    kind: ParamKind::Float(Bound::NonNegative),
+    kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
     default: "0.1",
     help: "identify_stiffness: the share of the identified stiffness's correction the change \
            attribution takes as its error when it chooses the segment (the correction's change \
@@ -219,7 +223,7 @@ pub(super) const PARAM_LINE_FRICTION: ParamSpec = ParamSpec {
 
 pub(super) const PARAM_PRESLIDING_MM: ParamSpec = ParamSpec {
     name: "presliding_mm",
-    kind: ParamKind::Float(Bound::Positive),
+    kind: ParamKind::Float(Bound::within(1e-3, 100.0)),
     default: "0.2",
     help: "line_friction = robot: the sliding distance over which a line's friction \
            turns after a reversal (Dahl's presliding length), mm",
@@ -243,13 +247,13 @@ pub static KASTNER: MethodInfo = MethodInfo {
         PARAM_LEVEL,
         ParamSpec {
             name: "lambda_per_s",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1e4)),
             default: "20",
             help: "bandwidth λ of eq 12's filter, 1/s (the calibration is for 20)",
         },
         ParamSpec {
             name: "min_speed_mm_s",
-            kind: ParamKind::Float(Bound::NonNegative),
+            kind: ParamKind::Float(Bound::within(0.0, 1e4)),
             default: "0",
             help: "commanded end-disk speed below which the segment is not watched, mm/s (0: \
                    whenever it is commanded to move; eq 10's projection and eq 13 need a path \
@@ -257,13 +261,13 @@ pub static KASTNER: MethodInfo = MethodInfo {
         },
         ParamSpec {
             name: "window_s",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
             default: "0.15",
             help: "eq 13: window of the causal quadratic fit of the end disk's positions, s",
         },
         ParamSpec {
             name: "distal_share",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1000.0)),
             default: "0.3",
             help: "when a segment is over the level, the most distal one over this share of it \
                    is blamed (a contact loads the proximal segments' lines too); 1: the most \
@@ -288,7 +292,7 @@ pub static KASTNER: MethodInfo = MethodInfo {
         PARAM_FORCE_FIT,
         ParamSpec {
             name: "fit_ratio",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1000.0)),
             default: "1",
             help: "attribution = fit: the most proximal segment whose best disk leaves at most \
                    this many times the best hypothesis' unexplained residual is blamed (a distal \

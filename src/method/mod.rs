@@ -23,6 +23,6 @@ pub use calibration::{SegmentStats, SmdCalibration};
 pub use config::{MethodConfig, MethodId};
 pub use error::MethodError;
 pub use force_filter::ForceDerivative;
-pub use params::{Bound, ParamKind, ParamSpec, ParamValue, Params};
+pub use params::{Bound, ParamKind, ParamSpec, ParamValue, Params, MAX_SPAN_S};
 pub use registry::{find, BuildContext, Built, MethodInfo, METHODS};
 pub use traits::{Detector, Localizer};

@@ -2,7 +2,9 @@
 //! Algorithm 2 (localization by the candidates' constrained ISAs), as the pipeline has always
 //! run them. Its parameters go on top of the scene's `[pipeline]` (or `axode replay`'s flags).
 
-use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
+use super::{
+    Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params, MAX_SPAN_S,
+};
 use crate::estimate::{EstimatorConfig, FitMode};
 use crate::localize::{Aggregate, ContactAnchor};
 use crate::pipeline::{
@@ -30,7 +32,7 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "window_s",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
         default: "0.6",
         help: "Savitzky–Golay window of detection, s",
     },
@@ -48,25 +50,25 @@ static PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "localization_window_s",
-        kind: ParamKind::Float(Bound::Positive),
+        kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
         default: "0.4",
         help: "Savitzky–Golay window of the twists Algorithm 2 scores, s",
     },
     ParamSpec {
         name: "epsilon_mm",
-        kind: ParamKind::FloatPerSegment(Bound::Positive),
+        kind: ParamKind::FloatPerSegment(Bound::above(0.0, 1e4)),
         default: "the robot file's ε_k",
         help: "SMD threshold ε_k, mm",
     },
     ParamSpec {
         name: "zeta_deg_s",
-        kind: ParamKind::FloatPerSegment(Bound::NonNegative),
+        kind: ParamKind::FloatPerSegment(Bound::within(0.0, 1e6)),
         default: "the robot file's ζ_k",
         help: "gate: detection needs the model's ‖ω‖ > ζ_k, °/s",
     },
     ParamSpec {
         name: "q_s",
-        kind: ParamKind::Float(Bound::NonNegative),
+        kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
         default: "the robot file's Q_k",
         help: "detection window Q: μ_k must stay over ε_k this long, s",
     },

@@ -6,7 +6,7 @@ use super::MethodError;
 /// What values a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamKind {
-    /// A finite number, with a lower bound.
+    /// A finite number in a range.
     Float(Bound),
     /// A finite number per segment: one value for every segment (`8`) or one per segment
     /// separated by `/` (`8/10/10`).
@@ -21,32 +21,60 @@ pub enum ParamKind {
     Choice(&'static [&'static str]),
 }
 
-/// The lower bound of a number.
+/// The longest span of time a method's window, delay or hold may take, s. A minute is far past
+/// every window a detector would use (they are tenths of a second) and short enough that a
+/// window's samples stay few (4 800 at 80 Hz).
+pub const MAX_SPAN_S: f64 = 60.0;
+
+/// The range a number must lie in: finite, at least (or above) `min`, at most `max`.
+///
+/// Every number a method takes has an upper bound as well as a lower one: a value no experiment
+/// would use (a window of 1e308 s, a prior of 1e-9 °) is refused with the range it must lie in,
+/// rather than run for minutes or allocate without end.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Bound {
-    Any,
-    /// ≥ 0.
-    NonNegative,
-    /// > 0.
-    Positive,
+pub struct Bound {
+    min: f64,
+    min_open: bool,
+    max: f64,
 }
 
 impl Bound {
-    fn admits(self, x: f64) -> bool {
+    /// `min ≤ x ≤ max`.
+    pub const fn within(min: f64, max: f64) -> Self {
+        Self {
+            min,
+            min_open: false,
+            max,
+        }
+    }
+
+    /// `min < x ≤ max`.
+    pub const fn above(min: f64, max: f64) -> Self {
+        Self {
+            min,
+            min_open: true,
+            max,
+        }
+    }
+
+    pub fn admits(self, x: f64) -> bool {
         x.is_finite()
-            && match self {
-                Bound::Any => true,
-                Bound::NonNegative => x >= 0.0,
-                Bound::Positive => x > 0.0,
+            && x <= self.max
+            && if self.min_open {
+                x > self.min
+            } else {
+                x >= self.min
             }
     }
 
-    fn describe(self) -> &'static str {
-        match self {
-            Bound::Any => "a finite number",
-            Bound::NonNegative => "a number ≥ 0",
-            Bound::Positive => "a number > 0",
-        }
+    /// The range, for people (`a number > 0 and ≤ 60`).
+    pub fn describe(self) -> String {
+        let op = if self.min_open { ">" } else { "≥" };
+        format!(
+            "a number {op} {} and ≤ {}",
+            crate::text_pos::shown(self.min),
+            crate::text_pos::shown(self.max)
+        )
     }
 }
 
@@ -66,7 +94,7 @@ impl ParamSpec {
     /// What values it takes, for people.
     pub fn describe_kind(&self) -> String {
         match self.kind {
-            ParamKind::Float(b) => b.describe().to_string(),
+            ParamKind::Float(b) => b.describe(),
             ParamKind::FloatPerSegment(b) => {
                 format!(
                     "{} (one for all segments, or one per segment: a/b/c)",

@@ -17,7 +17,7 @@
 //! while unwatched, so the change is the sensors' (or a contact that began while unwatched,
 //! which the results report as `contact_unmonitored`).
 
-use super::{Bound, BuildContext, Built, MethodInfo, ParamKind, ParamSpec, Params};
+use super::{Bound, BuildContext, Built, MethodInfo, ParamKind, ParamSpec, Params, MAX_SPAN_S};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
 use crate::kinematics::end_disk_in_base;
 use crate::math::Vec3;
@@ -44,13 +44,13 @@ pub static POSE_RESIDUAL: MethodInfo = MethodInfo {
     params: &[
         ParamSpec {
             name: "threshold_mm",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1e4)),
             default: "4",
             help: "distance from the model's end-disk position that counts as a contact, mm",
         },
         ParamSpec {
             name: "hold_s",
-            kind: ParamKind::Float(Bound::NonNegative),
+            kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
             default: "0.05",
             help: "how long the distance must stay over the threshold, s",
         },

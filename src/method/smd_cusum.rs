@@ -12,7 +12,9 @@
 //! chosen on calibration seeds (docs/methods.md).
 
 use super::calibration::{SegmentStats, SmdCalibration};
-use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
+use super::{
+    Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params, MAX_SPAN_S,
+};
 use crate::detect::{Detection, SmdDetector};
 use crate::estimate::{EstimatorConfig, FitMode};
 use crate::method::Detector;
@@ -29,7 +31,7 @@ const DEFAULT_H: f64 = 40.0;
 /// The fit both tests take their twists from (its calibration must exist).
 const WINDOW_S: ParamSpec = ParamSpec {
     name: "window_s",
-    kind: ParamKind::Float(Bound::Positive),
+    kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
     default: "0.3",
     help: "causal Savitzky–Golay window of the twists, s (needs a calibration for it)",
 };
@@ -41,13 +43,13 @@ pub static SMD_CUSUM: MethodInfo = MethodInfo {
     params: &[
         ParamSpec {
             name: "h",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1e9)),
             default: "40",
             help: "decision threshold on the cumulative sum (in free-motion standard deviations)",
         },
         ParamSpec {
             name: "drift",
-            kind: ParamKind::Float(Bound::NonNegative),
+            kind: ParamKind::Float(Bound::within(0.0, 1e9)),
             default: "2",
             help: "what each estimate must exceed the free-motion mean by, in standard deviations",
         },
@@ -70,7 +72,7 @@ pub static SMD_GLR: MethodInfo = MethodInfo {
     params: &[
         ParamSpec {
             name: "h",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1e9)),
             default: "200",
             help: "decision threshold on the log-likelihood ratio",
         },

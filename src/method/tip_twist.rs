@@ -19,7 +19,9 @@
 use std::collections::VecDeque;
 
 use super::error::calibration_for;
-use super::{Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params};
+use super::{
+    Bound, BuildContext, Built, MethodError, MethodInfo, ParamKind, ParamSpec, Params, MAX_SPAN_S,
+};
 use crate::detect::{Detection, DetectionWindow, DetectorStep, WindowEvent};
 use crate::estimate::{relative_pose, EstimatorConfig, FitMode, TwistEstimator};
 use crate::kinematics::end_disks_in_world;
@@ -44,20 +46,20 @@ pub static TIP_TWIST: MethodInfo = MethodInfo {
     params: &[
         ParamSpec {
             name: "level",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1000.0)),
             default: "1.2",
             help: "the score that counts as a contact: 1 is the free-motion envelope of the \
                    calibration seeds (chosen: 20 % above it)",
         },
         ParamSpec {
             name: "window_s",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, MAX_SPAN_S)),
             default: "0.6",
             help: "window of the causal quadratic fit of the tip's poses, s",
         },
         ParamSpec {
             name: "hold_s",
-            kind: ParamKind::Float(Bound::NonNegative),
+            kind: ParamKind::Float(Bound::within(0.0, MAX_SPAN_S)),
             default: "0.2",
             help: "how long the score must stay over the level, s",
         },
@@ -84,25 +86,25 @@ pub static TIP_TWIST: MethodInfo = MethodInfo {
         },
         ParamSpec {
             name: "noise_mm_s",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1e6)),
             default: "1 m/s",
             help: "calibrated = false: the envelope's linear noise floor, mm/s",
         },
         ParamSpec {
             name: "noise_deg_s",
-            kind: ParamKind::Float(Bound::Positive),
+            kind: ParamKind::Float(Bound::above(0.0, 1e6)),
             default: "1 rad/s",
             help: "calibrated = false: the envelope's angular noise floor, °/s",
         },
         ParamSpec {
             name: "slope_linear",
-            kind: ParamKind::Float(Bound::NonNegative),
+            kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
             default: "0",
             help: "calibrated = false: the envelope's share of the model's tip speed",
         },
         ParamSpec {
             name: "slope_angular",
-            kind: ParamKind::Float(Bound::NonNegative),
+            kind: ParamKind::Float(Bound::within(0.0, 1000.0)),
             default: "0",
             help: "calibrated = false: the envelope's share of the model's tip rate",
         },

@@ -20,7 +20,16 @@
 //!   the arc by about a millimetre, a growing distortion moves one sensor's position without
 //!   its orientation. The residual is taken against its own value at the start (the static
 //!   distortion stays in it);
-//! - **silence**: no sample of a mounted sensor for [`GuardConfig::dropout_fault_s`];
+//! - **silence**: no sample of a mounted sensor for [`GuardConfig::dropout_fault_s`]. A pose
+//!   repeated to the bit while the command has moved its model on by more than
+//!   [`STALE_MOVE_M`] or [`STALE_TURN_RAD`] is no sample either: it is stale (a frozen sensor,
+//!   a driver repeating its last value, a log upsampled by holding). A measurement carries the
+//!   tracker's jitter and a moving disk moves, so neither repeats a pose; a disk held by an
+//!   obstacle is what a frozen sensor looks like to every method (free motion with a sensor
+//!   frozen for 2 s was a contact to `paper`, `pose-residual`, `smd-cusum` and `smd-glr`). A
+//!   sensor that has read two different poses under one command is noisy, and any repeat of
+//!   its is stale, moving or not: a frozen base sensor changed `smd-glr`'s statistics enough
+//!   for a false detection;
 //! - **the tracker's own word**: a sensor's distortion indicator (trakSTAR's quality number,
 //!   Aurora's indicator value; `Sample::indicators`) over [`GuardConfig::indicator_bound_m`]. A
 //!   growing distortion is smooth, so the motion check cannot see it, and one sensor per
@@ -136,6 +145,15 @@ const RIGID_REFERENCE_SAMPLES: usize = 8;
 /// Gaps longer than this leave nothing to predict from, s.
 const MAX_PREDICTION_GAP_S: f64 = 0.5;
 
+/// How far the command must have moved a sensor's model since its pose was first reported for
+/// a bit-identical repeat of that pose to be stale, m: a hundredth of the millimetres a contact's
+/// deviation must reach before any method reads it (4 mm for `pose-residual`, ε_k for `paper`),
+/// and far above what rounding moves a noise-free simulated disk that is commanded to move.
+pub const STALE_MOVE_M: f64 = 0.1e-3;
+
+/// The same for the model's turn, rad (0.1°).
+pub const STALE_TURN_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
 impl GuardConfig {
     /// The defaults, with a tracker's datasheet figures: its jitter (a noisier tracker widens
     /// the base's bound) and its distortion indicator's noise.
@@ -179,6 +197,14 @@ struct Track {
     steady_since_s: Option<f64>,
     /// Its last pose the command check compares with, and the command then.
     last_commanded: Option<Commanded>,
+    /// The pose it last reported that differed from the one before, when it first came and
+    /// the command then: a pose repeated since is stale once the command has moved it on.
+    first_of_pose: Option<Commanded>,
+    /// When that pose was first repeated.
+    repeated_since_s: Option<f64>,
+    /// It has read two different poses under one command: its readings carry noise, so any
+    /// repeat of one is stale, moving or not (a frozen sensor at rest, or on a fixed base).
+    noisy: bool,
     /// It moved as no disk can, so its fault never ends: reseated, swapped or turned in its
     /// holder, its registration to the robot is lost. Trusted again with its new offset, a
     /// jump of 5–30 mm of a sensor 0.5 s into free motion was a contact to `paper` (5 mm: 3 of
@@ -473,6 +499,74 @@ impl SensorGuard {
         })
     }
 
+    /// Sensor `id` gave no new sample at `t` (`what`): the methods see a dropout, and a
+    /// silence of [`GuardConfig::dropout_fault_s`] is a fault.
+    fn missing(&mut self, id: usize, t: f64, what: &str, changes: &mut Vec<(usize, bool)>) {
+        let c = self.config;
+        let track = &mut self.tracks[id];
+        let since = *track.missing_since_s.get_or_insert(t);
+        track.steady_since_s = None;
+        track.recovering.clear();
+        if track.fault.is_none() && t - since >= c.dropout_fault_s - 1e-9 {
+            let why = format!("{what} for {:.3} s", t - since);
+            self.open_on_sensor(id, since, t, &why, changes);
+        }
+    }
+
+    /// Whether `pose` at `t` repeats, to the bit, the pose sensor `id` first reported, and
+    /// either the sensor is known to be noisy or the command has since moved its model by more
+    /// than [`STALE_MOVE_M`] or [`STALE_TURN_RAD`]. A new pose becomes the one later samples are
+    /// compared with; one that came under the same command as the last is the sensor's noise.
+    fn is_stale(
+        &mut self,
+        id: usize,
+        t: f64,
+        pose: &Iso3,
+        (psi, base): (&[Psi], &BaseJoints),
+    ) -> bool {
+        let repeated = self.tracks[id]
+            .first_of_pose
+            .as_ref()
+            .is_some_and(|first| first.pose == *pose);
+        if !repeated {
+            let track = &mut self.tracks[id];
+            track.repeated_since_s = None;
+            // Its model depends on the base and the segments below it only.
+            track.noisy |= track
+                .first_of_pose
+                .as_ref()
+                .is_some_and(|first| first.base == *base && first.psi.get(..id) == psi.get(..id));
+            // In place: a stream's commands all have one length, so nothing is allocated.
+            let first = self.tracks[id]
+                .first_of_pose
+                .get_or_insert_with(|| Commanded {
+                    t_s: t,
+                    pose: *pose,
+                    psi: Vec::new(),
+                    base: *base,
+                });
+            first.t_s = t;
+            first.pose = *pose;
+            first.psi.clear();
+            first.psi.extend_from_slice(psi);
+            first.base = *base;
+            return false;
+        }
+        self.tracks[id].repeated_since_s.get_or_insert(t);
+        if self.tracks[id].noisy {
+            return true;
+        }
+        let first = self.tracks[id].first_of_pose.as_ref().expect("repeated");
+        let (Some(then), Some(now)) = (
+            self.model_sensor_pose(id, &first.psi, &first.base),
+            self.model_sensor_pose(id, psi, base),
+        ) else {
+            return false;
+        };
+        let moved = then.to(&now);
+        moved.p.norm() > STALE_MOVE_M || so3_log(&moved.r).norm() > STALE_TURN_RAD
+    }
+
     fn check_sensor(
         &mut self,
         id: usize,
@@ -483,16 +577,17 @@ impl SensorGuard {
     ) -> Option<Iso3> {
         let c = self.config;
         let Some(pose) = measured else {
-            let track = &mut self.tracks[id];
-            let since = *track.missing_since_s.get_or_insert(t);
-            track.steady_since_s = None;
-            track.recovering.clear();
-            if track.fault.is_none() && t - since >= c.dropout_fault_s - 1e-9 {
-                let why = format!("no samples for {:.3} s", t - since);
-                self.open_on_sensor(id, since, t, &why, changes);
-            }
+            self.missing(id, t, "no samples", changes);
             return None;
         };
+        if self.is_stale(id, t, &pose, command) {
+            // Silent from its first repeat: the samples before the command moved on were
+            // passed on as a robot at rest.
+            let since = self.tracks[id].repeated_since_s.unwrap_or(t);
+            self.tracks[id].missing_since_s.get_or_insert(since);
+            self.missing(id, t, "the same pose to the bit (a frozen sensor)", changes);
+            return None;
+        }
         self.tracks[id].missing_since_s = None;
         if let Some(why) = invalid(&pose, c.range_m) {
             let track = &mut self.tracks[id];
@@ -968,6 +1063,57 @@ mod tests {
     }
 
     #[test]
+    fn a_frozen_sensor_is_silent_from_its_first_repeat_and_a_still_one_is_not() {
+        // Sensor 2 repeats its pose of sample 100 to the bit for 60 samples while the command
+        // bends on at 10°/s: stale from its first repeat, a fault 0.1 s of silence later, and
+        // trusted again after the steady stretch once it moves.
+        let robot = robot();
+        let frozen = sample(&robot, 100).sensors[2];
+        let (faults, masked) = run(300, |i, s| {
+            if (100..160).contains(&i) {
+                s.sensors[2] = frozen;
+            }
+        });
+        assert_eq!(faults.len(), 1, "{faults:?}");
+        let f = &faults[0];
+        assert_eq!(f.sensors, [2]);
+        assert!(f.cause.contains("the same pose to the bit"), "{}", f.cause);
+        assert!((f.since_s - 101.0 * DT_S).abs() < 1e-9, "{}", f.since_s);
+        assert!(f.resumed_s.is_some_and(|r| r > 160.0 * DT_S), "{f:?}");
+        assert!(masked[100].is_empty() && masked[101] == [2] && masked[159] == [2]);
+        // The robot at rest: every sensor repeats its pose, none is stale (the base sensor, on
+        // a fixed base, repeats throughout the moving run above too).
+        let mut guard = SensorGuard::new(&robot, GuardConfig::default());
+        let still = sample(&robot, 40);
+        for i in 0..100 {
+            let s = Sample {
+                t_s: i as f64 * DT_S,
+                ..still.clone()
+            };
+            let (out, _) = guard.check(&s);
+            assert_eq!(out.sensors, s.sensors, "sample {i}");
+        }
+        assert!(guard.faults().is_empty(), "{:?}", guard.faults());
+        // A noisy sensor at rest (the base's, on a fixed base) repeats no reading: once one
+        // repeats for 0.1 s it is frozen.
+        let mut guard = SensorGuard::new(&robot, GuardConfig::default());
+        for i in 0..100 {
+            let mut s = sample(&robot, i);
+            let p = s.sensors[0].as_mut().unwrap();
+            p.translation.vector.y += 1e-5 * (i.min(50) % 7) as f64;
+            guard.check(&s);
+        }
+        let f = guard.faults();
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert_eq!(f[0].sensors, [0]);
+        assert!(
+            (f[0].since_s - 51.0 * DT_S).abs() < 1e-9,
+            "{}",
+            f[0].since_s
+        );
+    }
+
+    #[test]
     fn smooth_motion_raises_nothing() {
         let (faults, masked) = run(400, |_, _| {});
         assert!(faults.is_empty(), "{faults:?}");
@@ -1050,11 +1196,17 @@ mod tests {
             jumped[0].resumed_s, None,
             "its offset stays: not trusted again"
         );
-        // Every sensor stops where it was at sample 60 while the command goes on.
+        // Every sensor stops where it was at sample 60 while the command goes on, each reading
+        // carrying the tracker's jitter (a micrometre here: a stopped disk read to the bit is
+        // a frozen sensor, `a_frozen_sensor_is_silent_from_its_first_repeat_…`).
         let stopped = guarded(&|i, s| {
             if i >= 60 {
                 let held = sample_bending(&robot, 60.0 * dt_s, 10.0);
                 s.sensors = held.sensors;
+                let jitter = if i % 2 == 0 { 1e-6 } else { -1e-6 };
+                for p in s.sensors.iter_mut().flatten() {
+                    p.translation.vector.x += jitter;
+                }
             }
         });
         assert!(stopped.is_empty(), "{stopped:?}");

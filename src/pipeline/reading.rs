@@ -52,7 +52,28 @@ pub fn read_detection_order(outcomes: &[SegmentOutcome]) -> Reading {
             .join(", ")
     };
     let text = match (contacts.len(), affected.is_empty()) {
-        (0, _) => "no contact detected".to_string(),
+        (0, _) => {
+            // A segment without sensors could not have detected anything: "no contact" would
+            // claim what was never watched.
+            let unwatched: Vec<usize> = outcomes
+                .iter()
+                .filter(|o| !o.monitored)
+                .map(|o| o.segment)
+                .collect();
+            if unwatched.is_empty() {
+                "no contact detected".to_string()
+            } else if unwatched.len() == outcomes.len() {
+                "no segment is monitored (each needs a tracked base and end disk): nothing \
+                 could be detected"
+                    .to_string()
+            } else {
+                format!(
+                    "no contact detected; segment(s) {} not monitored (no tracked base or end \
+                     disk)",
+                    list(&unwatched)
+                )
+            }
+        }
         (1, true) => format!("one contact, at segment {}", contacts[0]),
         (1, false) => format!(
             "detection order {}: one contact, at segment {}; segment(s) {} detected after it, \

@@ -14,7 +14,9 @@ use std::io::Write;
 use std::path::Path;
 
 use super::error::LogError;
-use super::log_read::{indicator_column, segment_columns, sensor_columns, BASE_COLUMNS};
+use super::log_read::{
+    indicator_column, segment_columns, sensor_columns, BASE_COLUMNS, MAX_ABS_VALUE,
+};
 use crate::sample::{BaseJoints, BaseRates, Sample};
 
 /// Writes the header and one row per sample to `w`.
@@ -168,6 +170,11 @@ fn number(v: f64) -> String {
     }
 }
 
+/// A robot quantity the reader takes back: finite and within ±[`MAX_ABS_VALUE`].
+fn admissible(v: &f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_ABS_VALUE
+}
+
 fn check(samples: &[Sample], n: usize) -> Result<(), LogError> {
     let invalid = |index: usize, message: String| LogError::InvalidSample { index, message };
     let mut previous: Option<f64> = None;
@@ -226,10 +233,10 @@ fn check(samples: &[Sample], n: usize) -> Result<(), LogError> {
         }
         previous = Some(x.t_s);
         let base = base_values(x);
-        if base.iter().any(|v| !v.is_finite()) {
+        if !base.iter().all(admissible) {
             return Err(invalid(
                 i,
-                format!("base joints {base:?} are not all finite"),
+                format!("base joints {base:?} are not all finite and within ±{MAX_ABS_VALUE:e}"),
             ));
         }
         for (k, (psi, psi_dot)) in x.psi.iter().zip(&x.psi_dot).enumerate() {
@@ -239,11 +246,12 @@ fn check(samples: &[Sample], n: usize) -> Result<(), LogError> {
                 psi_dot.theta_l_dot,
                 psi_dot.delta_dot,
             ];
-            if values.iter().any(|v| !v.is_finite()) {
+            if !values.iter().all(admissible) {
                 return Err(invalid(
                     i,
                     format!(
-                        "segment {}: commanded values {values:?} are not all finite",
+                        "segment {}: commanded values {values:?} are not all finite and within \
+                         ±{MAX_ABS_VALUE:e}",
                         k + 1
                     ),
                 ));
@@ -254,10 +262,13 @@ fn check(samples: &[Sample], n: usize) -> Result<(), LogError> {
                 let p = pose.translation.vector;
                 let q = pose.rotation;
                 let values = [p.x, p.y, p.z, q.w, q.i, q.j, q.k];
-                if values.iter().any(|v| !v.is_finite()) {
+                if !values.iter().all(admissible) {
                     return Err(invalid(
                         i,
-                        format!("sensor {s}: pose {values:?} is not all finite"),
+                        format!(
+                            "sensor {s}: pose {values:?} is not all finite and within \
+                             ±{MAX_ABS_VALUE:e}"
+                        ),
                     ));
                 }
                 let norm = q.quaternion().norm();

@@ -34,16 +34,20 @@ pub enum FaultKind {
     OutOfRange,
     /// Quaternions of norm 1.5 for a while.
     NonUnit,
+    /// The sensor's last pose before the fault repeated for a while, to the bit: a stalled
+    /// driver or a tracker that re-sends its last reading.
+    Frozen,
 }
 
 impl FaultKind {
-    pub const ALL: [FaultKind; 6] = [
+    pub const ALL: [FaultKind; 7] = [
         FaultKind::DropoutBurst,
         FaultKind::Metal,
         FaultKind::Jump,
         FaultKind::Nan,
         FaultKind::OutOfRange,
         FaultKind::NonUnit,
+        FaultKind::Frozen,
     ];
 
     /// The name a scene writes (`dropout-burst`).
@@ -55,6 +59,7 @@ impl FaultKind {
             FaultKind::Nan => "nan",
             FaultKind::OutOfRange => "out-of-range",
             FaultKind::NonUnit => "non-unit",
+            FaultKind::Frozen => "frozen",
         }
     }
 
@@ -62,11 +67,11 @@ impl FaultKind {
         Self::ALL.into_iter().find(|k| k.name() == name)
     }
 
-    /// The range a drawn duration comes from, s: bursts of 0.1–2 s (the issue's), invalid
-    /// stretches of 0.05–0.5 s, a metal object brought near over 1–3 s; a jump has none.
+    /// The range a drawn duration comes from, s: bursts and freezes of 0.1–2 s (the issue's),
+    /// invalid stretches of 0.05–0.5 s, a metal object brought near over 1–3 s; a jump has none.
     fn duration_range_s(self) -> (f64, f64) {
         match self {
-            FaultKind::DropoutBurst => (0.1, 2.0),
+            FaultKind::DropoutBurst | FaultKind::Frozen => (0.1, 2.0),
             FaultKind::Metal => (1.0, 3.0),
             FaultKind::Jump => (0.0, 0.0),
             FaultKind::Nan | FaultKind::OutOfRange | FaultKind::NonUnit => (0.05, 0.5),
@@ -157,6 +162,10 @@ pub struct InjectedFault {
     /// A metal object's centre: the struck sensor's true position when it is brought near.
     #[serde(skip)]
     centre_m: Option<Vec3>,
+    /// A frozen sensor's pose: its reading at the fault's first sample (`Some(None)`: it had
+    /// none, and stays silent).
+    #[serde(skip)]
+    held: Option<Option<Iso3>>,
 }
 
 /// The seed of a scenario's fault generator.
@@ -215,6 +224,7 @@ impl FaultInjector {
                 direction,
                 axis,
                 centre_m: None,
+                held: None,
             });
         }
         Self { faults }
@@ -250,6 +260,11 @@ impl FaultInjector {
                 FaultKind::NonUnit => map(sample, id, |p| {
                     p.rotation = Quat::new_unchecked(p.rotation.into_inner() * 1.5);
                 }),
+                FaultKind::Frozen => {
+                    let now = sample.poses.get(id).copied().flatten();
+                    let held = *f.held.get_or_insert(now);
+                    set(sample, id, held);
+                }
                 FaultKind::Jump => {
                     let dp = f.direction * f.magnitude_mm.unwrap_or(0.0) * 1e-3;
                     let dr = f.axis * f.magnitude_deg.unwrap_or(0.0).to_radians();
@@ -351,6 +366,30 @@ mod tests {
             assert_eq!(s.poses[2].is_none(), dropped, "t = {t}");
             assert!(s.poses[1].is_some() && s.poses[3].is_some());
         }
+    }
+
+    #[test]
+    fn a_frozen_sensor_repeats_its_first_reading_to_the_bit_while_it_lasts() {
+        let mut f = FaultInjector::new(&[spec(FaultKind::Frozen)], 1, 5.0, &[0, 1, 2, 3]);
+        let moving = |t: f64| {
+            let mut s = sample(t, 4);
+            for p in s.poses.iter_mut().flatten() {
+                p.translation.vector.x = t;
+            }
+            s
+        };
+        let mut first = None;
+        for t in [0.99, 1.0, 1.2, 1.49, 1.5] {
+            let mut s = moving(t);
+            f.apply(&mut s);
+            let got = s.poses[2].unwrap();
+            match t {
+                0.99 | 1.5 => assert_eq!(got.translation.vector.x, t, "t = {t}"),
+                _ => assert_eq!(got, *first.get_or_insert(got), "t = {t}"),
+            }
+            assert_eq!(s.poses[1].unwrap().translation.vector.x, t);
+        }
+        assert_eq!(first.unwrap().translation.vector.x, 1.0);
     }
 
     #[test]

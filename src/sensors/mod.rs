@@ -16,5 +16,5 @@ pub use distortion::{DistortionField, Workspace, DISTORTION_FEATURES};
 pub use error::SensorError;
 pub use faults::{fault_seed, FaultInjector, FaultKind, FaultSpec, InjectedFault};
 pub use load_cell::{LoadCellPreset, LoadCellSample, LoadCellSystem};
-pub use preset::{MetalSource, TrackerPreset};
+pub use preset::{MetalSource, TrackerPreset, MAX_RATE_HZ};
 pub use tracker::{sensor_seed, TrackerSample, TrackerSystem};

@@ -27,6 +27,6 @@ pub use placement::{
     disk_on_path, disk_support_point, hit_rod, hit_wall, rod_across_motion, wall_across_motion,
     FreePath, OnBase,
 };
-pub use shape::{settle_shape, PoseOut, ShapeReport, ShapeSegment};
+pub use shape::{settle_shape, PoseOut, ShapeReport, ShapeSegment, MAX_SETTLE_S};
 pub use simulator::{gap_angles_rad, ignored_by_simulator, Simulator};
 pub use snapshot::{ActuatorState, Snapshot};

@@ -63,6 +63,10 @@ pub struct ShapeReport {
 /// kinematics' [`end_disks_in_world`], under the name the simulator's callers know.
 use crate::kinematics::end_disks_in_world;
 
+/// The longest ramp or hold [`settle_shape`] takes, s: a shape settles in a few seconds, and
+/// 1e308 s would step until the heat death of the machine.
+pub const MAX_SETTLE_S: f64 = 100.0;
+
 /// Ramps the command from straight to ψ over `ramp_s` (the pre-roll of a scene,
 /// [`preroll_psi`]), holds it for `hold_s`, and reports;
 /// `obstacles` are in place from the start.
@@ -79,6 +83,17 @@ pub fn settle_shape(
             got: psi.len(),
             expected: robot.n_segments(),
         });
+    }
+    for (field, v) in [("ramp_s", ramp_s), ("hold_s", hold_s)] {
+        if !(0.0..=MAX_SETTLE_S).contains(&v) {
+            return Err(SimError::Config {
+                field,
+                message: format!(
+                    "must be within [0, {MAX_SETTLE_S}] s (a settle is seconds long), got {}",
+                    crate::text_pos::shown(v)
+                ),
+            });
+        }
     }
     let mut sim = Simulator::new(robot, config.clone())?;
     for o in obstacles {

@@ -206,7 +206,7 @@ impl ValueKind {
             }
             ValueKind::LineFriction => "\"off\", \"robot\" or a Coulomb coefficient in [0, 1]",
             ValueKind::Controller => "\"open-loop\" or \"tiered\"",
-            ValueKind::Fault => "\"none\" or a fault class (dropout-burst, metal, jump, nan, out-of-range, non-unit)",
+            ValueKind::Fault => "\"none\" or a fault class (dropout-burst, metal, jump, nan, out-of-range, non-unit, frozen)",
         }
     }
 }

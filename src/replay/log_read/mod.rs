@@ -40,6 +40,12 @@ use crate::sample::Sample;
 pub(crate) use columns::{indicator_column, segment_columns, sensor_columns, BASE_COLUMNS};
 pub use stream::{scan_log, scan_log_until, LogStream, LogSummary};
 
+/// The largest magnitude of a log's robot quantity (commanded ψ and ψ̇, base joints and rates,
+/// pose cells), in its SI unit. No robot's value comes near a million m, rad or rad/s; beyond it
+/// a cell is a corrupt write, not a reading (a commanded 1e308 rad is as finite as 0 but no
+/// command). Time is not bounded: a clock may count from the Unix epoch.
+pub const MAX_ABS_VALUE: f64 = 1e6;
+
 /// Largest accepted `| |q| − 1 |` of a logged quaternion; accepted ones are normalized.
 pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-3;
 

@@ -5,7 +5,7 @@ use crate::replay::error::LogError;
 use crate::sample::{BaseJoints, BaseRates, Psi, PsiDot, Sample};
 
 use super::columns::Layout;
-use super::QUATERNION_NORM_TOLERANCE;
+use super::{MAX_ABS_VALUE, QUATERNION_NORM_TOLERANCE};
 
 /// A quaternion whose norm is within this of 1 is kept bit-for-bit rather than divided by its
 /// norm, so that a unit quaternion written by [`write_log`](crate::replay::write_log) reads back
@@ -56,15 +56,42 @@ impl Row<'_> {
         }
     }
 
-    /// `t` or a commanded cell: must be present and a finite number.
-    pub(super) fn required(&self, col: usize) -> Result<f64, LogError> {
+    /// A robot quantity (a joint, a rate, a pose cell): finite and within ±[`MAX_ABS_VALUE`].
+    /// Time is not one: a clock may count from the Unix epoch.
+    fn quantity(&self, col: usize) -> Result<f64, LogError> {
+        let v = self.number(col)?;
+        if v.abs() > MAX_ABS_VALUE {
+            return Err(self.cell_error(
+                col,
+                format!(
+                    "{v:e} is beyond ±{MAX_ABS_VALUE:e} (a log's quantities are in m, rad and \
+                     their rates; no robot's come near that)"
+                ),
+            ));
+        }
+        Ok(v)
+    }
+
+    fn present(&self, col: usize) -> Result<(), LogError> {
         if self.text(col).is_empty() {
             return Err(self.cell_error(
                 col,
                 "empty cell (only sensor cells may be empty, as a dropout)".to_owned(),
             ));
         }
+        Ok(())
+    }
+
+    /// `t`: must be present and a finite number.
+    pub(super) fn time(&self, col: usize) -> Result<f64, LogError> {
+        self.present(col)?;
         self.number(col)
+    }
+
+    /// A commanded or base cell: must be present and a bounded [`quantity`](Self::quantity).
+    fn required(&self, col: usize) -> Result<f64, LogError> {
+        self.present(col)?;
+        self.quantity(col)
     }
 
     /// The sample at `t_s` (already read and checked) for `n` segments, counting its sensor
@@ -163,7 +190,7 @@ impl Row<'_> {
         }
         let mut v = [0.0; 7];
         for (x, &c) in v.iter_mut().zip(cols) {
-            *x = self.number(c)?;
+            *x = self.quantity(c)?;
         }
         let [x, y, z, qw, qx, qy, qz] = v;
         let q = nalgebra::Quaternion::new(qw, qx, qy, qz);

@@ -191,7 +191,7 @@ impl<R: Read> LogStream<R> {
             source_name: &self.source_name,
             line,
         };
-        let t_s = match row.required(self.layout.t) {
+        let t_s = match row.time(self.layout.t) {
             Ok(t_s) => t_s,
             Err(e) => return Some(Err(e)),
         };

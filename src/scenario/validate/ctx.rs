@@ -113,7 +113,12 @@ impl Ctx<'_> {
         }
         let mut deg = Vec::with_capacity(values.len());
         for (i, x) in values.iter().enumerate() {
-            deg.push(self.finite(x, &format!("{field}[{}]", i + 1))?);
+            let at = format!("{field}[{}]", i + 1);
+            let d = self.finite(x, &at)?;
+            if let Some(why) = Psi::deg_pair_problem(i, d) {
+                return Err(self.err(x.span(), &at, why));
+            }
+            deg.push(d);
         }
         Ok(Psi::from_deg_pairs(&deg))
     }

@@ -38,13 +38,16 @@ pub fn run(args: RunArgs) -> Result<()> {
     warn_unsimulated(&scenario.robot);
     let seed = args.seed.unwrap_or(scenario.seed);
     let trials = args.trials.map_or(scenario.trials, |t| t as usize);
+    let last_seed = trial_seed(seed, trials.saturating_sub(1));
+    // Trial seeds are consecutive and wrap past u64::MAX (run::trial_seed), which is said.
+    let wrap = if last_seed < seed {
+        ", wrapping past 2^64 - 1 to 0"
+    } else {
+        ""
+    };
     println!(
-        "scenario {}: {} ({} trial(s), seeds {}..{}, ChaCha8 per sensor)",
-        scenario.name,
-        scenario.description,
-        trials,
-        seed,
-        seed + trials as u64 - 1
+        "scenario {}: {} ({} trial(s), seeds {}..{}{}, ChaCha8 per sensor)",
+        scenario.name, scenario.description, trials, seed, last_seed, wrap
     );
     let methods = &args.methods.methods;
     let name = format!("{} trial 0 (seed {seed})", scenario.name);

@@ -20,8 +20,10 @@ pub fn shape(args: ShapeArgs) -> Result<()> {
             args.psi_deg.len()
         );
     }
-    if let Some(bad) = args.psi_deg.iter().find(|v| !v.is_finite()) {
-        bail!("--psi-deg: {bad} is not a finite angle");
+    if let Some(why) =
+        (args.psi_deg.iter().enumerate()).find_map(|(i, &d)| Psi::deg_pair_problem(i, d))
+    {
+        bail!("--psi-deg: {why}");
     }
     let psi = Psi::from_deg_pairs(&args.psi_deg);
     let obstacles = axode::scenario::inline_obstacles(&args.obstacle, &robot)?;
