@@ -38,7 +38,9 @@
 //!
 //! A fault ends once the sensor's samples are valid and mutually consistent (for a rigid
 //! fault, once the segment agrees with its arc again) for [`GuardConfig::resume_s`]. A sensor
-//! that jumped keeps its new offset: it is not re-registered, because a contact that slips
+//! that moved impossibly and comes back onto its commanded course within [`SPIKE_RETURN_S`]
+//! had a spike, whose fault ends so too. A sensor that jumped keeps its new offset: it is not
+//! re-registered, because a contact that slips
 //! along an obstacle under load moves a disk as suddenly (the `kastner-wall-*` scenes at half
 //! speed), and re-registering a real motion would corrupt every later sample. The methods
 //! read relative motion over windows shorter than the masked stretch, so an offset that stays
@@ -145,6 +147,15 @@ const RIGID_REFERENCE_SAMPLES: usize = 8;
 /// Gaps longer than this leave nothing to predict from, s.
 const MAX_PREDICTION_GAP_S: f64 = 0.5;
 
+/// What a motion fault's cause says of a sensor not trusted again.
+const LOST: &str = "its registration is lost: masked to the end";
+
+/// How soon after its last good pose a sensor lost to a motion fault may come back on its
+/// course for the fault to be a spike (a few wild readings) and end, s: the next sample at
+/// 25 Hz, up to seven at 80 Hz; within the gap the command check judges. A reseated sensor
+/// keeps its offset and a slipping disk does not come back, so both stay lost.
+pub const SPIKE_RETURN_S: f64 = 0.1;
+
 /// How far the command must have moved a sensor's model since its pose was first reported for
 /// a bit-identical repeat of that pose to be stale, m: a hundredth of the millimetres a contact's
 /// deviation must reach before any method reads it (4 mm for `pose-residual`, ε_k for `paper`),
@@ -202,6 +213,9 @@ struct Track {
     first_of_pose: Option<Commanded>,
     /// When that pose was first repeated.
     repeated_since_s: Option<f64>,
+    /// Its last accepted pose and the command then, kept when a motion fault opens: a spike's
+    /// next readings come back to the course from there.
+    before_fault: Option<Commanded>,
     /// It has read two different poses under one command: its readings carry noise, so any
     /// repeat of one is stale, moving or not (a frozen sensor at rest, or on a fixed base).
     noisy: bool,
@@ -212,7 +226,8 @@ struct Track {
     /// poses against the commanded model (docs/methods.md). Re-registering from
     /// the jump was tried and dropped (docs/methods.md, "Sensor faults"): a disk slipping
     /// along a wall under load moves as suddenly, and the guard cannot tell how much of a jump
-    /// was the sensor's; so a wall's slip masks its sensor to the end too.
+    /// was the sensor's; so a wall's slip masks its sensor to the end too. Unless it comes back
+    /// at once ([`SensorGuard::back_on_course`]): then the fault was a spike.
     lost: bool,
 }
 
@@ -431,51 +446,21 @@ impl SensorGuard {
         Some(pose.then(offset))
     }
 
-    /// Why `pose` at `t` cannot follow sensor `id`'s last pose under the command that moved
-    /// the model between them, if it cannot: a contact holds a disk back, so over one sample
-    /// the sensor's move relative to the model's (each in its own body frame, which the
-    /// tracker's registration does not change) is at most the model's move, plus what
-    /// dynamics add and the jitter of two poses.
-    fn breaks_command(
+    /// How far `pose` is off the course the command gives sensor `id` from `last`: its move
+    /// relative to the model's (each in its own body frame, which the tracker's registration
+    /// does not change), in position and in bending, beside the model's own move in each.
+    /// `None` where the model cannot be worked out.
+    fn off_course(
         &self,
         id: usize,
-        t: f64,
+        last: &Commanded,
         pose: &Iso3,
         (psi, base): (&[Psi], &BaseJoints),
-    ) -> Option<String> {
-        let c = &self.config;
-        let last = self.tracks[id].last_commanded.as_ref()?;
-        let dt = t - last.t_s;
-        // Over a longer gap the lag between command and disk can change by more than the
-        // bound (and a gap that long is a fault of its own).
-        if dt > c.dropout_fault_s + 1e-9 || dt <= 0.0 {
-            return None;
-        }
+    ) -> Option<OffCourse> {
         let moved = last.pose.inverse() * pose;
-        let jit_m = K_NORM * 2f64.sqrt() * c.jitter_position_m;
-        let jit_rad = K_NORM * 2f64.sqrt() * c.jitter_rotation_rad;
-        // |off| ≤ |moved| + |commanded| for either part, so a sensor that moved less than the
-        // allowances cannot break the bound, whatever the model did: the model is worked out
-        // only for the few samples that could.
-        if moved.translation.vector.norm() <= A_DYN_M + jit_m
-            && moved.rotation.angle() <= B_DYN_RAD + jit_rad
-        {
-            return None;
-        }
         let then = self.model_sensor_pose(id, &last.psi, &last.base)?;
         let commanded = then.to(&self.model_sensor_pose(id, psi, base)?);
         let off = commanded.to(&Frame::of(&moved));
-        let off_m = off.p.norm();
-        let cmd_m = commanded.p.norm();
-        let bound_m = cmd_m + A_DYN_M + jit_m;
-        if off_m > bound_m {
-            return Some(format!(
-                "moved {:.2} mm off the commanded motion in {:.1} ms (bound {:.2} mm)",
-                off_m * 1e3,
-                dt * 1e3,
-                bound_m * 1e3
-            ));
-        }
         // Bending only: the model's frames carry a torsion convention about the disk's axis
         // that a real disk need not follow (see tip-twist), and the backbone is softest in
         // torsion. (sin θ·n from the skew part: within 1.2 % of θ·n up to 15°, never over it.)
@@ -487,16 +472,93 @@ impl SensorGuard {
                 r[(0, 2)] - r[(2, 0)],
                 r[(1, 0)] - r[(0, 1)],
             );
-        let off_rad = (w - axis * axis.dot(&w)).norm();
-        let bound_rad = so3_log(&commanded.r).norm() + B_DYN_RAD + jit_rad;
-        (off_rad > bound_rad).then(|| {
+        Some(OffCourse {
+            off_m: off.p.norm(),
+            cmd_m: commanded.p.norm(),
+            off_rad: (w - axis * axis.dot(&w)).norm(),
+            cmd_rad: so3_log(&commanded.r).norm(),
+        })
+    }
+
+    /// The jitter of two poses' difference, position and rotation (6√2σ of the datasheet's).
+    fn jitter_of_two(&self) -> (f64, f64) {
+        let c = &self.config;
+        (
+            K_NORM * 2f64.sqrt() * c.jitter_position_m,
+            K_NORM * 2f64.sqrt() * c.jitter_rotation_rad,
+        )
+    }
+
+    /// Why `pose` at `t` cannot follow sensor `id`'s last pose under the command that moved
+    /// the model between them, if it cannot: a contact holds a disk back, so over one sample
+    /// the sensor's move relative to the model's is at most the model's move, plus what
+    /// dynamics add and the jitter of two poses.
+    fn breaks_command(
+        &self,
+        id: usize,
+        t: f64,
+        pose: &Iso3,
+        command: (&[Psi], &BaseJoints),
+    ) -> Option<String> {
+        let c = &self.config;
+        let last = self.tracks[id].last_commanded.as_ref()?;
+        let dt = t - last.t_s;
+        // Over a longer gap the lag between command and disk can change by more than the
+        // bound (and a gap that long is a fault of its own).
+        if dt > c.dropout_fault_s + 1e-9 || dt <= 0.0 {
+            return None;
+        }
+        let moved = last.pose.inverse() * pose;
+        let (jit_m, jit_rad) = self.jitter_of_two();
+        // |off| ≤ |moved| + |commanded| for either part, so a sensor that moved less than the
+        // allowances cannot break the bound, whatever the model did: the model is worked out
+        // only for the few samples that could.
+        if moved.translation.vector.norm() <= A_DYN_M + jit_m
+            && moved.rotation.angle() <= B_DYN_RAD + jit_rad
+        {
+            return None;
+        }
+        let o = self.off_course(id, last, pose, command)?;
+        let bound_m = o.cmd_m + A_DYN_M + jit_m;
+        if o.off_m > bound_m {
+            return Some(format!(
+                "moved {:.2} mm off the commanded motion in {:.1} ms (bound {:.2} mm)",
+                o.off_m * 1e3,
+                dt * 1e3,
+                bound_m * 1e3
+            ));
+        }
+        let bound_rad = o.cmd_rad + B_DYN_RAD + jit_rad;
+        (o.off_rad > bound_rad).then(|| {
             format!(
                 "turned {:.2}° off the commanded motion in {:.1} ms (bound {:.2}°)",
-                off_rad.to_degrees(),
+                o.off_rad.to_degrees(),
                 dt * 1e3,
                 bound_rad.to_degrees()
             )
         })
+    }
+
+    /// Whether sensor `id`, lost to a motion fault at most [`SPIKE_RETURN_S`] ago, is back on
+    /// the course the command gives it from its last pose before the fault, within what
+    /// dynamics and the jitter allow over one sample: the fault was one wild reading (a
+    /// spike), not a sensor that moved in its holder, whose offset stays.
+    fn back_on_course(
+        &self,
+        id: usize,
+        t: f64,
+        pose: &Iso3,
+        command: (&[Psi], &BaseJoints),
+    ) -> bool {
+        let Some(before) = self.tracks[id].before_fault.as_ref() else {
+            return false;
+        };
+        if t - before.t_s > SPIKE_RETURN_S + 1e-9 {
+            return false;
+        }
+        let (jit_m, jit_rad) = self.jitter_of_two();
+        self.off_course(id, before, pose, command)
+            .is_some_and(|o| o.off_m <= A_DYN_M + jit_m && o.off_rad <= B_DYN_RAD + jit_rad)
     }
 
     /// Sensor `id` gave no new sample at `t` (`what`): the methods see a dropout, and a
@@ -601,6 +663,14 @@ impl SensorGuard {
         let off_command = self.breaks_command(id, t, &pose, command);
         let track = &mut self.tracks[id];
         let (psi, base) = command;
+        // What a fault opening on this sample keeps of the last good one (a clone only then).
+        let motion = match track.fault {
+            None => breaks_motion(&c, &track.accepted, t, &pose).or(off_command.clone()),
+            Some(_) => None,
+        };
+        if motion.is_some() {
+            track.before_fault = track.last_commanded.clone();
+        }
         match &mut track.last_commanded {
             Some(last) => {
                 last.t_s = t;
@@ -619,14 +689,14 @@ impl SensorGuard {
             }
         }
         let Some(i) = track.fault else {
-            return match breaks_motion(&c, &track.accepted, t, &pose).or(off_command) {
+            return match motion {
                 None => {
                     push2(&mut track.accepted, (t, pose));
                     Some(pose)
                 }
                 Some(why) => {
                     // `Track::lost`: not trusted again.
-                    let why = format!("{why}; its registration is lost: masked to the end");
+                    let why = format!("{why}; {LOST}");
                     self.open_on_sensor(id, t, t, &why, changes);
                     let track = &mut self.tracks[id];
                     track.lost = true;
@@ -637,6 +707,17 @@ impl SensorGuard {
             };
         };
         if track.lost {
+            if !self.back_on_course(id, t, &pose, command) {
+                return None;
+            }
+            // A spike: trusted again after the steady stretch, from here.
+            let track = &mut self.tracks[id];
+            track.lost = false;
+            track.before_fault = None;
+            track.recovering = vec![(t, pose)];
+            track.steady_since_s = None;
+            let cause = &mut self.faults[i].cause;
+            *cause = cause.replace(LOST, "back on its course at once: a spike");
             return None;
         }
         // Trusted again after a steady stretch.
@@ -934,6 +1015,15 @@ const A_DYN_M: f64 = 1.0e-3;
 /// "Sensor faults").
 const B_DYN_RAD: f64 = 9.0 * std::f64::consts::PI / 180.0;
 
+/// [`SensorGuard::off_course`]'s measures, m and rad.
+#[derive(Debug, Clone, Copy)]
+struct OffCourse {
+    off_m: f64,
+    cmd_m: f64,
+    off_rad: f64,
+    cmd_rad: f64,
+}
+
 /// A sensor's last pose the command check compares with, and the command at it.
 #[derive(Debug, Clone)]
 struct Commanded {
@@ -1110,6 +1200,40 @@ mod tests {
             (f[0].since_s - 51.0 * DT_S).abs() < 1e-9,
             "{}",
             f[0].since_s
+        );
+    }
+
+    #[test]
+    fn a_spike_ends_once_the_sensor_is_back_on_its_course_and_a_jump_does_not() {
+        // One reading 5 mm off (a spike), then back: found, masked for the steady stretch,
+        // trusted again. The same 5 mm kept (a reseated sensor): lost to the end.
+        let kick = |i: usize, s: &mut Sample, from: usize, to: usize| {
+            if (from..to).contains(&i) {
+                let p = s.sensors[2].as_mut().unwrap();
+                p.translation.vector += Vec3::new(3.0, 4.0, 0.0) * 1e-3;
+            }
+        };
+        let (faults, masked) = run(300, |i, s| kick(i, s, 100, 101));
+        assert_eq!(faults.len(), 1, "{faults:?}");
+        let f = &faults[0];
+        assert!(f.cause.contains("a spike"), "{}", f.cause);
+        assert!(!f.cause.contains("masked to the end"), "{}", f.cause);
+        let resumed = f.resumed_s.expect("a spike ends");
+        let back_s = 101.0 * DT_S + RESUME_S;
+        assert!(
+            (back_s - 1e-9..back_s + 2.0 * DT_S).contains(&resumed),
+            "{resumed}"
+        );
+        assert!(masked[99].is_empty() && masked[100] == [2] && masked[299].is_empty());
+        // Three wild readings are a spike too; a kept offset is not.
+        let (faults, _) = run(300, |i, s| kick(i, s, 100, 103));
+        assert!(faults[0].resumed_s.is_some() && faults[0].cause.contains("a spike"));
+        let (faults, _) = run(300, |i, s| kick(i, s, 100, 300));
+        assert_eq!(faults[0].resumed_s, None);
+        assert!(
+            faults[0].cause.contains("masked to the end"),
+            "{}",
+            faults[0].cause
         );
     }
 

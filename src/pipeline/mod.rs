@@ -21,7 +21,9 @@ mod streaming;
 pub use config::{PipelineConfig, DEFAULT_LOCALIZATION_WINDOW_S};
 pub use decimated::Decimated;
 pub use error::PipelineError;
-pub use guard::{GuardConfig, SensorFault, SensorGuard, STALE_MOVE_M, STALE_TURN_RAD};
+pub use guard::{
+    GuardConfig, SensorFault, SensorGuard, SPIKE_RETURN_S, STALE_MOVE_M, STALE_TURN_RAD,
+};
 pub use paper_detector::PaperDetector;
 pub use paper_localizer::PaperLocalizer;
 pub use poses::{nearest_instant, CommandHistory, SegmentSensors};
