@@ -561,12 +561,20 @@ impl SensorGuard {
             .is_some_and(|o| o.off_m <= A_DYN_M + jit_m && o.off_rad <= B_DYN_RAD + jit_rad)
     }
 
-    /// Sensor `id` gave no new sample at `t` (`what`): the methods see a dropout, and a
-    /// silence of [`GuardConfig::dropout_fault_s`] is a fault.
-    fn missing(&mut self, id: usize, t: f64, what: &str, changes: &mut Vec<(usize, bool)>) {
+    /// Sensor `id` gave no new sample at `t` (`what`), silent since `first_s` unless it was
+    /// already: the methods see a dropout, and a silence of [`GuardConfig::dropout_fault_s`]
+    /// is a fault.
+    fn missing(
+        &mut self,
+        id: usize,
+        first_s: f64,
+        t: f64,
+        what: &str,
+        changes: &mut Vec<(usize, bool)>,
+    ) {
         let c = self.config;
         let track = &mut self.tracks[id];
-        let since = *track.missing_since_s.get_or_insert(t);
+        let since = *track.missing_since_s.get_or_insert(first_s);
         track.steady_since_s = None;
         track.recovering.clear();
         if track.fault.is_none() && t - since >= c.dropout_fault_s - 1e-9 {
@@ -598,20 +606,7 @@ impl SensorGuard {
                 .first_of_pose
                 .as_ref()
                 .is_some_and(|first| first.base == *base && first.psi.get(..id) == psi.get(..id));
-            // In place: a stream's commands all have one length, so nothing is allocated.
-            let first = self.tracks[id]
-                .first_of_pose
-                .get_or_insert_with(|| Commanded {
-                    t_s: t,
-                    pose: *pose,
-                    psi: Vec::new(),
-                    base: *base,
-                });
-            first.t_s = t;
-            first.pose = *pose;
-            first.psi.clear();
-            first.psi.extend_from_slice(psi);
-            first.base = *base;
+            Commanded::record(&mut track.first_of_pose, t, *pose, (psi, base));
             return false;
         }
         self.tracks[id].repeated_since_s.get_or_insert(t);
@@ -619,14 +614,8 @@ impl SensorGuard {
             return true;
         }
         let first = self.tracks[id].first_of_pose.as_ref().expect("repeated");
-        let (Some(then), Some(now)) = (
-            self.model_sensor_pose(id, &first.psi, &first.base),
-            self.model_sensor_pose(id, psi, base),
-        ) else {
-            return false;
-        };
-        let moved = then.to(&now);
-        moved.p.norm() > STALE_MOVE_M || so3_log(&moved.r).norm() > STALE_TURN_RAD
+        self.off_course(id, first, pose, (psi, base))
+            .is_some_and(|o| o.cmd_m > STALE_MOVE_M || o.cmd_rad > STALE_TURN_RAD)
     }
 
     fn check_sensor(
@@ -639,15 +628,15 @@ impl SensorGuard {
     ) -> Option<Iso3> {
         let c = self.config;
         let Some(pose) = measured else {
-            self.missing(id, t, "no samples", changes);
+            self.missing(id, t, t, "no samples", changes);
             return None;
         };
         if self.is_stale(id, t, &pose, command) {
             // Silent from its first repeat: the samples before the command moved on were
             // passed on as a robot at rest.
             let since = self.tracks[id].repeated_since_s.unwrap_or(t);
-            self.tracks[id].missing_since_s.get_or_insert(since);
-            self.missing(id, t, "the same pose to the bit (a frozen sensor)", changes);
+            let what = "the same pose to the bit (a frozen sensor)";
+            self.missing(id, since, t, what, changes);
             return None;
         }
         self.tracks[id].missing_since_s = None;
@@ -662,7 +651,6 @@ impl SensorGuard {
         }
         let off_command = self.breaks_command(id, t, &pose, command);
         let track = &mut self.tracks[id];
-        let (psi, base) = command;
         // What a fault opening on this sample keeps of the last good one (a clone only then).
         let motion = match track.fault {
             None => breaks_motion(&c, &track.accepted, t, &pose).or(off_command.clone()),
@@ -671,23 +659,7 @@ impl SensorGuard {
         if motion.is_some() {
             track.before_fault = track.last_commanded.clone();
         }
-        match &mut track.last_commanded {
-            Some(last) => {
-                last.t_s = t;
-                last.pose = pose;
-                last.psi.clear();
-                last.psi.extend_from_slice(psi);
-                last.base = *base;
-            }
-            None => {
-                track.last_commanded = Some(Commanded {
-                    t_s: t,
-                    pose,
-                    psi: psi.to_vec(),
-                    base: *base,
-                })
-            }
-        }
+        Commanded::record(&mut track.last_commanded, t, pose, command);
         let Some(i) = track.fault else {
             return match motion {
                 None => {
@@ -1031,6 +1003,24 @@ struct Commanded {
     pose: Iso3,
     psi: Vec<Psi>,
     base: BaseJoints,
+}
+
+impl Commanded {
+    /// Puts `pose` at `t` under `command` in `slot`, in place: a stream's commands all have one
+    /// length, so after the first nothing is allocated.
+    fn record(slot: &mut Option<Self>, t: f64, pose: Iso3, (psi, base): (&[Psi], &BaseJoints)) {
+        let c = slot.get_or_insert_with(|| Self {
+            t_s: t,
+            pose,
+            psi: Vec::new(),
+            base: *base,
+        });
+        c.t_s = t;
+        c.pose = pose;
+        c.psi.clear();
+        c.psi.extend_from_slice(psi);
+        c.base = *base;
+    }
 }
 
 /// A rigid pose as a rotation matrix and a translation, as the constant-curvature model gives
