@@ -203,6 +203,54 @@ fn a_reseated_sensor_is_never_a_contact_however_far_it_jumped() {
     }
 }
 
+/// A sensor creeping in its holder (its position sliding off its disk, no turn, no distortion
+/// of the field for the indicator to read) on a disk two segments share: the two segments' ends
+/// move off their arcs equally and oppositely, which no contact does. Before the creep check
+/// (probe of 2026-12-25, replay logs) 5 mm over 2 s was a contact to `paper` and
+/// `pose-residual`, 10 mm to `smd-cusum` and `smd-glr` too; found at 1 mm, it is none.
+#[test]
+fn a_sensor_creeping_on_a_shared_disk_is_found_at_a_millimetre_and_never_a_contact() {
+    let methods: Vec<MethodConfig> = ["paper", "smd-cusum", "smd-glr", "pose-residual"]
+        .iter()
+        .map(|m| MethodConfig::parse(m).unwrap())
+        .collect();
+    for (sensor, mm) in [(1, 5.0), (2, 5.0), (1, 10.0)] {
+        let mut s = scene("free-motion");
+        s.duration_s = 4.5;
+        s.sensors.faults = vec![FaultSpec {
+            sensor: Some(sensor),
+            start_s: Some(1.5),
+            duration_s: Some(2.0),
+            magnitude_mm: Some(mm),
+            ..FaultSpec::drawn(FaultKind::Creep)
+        }];
+        let trial = run_methods(&s, &methods, 0, 11, &mut NoObserver).unwrap();
+        for (m, config) in trial.methods.iter().zip(&methods) {
+            let doc = &m.results;
+            let f = &doc.sensor_faults[0];
+            assert!(
+                f.cause.starts_with(&format!("sensor {sensor}:"))
+                    && f.cause.contains("equally and oppositely"),
+                "{}",
+                f.cause
+            );
+            // 1 mm of its slide (the bound) and the window's lag: 0.4 s at 2.5 mm/s.
+            let rate_mm_s = mm / 2.0;
+            let slid_mm = (f.since_s - 1.5) * rate_mm_s;
+            assert!(
+                slid_mm > 0.9 && slid_mm < 1.6,
+                "{mm} mm: found at {slid_mm} mm"
+            );
+            assert_eq!(f.resumed_s, None, "it stays off its disk");
+            assert!(
+                doc.segments.iter().all(|seg| !seg.detected),
+                "{} detected sensor {sensor}'s {mm} mm creep as a contact",
+                config.label()
+            );
+        }
+    }
+}
+
 /// A rod on segment 3 whose sensor was reseated before the contact: segment 3 cannot see it, and
 /// segment 2, which carries its load (A3), detects it. That is the contact's effect, for the
 /// sweep's `false_alarm` and `[expect] no_false_detections` alike (`Results::distal_effect`).

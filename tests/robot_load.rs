@@ -933,3 +933,31 @@ mod fuzz {
         }
     }
 }
+
+/// `[guard] creep_bound_mm`: the creep check's bound, 1 mm unless given, positive and at most
+/// the rigid check's 5 mm; DESectBot's files give 3 mm, Bajo & Simaan's none.
+#[test]
+fn the_guard_s_creep_bound_defaults_to_a_millimetre_and_is_checked() {
+    assert_close!(parse(BASE).unwrap().guard.creep_bound_m, 1e-3);
+    let bajo = Robot::load(&robots_dir().join("bajo2012.toml")).unwrap();
+    assert_close!(bajo.guard.creep_bound_m, 1e-3);
+    for f in ["desectbot.toml", "desectbot-ball.toml"] {
+        let r = Robot::load(&robots_dir().join(f)).unwrap();
+        assert_close!(r.guard.creep_bound_m, 3e-3);
+    }
+    let text = |v: &str| format!("{BASE}\n[guard]\ncreep_bound_mm = {v}\n");
+    let line = BASE.lines().count() + 3;
+    let r = parse(&text("2.5")).unwrap();
+    assert_close!(r.guard.creep_bound_m, 2.5e-3);
+    for (v, needle) in [
+        ("0.0", "must be positive"),
+        ("-1.0", "must be positive"),
+        ("nan", "must be positive"),
+        ("5.5", "at most 5 mm"),
+    ] {
+        assert_invalid(&text(v), line, 18, "guard.creep_bound_mm", needle);
+    }
+    // A misspelt key is an error, not a default.
+    let typo = format!("{BASE}\n[guard]\ncreep_bound = 2.0\n");
+    assert!(parse(&typo).is_err());
+}

@@ -20,6 +20,10 @@
 //!   the arc by about a millimetre, a growing distortion moves one sensor's position without
 //!   its orientation. The residual is taken against its own value at the start (the static
 //!   distortion stays in it);
+//! - **creep**: a sensor that slid on the disk two segments share moves the first segment's end
+//!   off its arc by as much as the second's, the other way; a contact bends one segment, or
+//!   both one way (`creep.rs`). The tip's sensor starts no segment: its slide is what a contact
+//!   on the last segment does, to any kinematic check;
 //! - **silence**: no sample of a mounted sensor for [`GuardConfig::dropout_fault_s`]. A pose
 //!   repeated to the bit while the command has moved its model on by more than
 //!   [`STALE_MOVE_M`] or [`STALE_TURN_RAD`] is no sample either: it is stale (a frozen sensor,
@@ -52,6 +56,7 @@ use crate::robot::Robot;
 use crate::sample::{BaseJoints, Psi, Sample};
 use crate::sensors::TrackerPreset;
 
+use super::creep::{creep_bound, Creep};
 use super::SegmentSensors;
 
 /// The guard's bounds. The noise figures are the tracker's datasheet jitter (what the robot's
@@ -237,15 +242,33 @@ struct Track {
 struct Rigid {
     residuals: Vec<Vec3>,
     reference: Option<Vec3>,
+    check: FieldCheck,
+}
+
+/// What the guard keeps of a sensor two segments share.
+#[derive(Debug, Clone, Default)]
+struct SharedSensor {
+    creep: Creep,
+    check: FieldCheck,
+}
+
+/// One check whose cause is a distorted field (a segment's rigid distance, the base's
+/// stillness, a shared sensor's creep, the distortion indicators): its open fault, of every
+/// mounted sensor, and its recovery.
+#[derive(Debug, Clone, Default)]
+struct FieldCheck {
     fault: Option<usize>,
     steady_since_s: Option<f64>,
 }
 
-/// What the guard keeps of the tracker's distortion indicators.
-#[derive(Debug, Clone, Default)]
-struct Indicator {
-    fault: Option<usize>,
-    steady_since_s: Option<f64>,
+/// Which [`FieldCheck`] of the guard.
+#[derive(Debug, Clone, Copy)]
+enum Field {
+    /// Segment idx + 1's rigid distance, or the base's stillness for the last.
+    Rigid(usize),
+    /// Sensor j + 1's creep.
+    Shared(usize),
+    Indicator,
 }
 
 /// The guard of one stream.
@@ -257,13 +280,26 @@ pub struct SensorGuard {
     mounted: Vec<bool>,
     tracks: Vec<Track>,
     rigid: Vec<Rigid>,
-    indicator: Indicator,
+    indicator: FieldCheck,
     faults: Vec<SensorFault>,
     last_t_s: Option<f64>,
     /// Each segment's free arc, and each sensor slot's mounting offset and its disk's axis in
     /// the sensor's frame.
     arcs: Vec<Option<ConstrainedSegment>>,
     mounts: Vec<Option<(Frame, Vec3)>>,
+    /// One per sensor two segments share (sensor j for j = 1..n−1, at j − 1).
+    shared: Vec<SharedSensor>,
+    /// Each segment's [`ArcFit`] on the sample being checked (kept to reuse its room).
+    fits: Vec<Option<ArcFit>>,
+}
+
+/// Where a segment's end disk stands off the arc through its sensed orientation.
+#[derive(Debug, Clone, Copy)]
+struct ArcFit {
+    /// The two disks' distance less the arc's chord, m.
+    chord_excess_m: f64,
+    /// The end disk's position less the arc's end, in the world (tracker) frame, m.
+    off_arc_m: Vec3,
 }
 
 impl SensorGuard {
@@ -280,7 +316,7 @@ impl SensorGuard {
             tracks: vec![Track::default(); slots],
             // One per segment, and the base's.
             rigid: vec![Rigid::default(); robot.n_segments() + 1],
-            indicator: Indicator::default(),
+            indicator: FieldCheck::default(),
             faults: Vec::new(),
             last_t_s: None,
             arcs: robot
@@ -296,6 +332,8 @@ impl SensorGuard {
                     })
                 })
                 .collect(),
+            shared: vec![SharedSensor::default(); robot.n_segments().saturating_sub(1)],
+            fits: Vec::new(),
         }
     }
 
@@ -350,14 +388,22 @@ impl SensorGuard {
             let command = (psi.as_slice(), base);
             out.sensors[id] = self.check_sensor(id, t, sample.sensors[id], command, &mut changes);
         }
+        let mut fits = std::mem::take(&mut self.fits);
+        fits.clear();
+        fits.extend(self.segments.iter().map(|seg| self.arc_fit(seg, out)));
+        self.fits = fits;
         for idx in 0..self.rigid.len() {
             self.check_consistency(idx, out, &mut changes);
+        }
+        for j in 1..=self.shared.len() {
+            self.check_creep(j, t, &mut changes);
         }
         self.check_indicators(t, sample, &mut changes);
         let field_faults = self
             .rigid
             .iter()
-            .map(|r| r.fault)
+            .map(|r| r.check.fault)
+            .chain(self.shared.iter().map(|c| c.check.fault))
             .chain([self.indicator.fault]);
         for i in field_faults.flatten() {
             for &id in &self.faults[i].sensors {
@@ -722,7 +768,7 @@ impl SensorGuard {
         let residual = if base {
             self.base_position(out)
         } else {
-            self.rigid_residual(&self.segments[idx], out)
+            self.fits[idx].map(|f| Vec3::new(f.chord_excess_m, 0.0, 0.0))
         };
         let Some(residual) = residual else {
             return;
@@ -745,58 +791,39 @@ impl SensorGuard {
             return;
         };
         let change = (residual - reference).norm();
-        match r.fault {
-            None if change > tolerance => {
-                let cause = if base {
-                    format!(
-                        "the base sensor moved {:.2} mm {} (bound {:.2} mm): a distorted field",
-                        change * 1e3,
-                        if self.robot.base.is_some() {
-                            "off its commanded motion"
-                        } else {
-                            "on a fixed base"
-                        },
-                        tolerance * 1e3
-                    )
-                } else {
-                    let k = idx + 1;
-                    format!(
-                        "segment {k}: its sensors are {:.2} mm off one inextensible backbone's \
-                         distance (bound {:.2} mm): a distorted field",
-                        change * 1e3,
-                        tolerance * 1e3
-                    )
-                };
-                let sensors = (0..self.mounted.len())
-                    .filter(|&i| self.mounted[i])
-                    .collect();
-                let i = self.open(
-                    SensorFault {
-                        sensors,
-                        segment: (!base).then_some(idx + 1),
-                        since_s: t,
-                        detected_s: t,
-                        resumed_s: None,
-                        cause,
+        let on_base = self.robot.base.is_some();
+        let cause = || {
+            if base {
+                format!(
+                    "the base sensor moved {:.2} mm {} (bound {:.2} mm): a distorted field",
+                    change * 1e3,
+                    if on_base {
+                        "off its commanded motion"
+                    } else {
+                        "on a fixed base"
                     },
-                    changes,
-                );
-                self.rigid[idx].fault = Some(i);
+                    tolerance * 1e3
+                )
+            } else {
+                format!(
+                    "segment {}: its sensors are {:.2} mm off one inextensible backbone's \
+                     distance (bound {:.2} mm): a distorted field",
+                    idx + 1,
+                    change * 1e3,
+                    tolerance * 1e3
+                )
             }
-            Some(i) => {
-                if change > 0.5 * tolerance {
-                    r.steady_since_s = None;
-                    return;
-                }
-                let since = *r.steady_since_s.get_or_insert(t);
-                if t - since >= c.resume_s - 1e-9 {
-                    r.fault = None;
-                    r.steady_since_s = None;
-                    self.close(i, t, changes);
-                }
-            }
-            None => {}
-        }
+        };
+        let segment = (!base).then_some(idx + 1);
+        let (trips, quiet) = (change > tolerance, change <= 0.5 * tolerance);
+        self.judge_field(
+            Field::Rigid(idx),
+            t,
+            (trips, quiet),
+            segment,
+            cause,
+            changes,
+        );
     }
 
     /// The tracker's distortion indicators of the mounted sensors: one over the bound is a
@@ -815,60 +842,131 @@ impl SensorGuard {
         let Some((id, q)) = highest else {
             return;
         };
-        match self.indicator.fault {
-            None if q > bound => {
+        let cause = || {
+            format!(
+                "sensor {id}: the tracker's distortion indicator reads {:.2} mm (bound {:.2} \
+                 mm): a distorted field",
+                q * 1e3,
+                bound * 1e3
+            )
+        };
+        let (trips, quiet) = (q > bound, q <= 0.5 * bound);
+        self.judge_field(Field::Indicator, t, (trips, quiet), None, cause, changes);
+    }
+
+    /// The segment's end disk against the arc through its sensed orientation; `None` unless
+    /// both disks were measured (segment 1 without a base sensor takes the commanded base).
+    fn arc_fit(&self, seg: &SegmentSensors, sample: &Sample) -> Option<ArcFit> {
+        seg.end?;
+        let (base, rel) = seg.relative(sample)?;
+        let sensed = psi_from_end_disk(&rel.r_g_in_b).or_delta(0.0);
+        // The arc's end-disk position alone (`end_disk_in_base`'s translation, without the
+        // iterative fit of its rotation to a quaternion, which was an eighth of a pipeline's
+        // time).
+        let arc = self.arcs[seg.segment - 1].as_ref()?.end_disk(sensed);
+        Some(ArcFit {
+            chord_excess_m: rel.p_g_in_b.norm() - arc.p_g_in_b.norm(),
+            off_arc_m: base.rotation * (rel.p_g_in_b - arc.p_g_in_b),
+        })
+    }
+
+    /// The creep check of sensor `j`, shared by segments j and j + 1 (`creep.rs`): the two
+    /// segments' ends moving off their arcs equally and oppositely is the shared sensor moving
+    /// on its disk, or the field at it distorted; as that reaches every sensor near it, all
+    /// are masked. It ends once the shared part has stayed under half the bound for
+    /// [`GuardConfig::resume_s`].
+    fn check_creep(&mut self, j: usize, t: f64, changes: &mut Vec<(usize, bool)>) {
+        let (Some(u), Some(v)) = (self.fits[j - 1], self.fits[j]) else {
+            return;
+        };
+        let c = self.config;
+        let Some(reading) = self.shared[j - 1].creep.push(t, u.off_arc_m, v.off_arc_m) else {
+            return;
+        };
+        let length_m = self.robot.segments[j - 1]
+            .length_m
+            .max(self.robot.segments[j].length_m);
+        let bound = creep_bound(
+            self.robot.guard.creep_bound_m,
+            c.jitter_position_m,
+            c.jitter_rotation_rad,
+            length_m,
+            reading.n_window,
+        );
+        let cause = || {
+            format!(
+                "sensor {j}: segments {j} and {} moved {:.2} mm off their arcs equally and \
+                 oppositely (bound {:.2} mm; {:.2} mm not opposite): it slid on its disk, or the \
+                 field at it is distorted",
+                j + 1,
+                reading.e_m * 1e3,
+                bound * 1e3,
+                reading.s_m * 1e3
+            )
+        };
+        let (trips, quiet) = (reading.slid(bound), reading.e_m <= 0.5 * bound);
+        self.judge_field(
+            Field::Shared(j - 1),
+            t,
+            (trips, quiet),
+            None,
+            cause,
+            changes,
+        );
+    }
+
+    fn field_mut(&mut self, field: Field) -> &mut FieldCheck {
+        match field {
+            Field::Rigid(idx) => &mut self.rigid[idx].check,
+            Field::Shared(i) => &mut self.shared[i].check,
+            Field::Indicator => &mut self.indicator,
+        }
+    }
+
+    /// One sample of a field check at `t`: `trips`, its measure is over its bound, `quiet`,
+    /// under half of it. Tripping opens a fault of every mounted sensor (a distorted field
+    /// reaches every sensor near its source), which ends once the check has stayed quiet for
+    /// [`GuardConfig::resume_s`].
+    fn judge_field(
+        &mut self,
+        field: Field,
+        t: f64,
+        (trips, quiet): (bool, bool),
+        segment: Option<usize>,
+        cause: impl FnOnce() -> String,
+        changes: &mut Vec<(usize, bool)>,
+    ) {
+        let resume_s = self.config.resume_s;
+        let check = self.field_mut(field);
+        match check.fault {
+            None if trips => {
                 let sensors = (0..self.mounted.len())
                     .filter(|&i| self.mounted[i])
                     .collect();
-                let cause = format!(
-                    "sensor {id}: the tracker's distortion indicator reads {:.2} mm (bound \
-                     {:.2} mm): a distorted field",
-                    q * 1e3,
-                    bound * 1e3
-                );
-                let i = self.open(
-                    SensorFault {
-                        sensors,
-                        segment: None,
-                        since_s: t,
-                        detected_s: t,
-                        resumed_s: None,
-                        cause,
-                    },
-                    changes,
-                );
-                self.indicator.fault = Some(i);
+                let fault = SensorFault {
+                    sensors,
+                    segment,
+                    since_s: t,
+                    detected_s: t,
+                    resumed_s: None,
+                    cause: cause(),
+                };
+                let i = self.open(fault, changes);
+                self.field_mut(field).fault = Some(i);
             }
             Some(i) => {
-                if q > 0.5 * bound {
-                    self.indicator.steady_since_s = None;
+                if !quiet {
+                    check.steady_since_s = None;
                     return;
                 }
-                let since = *self.indicator.steady_since_s.get_or_insert(t);
-                if t - since >= self.config.resume_s - 1e-9 {
-                    self.indicator = Indicator::default();
+                let since = *check.steady_since_s.get_or_insert(t);
+                if t - since >= resume_s - 1e-9 {
+                    *check = FieldCheck::default();
                     self.close(i, t, changes);
                 }
             }
             None => {}
         }
-    }
-
-    /// The distance between the segment's two disks less the arc's chord through its sensed
-    /// orientation, m (as the x of a vector); `None` unless both disks were measured (segment
-    /// 1 without a base sensor takes the tracker frame).
-    fn rigid_residual(&self, seg: &SegmentSensors, sample: &Sample) -> Option<Vec3> {
-        seg.end?;
-        let (_, rel) = seg.relative(sample)?;
-        let sensed = psi_from_end_disk(&rel.r_g_in_b).or_delta(0.0);
-        // The arc's end-disk position alone (`end_disk_in_base`'s translation, without the
-        // iterative fit of its rotation to a quaternion, which was an eighth of a pipeline's
-        // time).
-        let arc = ConstrainedSegment::free(self.robot.segments[seg.segment - 1].length_m)
-            .ok()?
-            .end_disk(sensed);
-        let chord = rel.p_g_in_b.norm() - arc.p_g_in_b.norm();
-        Some(Vec3::new(chord, 0.0, 0.0))
     }
 
     /// The base sensor's position, when the check is on and the sensor measured: on a fixed
@@ -1377,6 +1475,48 @@ mod tests {
         assert_eq!(f.resumed_s, None);
         let all: Vec<usize> = robot.sensors.iter().map(|m| m.id).collect();
         assert_eq!(masked.last().unwrap(), &all);
+    }
+
+    /// Slides sensor `id` (and, with `carried`, every sensor distal to it by the same world
+    /// vector, as a contact deflecting its disk would carry them) along its disk's x axis at
+    /// 2.5 mm/s from 1 s, for 2 s.
+    fn slide(id: usize, carried: bool) -> (Vec<SensorFault>, Vec<Vec<usize>>) {
+        run(240, |i, s| {
+            let t = i as f64 * DT_S;
+            let d = 2.5e-3 * (t - 1.0).max(0.0);
+            let shift = s.sensors[id].unwrap().rotation * Vec3::new(d, 0.0, 0.0);
+            let last = if carried { s.sensors.len() - 1 } else { id };
+            for p in s.sensors[id..=last].iter_mut().flatten() {
+                p.translation.vector += shift;
+            }
+        })
+    }
+
+    #[test]
+    fn a_sensor_sliding_on_its_disk_is_found_at_a_millimetre_and_a_deflected_disk_is_not() {
+        let robot = robot();
+        let all: Vec<usize> = robot.sensors.iter().map(|m| m.id).collect();
+        for id in [1, 2] {
+            let (faults, masked) = slide(id, false);
+            assert_eq!(faults.len(), 1, "{faults:?}");
+            let f = &faults[0];
+            assert!(f.cause.starts_with(&format!("sensor {id}:")), "{}", f.cause);
+            assert!(f.cause.contains("equally and oppositely"), "{}", f.cause);
+            // 1 mm (the floor) at 1.4 s, plus half the 0.1 s window's lag.
+            assert!(
+                f.since_s > 1.4 && f.since_s < 1.5,
+                "{id}: found at {}",
+                f.since_s
+            );
+            assert_eq!(f.resumed_s, None, "it stays off its disk");
+            assert_eq!(masked.last().unwrap(), &all);
+        }
+        // The same motion carried by every distal disk moves only segment `id` off its arc:
+        // what a contact on it does. No fault of any kind.
+        for id in [1, 2] {
+            let (faults, _) = slide(id, true);
+            assert!(faults.is_empty(), "{id}: {faults:?}");
+        }
     }
 
     #[test]

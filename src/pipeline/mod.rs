@@ -7,6 +7,7 @@
 //! detection window. Dropouts are skipped.
 
 mod config;
+mod creep;
 mod decimated;
 mod error;
 mod guard;

@@ -40,6 +40,6 @@ mod validate;
 
 pub use error::RobotError;
 pub use model::{
-    Actuation, ActuatorKind, BaseSpec, Detection, Drive, Robot, Routing, Segment, SensorMount,
-    Skeleton, DEFAULT_TENDON_MAX_TENSION_N,
+    Actuation, ActuatorKind, BaseSpec, Detection, Drive, GuardSpec, Robot, Routing, Segment,
+    SensorMount, Skeleton, DEFAULT_CREEP_BOUND_M, DEFAULT_TENDON_MAX_TENSION_N,
 };

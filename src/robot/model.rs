@@ -29,6 +29,30 @@ pub struct Robot {
     /// The base's actuated joints (`[base]`, seed 001's insertion d and roll φ); `None`: the
     /// base is fixed, as Bajo & Simaan's is.
     pub base: Option<BaseSpec>,
+    /// What the sensor guard needs to know of the robot's shape (`[guard]`).
+    pub guard: GuardSpec,
+}
+
+/// What the sensor guard needs to know of the robot's shape (`[guard]`; docs/methods.md,
+/// "Sensor faults").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardSpec {
+    /// How far the sensor two segments share may stand off both segments' arcs, equally and
+    /// oppositely, before the guard says it moved on its disk (the creep check), m: above what
+    /// the robot's own shape does in free motion and under contacts.
+    pub creep_bound_m: f64,
+}
+
+/// The creep check's bound unless the robot file gives one, m: Bajo & Simaan's robot on its
+/// elastic backbones stays within 0.59 mm in the calibration runs (docs/methods.md).
+pub const DEFAULT_CREEP_BOUND_M: f64 = 1e-3;
+
+impl Default for GuardSpec {
+    fn default() -> Self {
+        Self {
+            creep_bound_m: DEFAULT_CREEP_BOUND_M,
+        }
+    }
 }
 
 /// Which base joints a robot has (`[base]`): seed 001's linear and rotation motion units, which
@@ -377,6 +401,7 @@ mod tests {
                 rate_hz: Some(25.0),
             }],
             base: None,
+            guard: GuardSpec::default(),
         };
         assert_eq!(r.n_segments(), 2);
         assert!(r.segment(0).is_none());

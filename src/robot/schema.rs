@@ -27,6 +27,16 @@ pub(crate) struct RawRobot {
     pub sensor: Vec<Spanned<RawSensor>>,
     #[serde(default)]
     pub base: Option<Spanned<RawBase>>,
+    #[serde(default)]
+    pub guard: Option<RawGuard>,
+}
+
+/// `[guard]`: what the sensor guard needs to know of the robot's shape.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGuard {
+    #[serde(default)]
+    pub creep_bound_mm: Option<Spanned<f64>>,
 }
 
 /// `[base]`: the base's actuated joints.

@@ -12,8 +12,8 @@ use crate::math::{Iso3, Quat, Vec3};
 
 use super::error::{line_column, RobotError};
 use super::model::{
-    Actuation, ActuatorKind, BaseSpec, Detection, Drive, Robot, Routing, Segment, SensorMount,
-    Skeleton, DEFAULT_TENDON_MAX_TENSION_N,
+    Actuation, ActuatorKind, BaseSpec, Detection, Drive, GuardSpec, Robot, Routing, Segment,
+    SensorMount, Skeleton, DEFAULT_TENDON_MAX_TENSION_N,
 };
 use super::schema::{RawActuation, RawBase, RawDetection, RawRobot, RawSegment, RawSensor};
 use toml::Spanned;
@@ -27,6 +27,10 @@ const MAX_ROTATION_DEG: f64 = 360.0;
 /// Largest Coulomb coefficient accepted for a line in its holes: above 1 no dry or lubricated
 /// metal or polymer pair (dry steel on steel ≈ 0.6), so certainly a typo.
 const MAX_LINE_FRICTION: f64 = 1.0;
+
+/// Largest creep bound accepted, mm: the rigid check's 5 mm sees a sensor that far off its disk
+/// along the chord already, and a bound beyond it would switch the creep check off.
+const MAX_CREEP_BOUND_MM: f64 = 5.0;
 
 /// Builds [`RobotError::Invalid`] values for one file.
 struct Ctx<'a> {
@@ -96,12 +100,34 @@ pub(crate) fn build(raw: RawRobot, text: &str, path: &Path) -> Result<Robot, Rob
         None => None,
     };
 
+    let guard = match raw.guard.as_ref().and_then(|g| g.creep_bound_mm.as_ref()) {
+        Some(v) => {
+            let mm = cx.positive(v, "guard.creep_bound_mm")?;
+            if mm > MAX_CREEP_BOUND_MM {
+                return Err(cx.err(
+                    v.span(),
+                    "guard.creep_bound_mm",
+                    format!(
+                        "must be at most {MAX_CREEP_BOUND_MM} mm (a sensor that far off its \
+                         disk is lost), got {}",
+                        crate::text_pos::shown(mm)
+                    ),
+                ));
+            }
+            GuardSpec {
+                creep_bound_m: mm * MM,
+            }
+        }
+        None => GuardSpec::default(),
+    };
+
     Ok(Robot {
         name: raw.name.into_inner(),
         description: raw.description.unwrap_or_default(),
         segments,
         sensors,
         base,
+        guard,
     })
 }
 

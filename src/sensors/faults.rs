@@ -1,6 +1,7 @@
 //! Faults real electromagnetic trackers show, injected into a tracker's samples: a burst of
 //! dropouts, a metal object brought near (a distortion that grows), a sensor reseated mid-run
-//! (a position and rotation jump that stays), and invalid samples (NaN, far out of the
+//! (a position and rotation jump that stays), a sensor creeping in its holder (an offset that
+//! grows, then stays), and invalid samples (NaN, far out of the
 //! tracker's range, a quaternion off the unit sphere).
 //!
 //! What a fault does not say (its sensor, its start, its length, its direction) is drawn from
@@ -37,10 +38,14 @@ pub enum FaultKind {
     /// The sensor's last pose before the fault repeated for a while, to the bit: a stalled
     /// driver or a tracker that re-sends its last reading.
     Frozen,
+    /// The sensor creeping in its holder: its position moves off its disk at a steady rate
+    /// over the fault's duration to its size, then stays. The field is not distorted, so the
+    /// tracker's indicator and the other sensors see nothing of it.
+    Creep,
 }
 
 impl FaultKind {
-    pub const ALL: [FaultKind; 7] = [
+    pub const ALL: [FaultKind; 8] = [
         FaultKind::DropoutBurst,
         FaultKind::Metal,
         FaultKind::Jump,
@@ -48,6 +53,7 @@ impl FaultKind {
         FaultKind::OutOfRange,
         FaultKind::NonUnit,
         FaultKind::Frozen,
+        FaultKind::Creep,
     ];
 
     /// The name a scene writes (`dropout-burst`).
@@ -60,7 +66,14 @@ impl FaultKind {
             FaultKind::OutOfRange => "out-of-range",
             FaultKind::NonUnit => "non-unit",
             FaultKind::Frozen => "frozen",
+            FaultKind::Creep => "creep",
         }
+    }
+
+    /// Whether the class has a size (`magnitude_mm`, `magnitude_deg`): a jump, a metal object
+    /// and a creep.
+    pub fn is_sized(self) -> bool {
+        matches!(self, FaultKind::Jump | FaultKind::Metal | FaultKind::Creep)
     }
 
     pub fn parse(name: &str) -> Option<Self> {
@@ -68,21 +81,25 @@ impl FaultKind {
     }
 
     /// The range a drawn duration comes from, s: bursts and freezes of 0.1–2 s (the issue's),
-    /// invalid stretches of 0.05–0.5 s, a metal object brought near over 1–3 s; a jump has none.
+    /// invalid stretches of 0.05–0.5 s, a metal object brought near and a sensor creeping over
+    /// 1–3 s; a jump has none.
     fn duration_range_s(self) -> (f64, f64) {
         match self {
             FaultKind::DropoutBurst | FaultKind::Frozen => (0.1, 2.0),
-            FaultKind::Metal => (1.0, 3.0),
+            FaultKind::Metal | FaultKind::Creep => (1.0, 3.0),
             FaultKind::Jump => (0.0, 0.0),
             FaultKind::Nan | FaultKind::OutOfRange | FaultKind::NonUnit => (0.05, 0.5),
         }
     }
 
     /// The default size: a reseated sensor moves 5 mm and turns 3°; a metal object distorts by
-    /// up to 10 mm and 3° at its centre (EM distortion near steel reaches centimetres).
+    /// up to 10 mm and 3° at its centre (EM distortion near steel reaches centimetres); a
+    /// creeping sensor slides 5 mm in its holder without turning (chosen: a sensor coil glued or
+    /// clamped in a bore slides along it before it turns).
     fn default_magnitude(self) -> (f64, f64) {
         match self {
             FaultKind::Jump => (5.0, 3.0),
+            FaultKind::Creep => (5.0, 0.0),
             FaultKind::Metal => (10.0, 3.0),
             _ => (0.0, 0.0),
         }
@@ -97,11 +114,11 @@ pub struct FaultSpec {
     pub sensor: Option<usize>,
     /// When it starts, scenario time, s (drawn in 10–90 % of the run).
     pub start_s: Option<f64>,
-    /// How long it lasts (bursts and invalid samples) or grows (metal), s.
+    /// How long it lasts (bursts and invalid samples) or grows (metal, creep), s.
     pub duration_s: Option<f64>,
-    /// Position size, mm: the jump, or the metal's peak distortion.
+    /// Position size, mm: the jump, the metal's peak distortion, or the creep's slide.
     pub magnitude_mm: Option<f64>,
-    /// Rotation size, degrees: the jump's, or the metal's peak.
+    /// Rotation size, degrees: the jump's, the metal's peak, or the creep's turn.
     pub magnitude_deg: Option<f64>,
 }
 
@@ -142,7 +159,7 @@ pub struct InjectedFault {
     /// Its end, s (a jump and a metal object stay: `None`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_s: Option<f64>,
-    /// Ramp of a metal object, s.
+    /// Ramp of a metal object or a creep, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ramp_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -205,16 +222,16 @@ impl FaultInjector {
             let (lo, hi) = kind.duration_range_s();
             let length_s = spec.duration_s.unwrap_or(lo + (hi - lo) * u_duration);
             let (mm, deg) = kind.default_magnitude();
-            let sized = matches!(kind, FaultKind::Jump | FaultKind::Metal);
+            let sized = kind.is_sized();
             faults.push(InjectedFault {
                 kind,
                 sensor: spec.sensor.unwrap_or(drawn_sensor),
                 start_s,
                 end_s: match kind {
-                    FaultKind::Jump | FaultKind::Metal => None,
+                    FaultKind::Jump | FaultKind::Metal | FaultKind::Creep => None,
                     _ => Some(start_s + length_s),
                 },
-                ramp_s: (kind == FaultKind::Metal).then_some(length_s),
+                ramp_s: matches!(kind, FaultKind::Metal | FaultKind::Creep).then_some(length_s),
                 magnitude_mm: sized.then(|| spec.magnitude_mm.unwrap_or(mm)),
                 magnitude_deg: sized.then(|| spec.magnitude_deg.unwrap_or(deg)),
                 indicator_gain: (kind == FaultKind::Metal).then(|| {
@@ -269,6 +286,17 @@ impl FaultInjector {
                     let dp = f.direction * f.magnitude_mm.unwrap_or(0.0) * 1e-3;
                     let dr = f.axis * f.magnitude_deg.unwrap_or(0.0).to_radians();
                     map(sample, id, |p| shift(p, dp, dr, 1.0));
+                }
+                FaultKind::Creep => {
+                    // It slides in its holder, so its offset is fixed in its own frame (the
+                    // disk's), not in the tracker's.
+                    let grown = ((t - f.start_s) / f.ramp_s.unwrap_or(0.0)).clamp(0.0, 1.0);
+                    let dp = f.direction * f.magnitude_mm.unwrap_or(0.0) * 1e-3 * grown;
+                    let dr = f.axis * f.magnitude_deg.unwrap_or(0.0).to_radians() * grown;
+                    map(sample, id, |p| {
+                        p.translation.vector += p.rotation * dp;
+                        p.rotation *= Quat::from_scaled_axis(dr);
+                    });
                 }
                 FaultKind::Metal => {
                     if f.centre_m.is_none() {

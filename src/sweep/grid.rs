@@ -44,7 +44,7 @@ pub enum GridKey {
     /// scene's own faults; any other replaces them).
     Fault,
     /// `fault_mm`: the position size of the point's sized faults (a jump's step, a metal
-    /// object's peak distortion), mm; applied after `fault`, and nothing to a point without one.
+    /// object's peak distortion, a creep's slide), mm; applied after `fault`, and nothing to a point without one.
     FaultMm,
     /// `fault_deg`: their rotation size, degrees.
     FaultDeg,
@@ -206,7 +206,7 @@ impl ValueKind {
             }
             ValueKind::LineFriction => "\"off\", \"robot\" or a Coulomb coefficient in [0, 1]",
             ValueKind::Controller => "\"open-loop\" or \"tiered\"",
-            ValueKind::Fault => "\"none\" or a fault class (dropout-burst, metal, jump, nan, out-of-range, non-unit, frozen)",
+            ValueKind::Fault => "\"none\" or a fault class (dropout-burst, metal, jump, nan, out-of-range, non-unit, frozen, creep)",
         }
     }
 }
@@ -547,11 +547,7 @@ impl GridPoint {
                 }
                 GridKey::FaultMm | GridKey::FaultDeg => {
                     let size = float(key, value).map_err(err)?;
-                    let sized = s
-                        .sensors
-                        .faults
-                        .iter_mut()
-                        .filter(|f| matches!(f.kind, FaultKind::Jump | FaultKind::Metal));
+                    let sized = s.sensors.faults.iter_mut().filter(|f| f.kind.is_sized());
                     for f in sized {
                         if key == GridKey::FaultMm {
                             f.magnitude_mm = Some(size);

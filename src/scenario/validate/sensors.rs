@@ -173,12 +173,12 @@ fn fault(
         (&raw.magnitude_mm, "magnitude_mm"),
         (&raw.magnitude_deg, "magnitude_deg"),
     ] {
-        if let (false, Some(v)) = (matches!(kind, FaultKind::Jump | FaultKind::Metal), v) {
+        if let (false, Some(v)) = (kind.is_sized(), v) {
             return Err(cx.err(
                 v.span(),
                 &field(key),
                 format!(
-                    "only a jump or a metal fault has a size, not {}",
+                    "only a jump, a metal or a creep fault has a size, not {}",
                     kind.name()
                 ),
             ));
