@@ -40,8 +40,8 @@ pub enum GridKey {
     /// `tip_payload_g`: a payload on the robot's last disk, g (the scene's `[physics]
     /// tip_payload_g`).
     TipPayloadG,
-    /// `fault`: a tracker fault of one class with everything else drawn (`"none"` keeps the
-    /// scene's own faults; any other replaces them).
+    /// `fault`: a tracker fault of one class with everything else drawn, or several at once
+    /// joined by `+` (`"none"` keeps the scene's own faults; any other replaces them).
     Fault,
     /// `fault_mm`: the position size of the point's sized faults (a jump's step, a metal
     /// object's peak distortion, a creep's slide), mm; applied after `fault`, and nothing to a point without one.
@@ -206,7 +206,7 @@ impl ValueKind {
             }
             ValueKind::LineFriction => "\"off\", \"robot\" or a Coulomb coefficient in [0, 1]",
             ValueKind::Controller => "\"open-loop\" or \"tiered\"",
-            ValueKind::Fault => "\"none\" or a fault class (dropout-burst, metal, jump, nan, out-of-range, non-unit, frozen, creep)",
+            ValueKind::Fault => "\"none\" or a fault class (dropout-burst, metal, jump, nan, out-of-range, non-unit, frozen, creep), or several joined by +",
         }
     }
 }
@@ -298,14 +298,40 @@ pub(super) fn check_controller(name: &str) -> Result<String, String> {
 
 /// A fault class's name, or `none` (surrounding blanks ignored).
 pub(super) fn check_fault(name: &str) -> Result<String, String> {
+    fault_kinds(name)?;
+    Ok(name.trim().to_owned())
+}
+
+/// Most faults one grid value may put on a trial.
+const MAX_FAULTS_PER_VALUE: usize = 4;
+
+/// The classes a `fault` value names: none for `"none"`, otherwise one or several joined by
+/// `+` (`"jump+dropout-burst"`: both on the same trial, each drawn).
+pub(super) fn fault_kinds(name: &str) -> Result<Vec<FaultKind>, String> {
     let name = name.trim();
-    if name == "none" || FaultKind::parse(name).is_some() {
-        return Ok(name.to_owned());
+    if name == "none" {
+        return Ok(Vec::new());
     }
-    Err(format!(
-        "unknown fault {name:?}: expected \"none\" or one of {}",
-        FaultKind::ALL.map(FaultKind::name).join(", ")
-    ))
+    let kinds = name
+        .split('+')
+        .map(|part| {
+            FaultKind::parse(part.trim()).ok_or_else(|| {
+                format!(
+                    "unknown fault {:?}: expected \"none\" or one of {}, or several joined by \
+                     + (\"jump+dropout-burst\")",
+                    part.trim(),
+                    FaultKind::ALL.map(FaultKind::name).join(", ")
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if kinds.len() > MAX_FAULTS_PER_VALUE {
+        return Err(format!(
+            "{} faults in one value: at most {MAX_FAULTS_PER_VALUE}",
+            kinds.len()
+        ));
+    }
+    Ok(kinds)
 }
 
 /// The controllers a grid can choose.
@@ -540,9 +566,9 @@ impl GridPoint {
                     let GridValue::Text(name) = value else {
                         return Err(err(format!("must be {}", key.kind().expected())));
                     };
-                    let name = check_fault(name).map_err(err)?;
-                    if let Some(kind) = FaultKind::parse(&name) {
-                        s.sensors.faults = vec![FaultSpec::drawn(kind)];
+                    let kinds = fault_kinds(name).map_err(err)?;
+                    if !kinds.is_empty() {
+                        s.sensors.faults = kinds.into_iter().map(FaultSpec::drawn).collect();
                     }
                 }
                 GridKey::FaultMm | GridKey::FaultDeg => {
@@ -1080,6 +1106,33 @@ hit = { segment = 3, disk = 2, at_s = 5.5 }
         assert_eq!(none.sensors.faults, base.sensors.faults);
         let items = ["fault_mm=-1".to_string()];
         assert!(GridPoint::parse_assignments(&items).is_err());
+    }
+
+    /// `fault = "a+b"` puts both classes on one trial, in that order, each drawn; the sizes
+    /// reach the sized ones; a bad part is named, and so is a value of too many.
+    #[test]
+    fn several_faults_join_with_a_plus() {
+        let base = scene("free-motion");
+        let s = point(&["fault=jump + dropout-burst", "fault_mm=3"])
+            .apply(&base)
+            .unwrap();
+        assert_eq!(
+            s.sensors.faults,
+            [
+                FaultSpec {
+                    magnitude_mm: Some(3.0),
+                    ..FaultSpec::drawn(FaultKind::Jump)
+                },
+                FaultSpec::drawn(FaultKind::DropoutBurst)
+            ]
+        );
+        let e = check_fault("jump+nope").unwrap_err();
+        assert!(e.contains("\"nope\"") && e.contains("joined by +"), "{e}");
+        assert!(check_fault("none+jump").is_err());
+        assert!(check_fault("nan+nan+nan+nan+nan")
+            .unwrap_err()
+            .contains("at most 4"));
+        assert_eq!(fault_kinds("none").unwrap(), []);
     }
 
     #[test]

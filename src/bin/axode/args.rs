@@ -199,7 +199,8 @@ pub struct RunArgs {
     /// Change the scene as a sweep's grid would, KEY=VALUE (repeatable): hit_segment,
     /// hit_disk, hit_at_s, speed, preset, jitter_mm, jitter_deg, friction, compliance,
     /// load_cells, line_friction, controller (open-loop | tiered), tip_payload_g, fault (none |
-    /// dropout-burst | metal | jump | nan | out-of-range | non-unit | frozen | creep), fault_mm,
+    /// dropout-burst | metal | jump | nan | out-of-range | non-unit | frozen | creep, or several
+    /// joined by +: jump+dropout-burst), fault_mm,
     /// fault_deg (the size of a jump, metal or creep fault).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
