@@ -295,6 +295,32 @@ fn free_motion_with_jitter_detects_nothing() {
     assert!(!text.contains("DETECTED"), "{text}");
 }
 
+/// A log without any distortion-indicator column is replayed with a note that a metal object
+/// brought near cannot be told from a contact (docs/methods.md, "Sensor faults"); one with a
+/// column is not.
+#[test]
+fn a_log_without_indicators_says_what_the_guard_cannot_see() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = synth(dir.path(), "free.csv", &["--duration-s", "1"]);
+    let json = dir.path().join("r.json");
+    let note = "no distortion-indicator columns";
+    let out = replay_raw(&log, &json, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains(note), "{}", stderr(&out));
+    // The same log with sensor 1's indicator, at zero.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines = text.lines();
+    let mut with = format!("{},sensor1.indicator\n", lines.next().unwrap());
+    for l in lines {
+        with.push_str(&format!("{l},0\n"));
+    }
+    let log2 = dir.path().join("with.csv");
+    std::fs::write(&log2, with).unwrap();
+    let out = replay_raw(&log2, &json, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains(note), "{}", stderr(&out));
+}
+
 // 3 ---------------------------------------------------------------------------------------------
 
 #[test]

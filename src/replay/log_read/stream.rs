@@ -40,6 +40,8 @@ pub struct LogSummary {
     pub samples: usize,
     /// The sensors (0..=n) whose 7 columns are in the header, ascending.
     pub sensors_present: Vec<usize>,
+    /// The sensors with a distortion-indicator column (`sensor<s>.indicator`), ascending.
+    pub indicators_present: Vec<usize>,
     /// Header names the reader did not use, in header order, each once.
     pub ignored_columns: Vec<String>,
     /// (row, present sensor) pairs left empty.
@@ -93,6 +95,7 @@ impl<R: Read> LogStream<R> {
             summary: LogSummary {
                 samples: 0,
                 sensors_present: layout.sensors.iter().map(|(s, _)| *s).collect(),
+                indicators_present: layout.indicators.iter().map(|(s, _)| *s).collect(),
                 ignored_columns,
                 dropouts: 0,
             },

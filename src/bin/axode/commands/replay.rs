@@ -46,6 +46,14 @@ pub fn replay(args: ReplayArgs) -> Result<()> {
             );
         }
     }
+    if !log.sensors_present.is_empty() && log.indicators_present.is_empty() {
+        eprintln!(
+            "axode: note: {}: no distortion-indicator columns (sensor<s>.indicator): a metal \
+             object brought near reads as a contact to the guard and to every method \
+             (docs/methods.md, \"Sensor faults\")",
+            args.log.display()
+        );
+    }
     let source = StreamSource {
         robot_file: args.robot.display().to_string(),
         log_file: Some(args.log.display().to_string()),
