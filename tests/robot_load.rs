@@ -934,8 +934,8 @@ mod fuzz {
     }
 }
 
-/// `[guard] creep_bound_mm`: the creep check's bound, 1 mm unless given, positive and at most
-/// the rigid check's 5 mm; DESectBot's files give 3 mm, Bajo & Simaan's none.
+/// `[guard] creep_bound_mm`: the creep check's bound, 1 mm unless given, within 0.1 mm and the
+/// rigid check's 5 mm; DESectBot's files give 3 mm, Bajo & Simaan's none.
 #[test]
 fn the_guard_s_creep_bound_defaults_to_a_millimetre_and_is_checked() {
     assert_close!(parse(BASE).unwrap().guard.creep_bound_m, 1e-3);
@@ -949,12 +949,8 @@ fn the_guard_s_creep_bound_defaults_to_a_millimetre_and_is_checked() {
     let line = BASE.lines().count() + 3;
     let r = parse(&text("2.5")).unwrap();
     assert_close!(r.guard.creep_bound_m, 2.5e-3);
-    for (v, needle) in [
-        ("0.0", "must be positive"),
-        ("-1.0", "must be positive"),
-        ("nan", "must be positive"),
-        ("5.5", "at most 5 mm"),
-    ] {
+    for v in ["0.0", "-1.0", "nan", "0.05", "5.5", "inf"] {
+        let needle = "must be within [0.1, 5] mm";
         assert_invalid(&text(v), line, 18, "guard.creep_bound_mm", needle);
     }
     // A misspelt key is an error, not a default.

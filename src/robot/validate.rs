@@ -28,8 +28,11 @@ const MAX_ROTATION_DEG: f64 = 360.0;
 /// metal or polymer pair (dry steel on steel ≈ 0.6), so certainly a typo.
 const MAX_LINE_FRICTION: f64 = 1.0;
 
-/// Largest creep bound accepted, mm: the rigid check's 5 mm sees a sensor that far off its disk
-/// along the chord already, and a bound beyond it would switch the creep check off.
+/// Creep bounds accepted, mm: over the rigid check's 5 mm, which sees a sensor that far off its
+/// disk along the chord already, the creep check would be off; under a tenth of a millimetre
+/// (a fifth of what the trakSTAR's jitter allows it) it would read a noise-free tracker's
+/// rounding and a robot's own shape as slides.
+const MIN_CREEP_BOUND_MM: f64 = 0.1;
 const MAX_CREEP_BOUND_MM: f64 = 5.0;
 
 /// Builds [`RobotError::Invalid`] values for one file.
@@ -102,14 +105,15 @@ pub(crate) fn build(raw: RawRobot, text: &str, path: &Path) -> Result<Robot, Rob
 
     let guard = match raw.guard.as_ref().and_then(|g| g.creep_bound_mm.as_ref()) {
         Some(v) => {
-            let mm = cx.positive(v, "guard.creep_bound_mm")?;
-            if mm > MAX_CREEP_BOUND_MM {
+            let mm = *v.get_ref();
+            if !(MIN_CREEP_BOUND_MM..=MAX_CREEP_BOUND_MM).contains(&mm) {
                 return Err(cx.err(
                     v.span(),
                     "guard.creep_bound_mm",
                     format!(
-                        "must be at most {MAX_CREEP_BOUND_MM} mm (a sensor that far off its \
-                         disk is lost), got {}",
+                        "must be within [{MIN_CREEP_BOUND_MM}, {MAX_CREEP_BOUND_MM}] mm (under \
+                         it a noise-free tracker's rounding would trip the check; over it the \
+                         check is off), got {}",
                         crate::text_pos::shown(mm)
                     ),
                 ));
