@@ -125,6 +125,29 @@ impl Creep {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Quat;
+    use proptest::prelude::*;
+
+    fn vec3() -> impl Strategy<Value = Vec3> {
+        [-0.01f64..0.01, -0.01f64..0.01, -0.01f64..0.01].prop_map(|[x, y, z]| Vec3::new(x, y, z))
+    }
+
+    proptest! {
+        /// The reading does not depend on the tracker's frame (both changes turned alike), and a
+        /// slide added on top of any two changes moves the shared part by at most the slide.
+        #[test]
+        fn the_reading_is_frame_free_and_a_slide_moves_it_by_its_size(
+            du in vec3(), dv in vec3(), d in vec3(), axis in vec3(),
+        ) {
+            let q = Quat::from_scaled_axis(axis * 100.0);
+            let a = CreepReading::of(du, dv, 1);
+            let b = CreepReading::of(q * du, q * dv, 1);
+            prop_assert!((a.e_m - b.e_m).abs() < 1e-15 && (a.s_m - b.s_m).abs() < 1e-15);
+            let slid = CreepReading::of(du + d, dv - d, 1);
+            prop_assert!((slid.e_m - a.e_m).abs() <= d.norm() + 1e-15);
+            prop_assert!((slid.s_m - a.s_m).abs() < 1e-15, "a slide leaves the rest alone");
+        }
+    }
 
     #[test]
     fn a_slid_sensor_is_all_shared_part_and_a_bent_segment_is_half() {
