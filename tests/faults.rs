@@ -28,6 +28,15 @@ fn free_with(kind: FaultKind, duration_s: Option<f64>) -> Scenario {
     s
 }
 
+/// The methods that read the trackers' poses against the commanded model, which a sensor's
+/// own error deflects.
+fn tracker_methods() -> Vec<MethodConfig> {
+    ["paper", "smd-cusum", "smd-glr", "pose-residual"]
+        .iter()
+        .map(|m| MethodConfig::parse(m).unwrap())
+        .collect()
+}
+
 #[test]
 fn every_sensor_local_fault_is_reported_masked_and_never_a_contact() {
     for (kind, duration_s, cause) in [
@@ -172,10 +181,7 @@ fn a_jumped_sensor_stays_masked_and_pose_residual_detects_nothing() {
 /// 5 mm at sensor 2 to the paper's (seed 3). Masked to the end, they are no contact.
 #[test]
 fn a_reseated_sensor_is_never_a_contact_however_far_it_jumped() {
-    let methods: Vec<MethodConfig> = ["paper", "smd-cusum", "smd-glr", "pose-residual"]
-        .iter()
-        .map(|m| MethodConfig::parse(m).unwrap())
-        .collect();
+    let methods = tracker_methods();
     for (sensor, mm, seed) in [(3, 30.0, 1), (2, 5.0, 3)] {
         let mut s = scene("free-motion");
         s.sensors.faults = vec![FaultSpec {
@@ -210,10 +216,7 @@ fn a_reseated_sensor_is_never_a_contact_however_far_it_jumped() {
 /// `pose-residual`, 10 mm to `smd-cusum` and `smd-glr` too; found at 1 mm, it is none.
 #[test]
 fn a_sensor_creeping_on_a_shared_disk_is_found_at_a_millimetre_and_never_a_contact() {
-    let methods: Vec<MethodConfig> = ["paper", "smd-cusum", "smd-glr", "pose-residual"]
-        .iter()
-        .map(|m| MethodConfig::parse(m).unwrap())
-        .collect();
+    let methods = tracker_methods();
     for (sensor, mm) in [(1, 5.0), (2, 5.0), (1, 10.0)] {
         let mut s = scene("free-motion");
         s.duration_s = 4.5;

@@ -18,6 +18,8 @@ use std::collections::VecDeque;
 
 use crate::math::Vec3;
 
+use super::guard::{Reference, K_SIGMA, REFERENCE_SAMPLES};
+
 /// The window the off-arc changes are averaged over, s: short, so that a creep is seen before
 /// a method reads it (the paper's method took a 2.5 mm/s creep of sensor 1 for a contact
 /// 0.64 s after it began, at 1.6 mm), long enough to average a few samples' jitter at 25 Hz.
@@ -26,9 +28,6 @@ pub const CREEP_WINDOW_S: f64 = 0.1;
 /// How nearly opposite the two changes must be: their sum's half under this fraction of their
 /// difference's half (a slid sensor: 0.3–2 % in the probe; a segment bent alone: 100 %).
 pub const CREEP_OPPOSITE: f64 = 0.35;
-
-/// The reference is the mean of this many first samples.
-pub const CREEP_REFERENCE_SAMPLES: usize = 8;
 
 /// What the check reads on one sample: the shared sensor's part e and the rest s, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,15 +70,15 @@ pub fn creep_bound(
     let per_sample =
         (1.5 * jitter_position_m.powi(2) + (length_m * jitter_rotation_rad).powi(2) / 8.0).sqrt();
     let averaged =
-        per_sample * (1.0 / n_window.max(1) as f64 + 1.0 / CREEP_REFERENCE_SAMPLES as f64).sqrt();
-    floor_m.max(5.0 * 3f64.sqrt() * averaged)
+        per_sample * (1.0 / n_window.max(1) as f64 + 1.0 / REFERENCE_SAMPLES as f64).sqrt();
+    floor_m.max(K_SIGMA * 3f64.sqrt() * averaged)
 }
 
 /// The creep check's state of one shared sensor: its reference and window.
 #[derive(Debug, Clone, Default)]
 pub struct Creep {
-    first: Vec<(Vec3, Vec3)>,
-    reference: Option<(Vec3, Vec3)>,
+    u0: Reference,
+    v0: Reference,
     /// The window's (t, Δu, Δv), oldest first.
     window: VecDeque<(f64, Vec3, Vec3)>,
 }
@@ -88,19 +87,8 @@ impl Creep {
     /// Takes one sample's off-arc vectors of the two segments (world frame, m); the reading
     /// once the reference is known.
     pub fn push(&mut self, t_s: f64, u: Vec3, v: Vec3) -> Option<CreepReading> {
-        let Some((u0, v0)) = self.reference else {
-            self.first.push((u, v));
-            if self.first.len() >= CREEP_REFERENCE_SAMPLES {
-                let n = self.first.len() as f64;
-                let (su, sv) = self
-                    .first
-                    .iter()
-                    .fold((Vec3::zeros(), Vec3::zeros()), |(a, b), (u, v)| {
-                        (a + u, b + v)
-                    });
-                self.reference = Some((su / n, sv / n));
-                self.first = Vec::new();
-            }
+        // Both take every sample, so both are known from the same one.
+        let (Some(u0), Some(v0)) = (self.u0.or_take(u), self.v0.or_take(v)) else {
             return None;
         };
         self.window.push_back((t_s, u - u0, v - v0));
@@ -182,7 +170,7 @@ mod tests {
         let mut c = Creep::default();
         let u0 = Vec3::new(0.3e-3, 0.0, 0.0);
         let v0 = Vec3::new(0.0, 0.2e-3, 0.0);
-        for i in 0..CREEP_REFERENCE_SAMPLES {
+        for i in 0..REFERENCE_SAMPLES {
             assert!(c.push(i as f64 * 0.0125, u0, v0).is_none());
         }
         // A static offset of both is no change.

@@ -144,10 +144,30 @@ const RESUME_S: f64 = 0.75;
 
 /// Standard deviations of jitter a noise bound allows (per axis, so the norm's bound is this
 /// times √3 times the combination's gain).
-const K_SIGMA: f64 = 5.0;
+pub(super) const K_SIGMA: f64 = 5.0;
 
-/// A segment's rigid reference is the mean residual of its first this many samples.
-const RIGID_REFERENCE_SAMPLES: usize = 8;
+/// A consistency check's reference is the mean of its first this many values.
+pub(super) const REFERENCE_SAMPLES: usize = 8;
+
+/// The mean of a check's first [`REFERENCE_SAMPLES`] values, which it is read against (the
+/// static distortion and the robot's own shape stay in it).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Reference {
+    sum: Vec3,
+    n: usize,
+}
+
+impl Reference {
+    /// Takes `x` while the reference is still gathered (`None`); the reference once it is.
+    pub(super) fn or_take(&mut self, x: Vec3) -> Option<Vec3> {
+        if self.n < REFERENCE_SAMPLES {
+            self.sum += x;
+            self.n += 1;
+            return None;
+        }
+        Some(self.sum / self.n as f64)
+    }
+}
 
 /// Gaps longer than this leave nothing to predict from, s.
 const MAX_PREDICTION_GAP_S: f64 = 0.5;
@@ -240,8 +260,7 @@ struct Track {
 /// stillness).
 #[derive(Debug, Clone, Default)]
 struct Rigid {
-    residuals: Vec<Vec3>,
-    reference: Option<Vec3>,
+    reference: Reference,
     check: FieldCheck,
 }
 
@@ -781,13 +800,7 @@ impl SensorGuard {
         };
         let t = out.t_s;
         let r = &mut self.rigid[idx];
-        let Some(reference) = r.reference else {
-            r.residuals.push(residual);
-            if r.residuals.len() >= RIGID_REFERENCE_SAMPLES {
-                let n = r.residuals.len() as f64;
-                r.reference = Some(r.residuals.iter().sum::<Vec3>() / n);
-                r.residuals = Vec::new();
-            }
+        let Some(reference) = r.reference.or_take(residual) else {
             return;
         };
         let change = (residual - reference).norm();
