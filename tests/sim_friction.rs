@@ -373,8 +373,11 @@ fn scenes_run_healthy_with_much_friction() {
     // oscillation), and the run finishes. On DESectBot the speeds are compared while the
     // command moves (until 2.5 s): held against the rod after it, by tendons wound up to their
     // limit, its SCD chain still chatters at μ = 0.3 (0.19 m/s; docs/physics.md "The SCD
-    // skeleton"), an open issue; with ideal lines it does not (below), and nor does
-    // the ball chain at μ = 0.3 (desectbot-ball, below).
+    // skeleton"), an open issue; with ideal lines it does not (below). The ball chain
+    // (desectbot-ball, below) is compared over the same span: after it, held against the rod,
+    // its course at μ = 0.3 hangs on rounding (the mass solve's results moved by 1e-11 of
+    // their largest entry, or solved another way, reached 0.03–0.78 m/s after 3 s where the
+    // published LU's rounding stays at 0.019; docs/physics.md "Line friction, measured").
     for (name, ideal, until_s) in [
         ("free-motion", scene("free-motion"), None),
         ("single-seg1", scene("single-seg1"), None),
@@ -382,7 +385,7 @@ fn scenes_run_healthy_with_much_friction() {
         (
             "desectbot-contact on ball joints",
             on_ball_joints(&scene("desectbot-contact")),
-            None,
+            Some(2.5),
         ),
     ] {
         let mut rough = ideal.clone();

@@ -1,6 +1,7 @@
-//! The vendored Rapier's composite-rigid-body mass matrix (vendor/rapier3d-f64/AXODE.md)
-//! against two independent routes: the published per-link quadratic forms, and Σ JᵀAJ summed
-//! here from the public body Jacobians and mass properties.
+//! The vendored Rapier's composite-rigid-body mass matrix and its articulated-body solve
+//! (vendor/rapier3d-f64/AXODE.md) against independent routes: the published per-link quadratic
+//! forms and their LU decomposition, and Σ JᵀAJ summed here from the public body Jacobians and
+//! mass properties.
 
 use super::build::{build, Built};
 use super::config::SimConfig;
@@ -20,14 +21,6 @@ fn multibody(b: &mut Built) -> &mut Multibody {
         .get_mut(handle)
         .expect("in the set")
         .0
-}
-
-/// The matrix an LU decomposition was made of: P⁻¹ L U.
-fn matrix(lu: &LU<f64, nalgebra::Dyn, nalgebra::Dyn>) -> DMatrix<f64> {
-    let (p, l, u) = lu.clone().unpack();
-    let mut m = l * u;
-    p.inv_permute_rows(&mut m);
-    m
 }
 
 /// The chain bent by `bend` rad in every coordinate (alternating in sign and size) and
@@ -70,8 +63,8 @@ fn composite_and_quadform_mass_matrices_agree_to_rounding() {
         let mut quadform = bent_and_moving(&r, &config, true, 0.05, 2.0);
         let (c, q) = (multibody(&mut composite), multibody(&mut quadform));
         let (mc, mq) = (
-            matrix(c.inv_augmented_mass()),
-            matrix(q.inv_augmented_mass()),
+            c.augmented_mass_matrix(false),
+            q.augmented_mass_matrix(false),
         );
         let gap = relative_gap(&mq, &mc);
         assert!(
@@ -79,10 +72,7 @@ fn composite_and_quadform_mass_matrices_agree_to_rounding() {
             "{name}: mass matrices differ by {gap:e} of the largest entry"
         );
         // With the gyroscopic and Coriolis terms (not symmetric).
-        let (ac, aq) = (
-            matrix(c.acc_inv_augmented_mass()),
-            matrix(q.acc_inv_augmented_mass()),
-        );
+        let (ac, aq) = (c.augmented_mass_matrix(true), q.augmented_mass_matrix(true));
         assert!(
             (&aq - aq.transpose()).amax() > 1e-9 * aq.amax(),
             "{name}: moving, not symmetric"
@@ -131,7 +121,85 @@ fn the_composite_mass_matrix_is_the_sum_of_the_links_jt_a_j() {
         }
         expected += j.transpose() * a * j;
     }
-    let got = matrix(mb.inv_augmented_mass());
+    let got = mb.augmented_mass_matrix(false);
     let gap = relative_gap(&expected, &got);
     assert!(gap < 1e-12, "differs by {gap:e} of the largest entry");
+}
+
+/// `‖A x − b‖∞ / (‖A‖∞ ‖x‖∞)`, the backward error of a solve.
+fn backward_error(a: &DMatrix<f64>, x: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    let row_sum = |m: &DMatrix<f64>| {
+        m.row_iter()
+            .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    (a * x - b).amax() / (row_sum(a) * x.amax())
+}
+
+#[test]
+fn the_articulated_solve_solves_the_published_matrices() {
+    // The solver the composite update leaves (articulated bodies, O(links)) against the matrix
+    // the published quadratic forms assemble and its LU decomposition, on both matrices (the
+    // accelerated one with the gyroscopic and Coriolis terms, solved by refinement) and on
+    // several right-hand sides at once.
+    for name in ["bajo2012", "desectbot", "desectbot-ball"] {
+        let r = robot(name);
+        let config = SimConfig::default();
+        for (bend, rate) in [(0.05, 0.0), (0.05, 2.0), (0.2, 6.0)] {
+            let mut composite = bent_and_moving(&r, &config, false, bend, rate);
+            let mut quadform = bent_and_moving(&r, &config, true, bend, rate);
+            let (c, q) = (multibody(&mut composite), multibody(&mut quadform));
+            let n = c.ndofs();
+            let b = DMatrix::from_fn(n, 3, |i, j| ((i * 7 + j * 3) as f64 * 0.37).sin());
+            for acc in [false, true] {
+                let a = q.augmented_mass_matrix(acc);
+                let mut x = b.clone();
+                let solver = if acc {
+                    c.acc_inv_augmented_mass()
+                } else {
+                    c.inv_augmented_mass()
+                };
+                assert!(
+                    matches!(solver, MassSolver::Articulated(_)),
+                    "{name}: the composite update factorizes by articulated bodies"
+                );
+                assert!(solver.solve_mut(&mut x), "{name} ({bend}, {rate}): solved");
+                let err = backward_error(&a, &x, &b);
+                assert!(
+                    err < 1e-13,
+                    "{name} ({bend}, {rate}, acc {acc}): backward error {err:e}"
+                );
+                let expected = LU::new(a.clone()).solve(&b).expect("invertible");
+                let gap = (&x - &expected).amax() / expected.amax();
+                assert!(
+                    gap < 1e-9,
+                    "{name} ({bend}, {rate}, acc {acc}): {gap:e} off the dense LU's solution"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_articulated_and_published_steps_move_the_chain_alike() {
+    // A second of the bent chain springing back from a fast start, stepped with the
+    // articulated solve and with the published dense route: the same motion to rounding.
+    let r = robot("bajo2012");
+    let config = SimConfig::default();
+    let mut composite = bent_and_moving(&r, &config, false, 0.2, 6.0);
+    let mut quadform = bent_and_moving(&r, &config, true, 0.2, 6.0);
+    for _ in 0..100 {
+        composite.world.step();
+        quadform.world.step();
+    }
+    let (c, q) = (multibody(&mut composite), multibody(&mut quadform));
+    let (vc, vq) = (c.generalized_velocity(), q.generalized_velocity());
+    let gap = (vc - vq).amax() / vq.amax();
+    assert!(gap < 1e-8, "velocities differ by {gap:e} of the largest");
+    let pose = |b: &Built| {
+        let h = *b.bodies.last().expect("disks");
+        b.world.bodies[h].translation()
+    };
+    let moved = (pose(&composite) - pose(&quadform)).length();
+    assert!(moved < 1e-10, "the tip disks are {moved:e} m apart");
 }

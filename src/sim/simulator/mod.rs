@@ -32,6 +32,8 @@ pub struct Simulator {
     /// Each actuator's segment stiffness along it, (EI/L)/r², N/m: the servo gains' scale.
     k_len: Vec<f64>,
     commanded_m: Vec<f64>,
+    /// The ψ `commanded_m` was worked out for (a held command is not worked out again).
+    commanded_psi: Vec<Psi>,
     integral_m_s: Vec<f64>,
     previous_m: Vec<Option<f64>>,
     /// Each actuator's tension at the actuation unit (its proximal end), N.
@@ -92,6 +94,7 @@ impl Simulator {
             })
             .collect();
         let commanded_m = calibrated_lengths_on_m(robot, &built.layout, &paths, &straight);
+        let commanded_psi = straight;
         let n = paths.len();
         let shadow = match config.actuation_yield {
             Some(_) => Some(Box::new(Simulator::new(
@@ -141,6 +144,7 @@ impl Simulator {
             paths,
             k_len,
             commanded_m,
+            commanded_psi,
             integral_m_s: vec![0.0; n],
             previous_m: vec![None; n],
             tension_n: vec![0.0; n],
@@ -199,6 +203,7 @@ impl Simulator {
             paths: self.paths.clone(),
             k_len: self.k_len.clone(),
             commanded_m: self.commanded_m.clone(),
+            commanded_psi: self.commanded_psi.clone(),
             integral_m_s: self.integral_m_s.clone(),
             previous_m: self.previous_m.clone(),
             tension_n: self.tension_n.clone(),
@@ -230,7 +235,11 @@ impl Simulator {
                 expected: self.robot.n_segments(),
             });
         }
-        self.commanded_m = calibrated_lengths_on_m(&self.robot, &self.layout, &self.paths, psi);
+        if psi != self.commanded_psi.as_slice() {
+            self.commanded_m = calibrated_lengths_on_m(&self.robot, &self.layout, &self.paths, psi);
+            self.commanded_psi.clear();
+            self.commanded_psi.extend_from_slice(psi);
+        }
         if let Some(shadow) = &mut self.shadow {
             shadow.set_command(psi)?;
         }
