@@ -126,13 +126,15 @@ fn the_composite_mass_matrix_is_the_sum_of_the_links_jt_a_j() {
     assert!(gap < 1e-12, "differs by {gap:e} of the largest entry");
 }
 
+/// `‖m‖∞`, the largest row sum of magnitudes.
+fn row_sum(m: &DMatrix<f64>) -> f64 {
+    m.row_iter()
+        .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 /// `‖A x − b‖∞ / (‖A‖∞ ‖x‖∞)`, the backward error of a solve.
 fn backward_error(a: &DMatrix<f64>, x: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
-    let row_sum = |m: &DMatrix<f64>| {
-        m.row_iter()
-            .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max)
-    };
     (a * x - b).amax() / (row_sum(a) * x.amax())
 }
 
@@ -169,11 +171,18 @@ fn the_articulated_solve_solves_the_published_matrices() {
                     err < 1e-13,
                     "{name} ({bend}, {rate}, acc {acc}): backward error {err:e}"
                 );
-                let expected = LU::new(a.clone()).solve(&b).expect("invertible");
-                let gap = (&x - &expected).amax() / expected.amax();
+                // Both solutions against each other: x − x_lu = A⁻¹ ((A x − b) − (A x_lu − b)),
+                // so they may differ by ‖A⁻¹‖∞ times the two residuals and no more.
+                let lu = LU::new(a.clone());
+                let expected = lu.solve(&b).expect("invertible");
+                let inverse = lu.try_inverse().expect("invertible");
+                let residuals = (&a * &x - &b).amax() + (&a * &expected - &b).amax();
+                let bound = 1.01 * row_sum(&inverse) * residuals;
+                let gap = (&x - &expected).amax();
                 assert!(
-                    gap < 1e-9,
-                    "{name} ({bend}, {rate}, acc {acc}): {gap:e} off the dense LU's solution"
+                    gap <= bound,
+                    "{name} ({bend}, {rate}, acc {acc}): {gap:e} off the dense LU's solution, \
+                     more than the residuals allow ({bound:e})"
                 );
             }
         }
