@@ -87,15 +87,101 @@ impl ActuatorPath {
 /// throwing the gap back by degrees under a wound-up tendon (docs/physics.md, "The SCD
 /// skeleton"). Elsewhere this is |b − a| along b − a, to the bit.
 pub fn chord(poses: &[Iso3], lower: usize, a: Vec3, upper: usize, b: Vec3) -> (Vec3, f64) {
+    chord_between(
+        a,
+        b,
+        &(poses[lower].rotation * Vec3::z()),
+        &(poses[upper].rotation * Vec3::z()),
+    )
+}
+
+/// [`chord`] with the two disks' axes in the world (`rotation · ẑ`) given.
+fn chord_between(a: Vec3, b: Vec3, z_lower: &Vec3, z_upper: &Vec3) -> (Vec3, f64) {
     let d = b - a;
     let l = d.norm();
-    let along = poses[lower].rotation * Vec3::z() + poses[upper].rotation * Vec3::z();
+    let along = z_lower + z_upper;
     if l == 0.0 {
         (along.normalize(), 0.0)
     } else if d.dot(&along) >= 0.0 {
         (d / l, l)
     } else {
         (-d / l, -l)
+    }
+}
+
+/// One straight piece of a path at some disk poses: from `a` on disk `lower` to `b` on disk
+/// `upper` (world), its [`chord`] direction `u` and signed length `l_m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    pub lower: usize,
+    pub a: Vec3,
+    pub upper: usize,
+    pub b: Vec3,
+    pub u: Vec3,
+    pub l_m: f64,
+}
+
+/// Every path's pieces at one set of disk poses, and each path's length: the servo reads the
+/// lengths, the tensions the pieces, and a snapshot the lengths again, so one step's geometry
+/// is worked out once (it was a tenth of a trial's instructions worked out three times;
+/// docs/measurements.md, "Whole-trial throughput"). The same bits as [`ActuatorPath::pieces`]
+/// and [`ActuatorPath::length_m`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PathsAt {
+    /// Path `p`'s pieces are `pieces[starts[p]..starts[p + 1]]`, bottom to top.
+    pieces: Vec<Piece>,
+    starts: Vec<usize>,
+    lengths_m: Vec<f64>,
+    /// Each disk's axis in the world, `rotation · ẑ` (a piece's [`chord`] reads both ends').
+    z_axes: Vec<Vec3>,
+}
+
+impl PathsAt {
+    /// Works the paths out at `poses` (reusing this value's buffers).
+    pub fn update(&mut self, paths: &[ActuatorPath], layout: &Layout, poses: &[Iso3]) {
+        self.z_axes.clear();
+        self.z_axes
+            .extend(poses.iter().map(|p| p.rotation * Vec3::z()));
+        self.pieces.clear();
+        self.pieces
+            .reserve(paths.iter().map(|p| p.disks.len().saturating_sub(1)).sum());
+        self.starts.clear();
+        self.starts.reserve(paths.len() + 1);
+        self.lengths_m.clear();
+        self.lengths_m.reserve(paths.len());
+        for path in paths {
+            let start = self.pieces.len();
+            self.starts.push(start);
+            for (lower, a, upper, b) in path.pieces(layout, poses) {
+                let (u, l_m) = chord_between(a, b, &self.z_axes[lower], &self.z_axes[upper]);
+                self.pieces.push(Piece {
+                    lower,
+                    a,
+                    upper,
+                    b,
+                    u,
+                    l_m,
+                });
+            }
+            self.lengths_m
+                .push(self.pieces[start..].iter().map(|p| p.l_m).sum());
+        }
+        self.starts.push(self.pieces.len());
+    }
+
+    /// Path `p`'s pieces, bottom to top.
+    pub fn pieces(&self, p: usize) -> &[Piece] {
+        &self.pieces[self.starts[p]..self.starts[p + 1]]
+    }
+
+    /// Disk g's axis in the world, `rotation · ẑ`.
+    pub fn z_axis(&self, g: usize) -> Vec3 {
+        self.z_axes[g]
+    }
+
+    /// Each path's length across the gaps, m ([`ActuatorPath::length_m`]).
+    pub fn lengths_m(&self) -> &[f64] {
+        &self.lengths_m
     }
 }
 
@@ -138,7 +224,8 @@ pub fn actuator_paths(robot: &Robot, layout: &Layout) -> Vec<ActuatorPath> {
 /// their own axes only; they take the same bend projected on their axis, twice over
 /// (`skeleton::gap_rotation`).
 pub fn equal_gap_poses(robot: &Robot, layout: &Layout, psi: &[Psi]) -> Vec<Iso3> {
-    let mut poses = vec![Iso3::identity()];
+    let mut poses = Vec::with_capacity(layout.n_disks());
+    poses.push(Iso3::identity());
     for g in 1..layout.n_disks() {
         let (k, j) = layout.owner[g];
         let seg = &robot.segments[k - 1];
@@ -171,7 +258,9 @@ pub(super) fn calibrated_lengths_on_m(
     psi: &[Psi],
 ) -> Vec<f64> {
     let poses = equal_gap_poses(robot, layout, psi);
-    paths.iter().map(|p| p.length_m(layout, &poses)).collect()
+    let mut at = PathsAt::default();
+    at.update(paths, layout, &poses);
+    at.lengths_m
 }
 
 #[cfg(test)]

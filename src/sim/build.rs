@@ -186,4 +186,47 @@ mod tests {
             );
         }
     }
+
+    proptest::proptest! {
+        /// The patched Rapier's closed-form cylinder box (`shape_aabb`, vendor/rapier3d-f64
+        /// AXODE.md) against parry's from six support points, at any pose: the same box to
+        /// rounding (a few ulps of the pose's scale), and it holds the support points, the
+        /// cylinder's farthest points along each world axis.
+        #[test]
+        fn a_cylinders_box_in_closed_form_is_the_support_points_box(
+            half_height in 1e-4f64..0.05,
+            radius in 1e-4f64..0.05,
+            axis in proptest::array::uniform3(-1.0f64..1.0),
+            angle in -3.2f64..3.2,
+            t in proptest::array::uniform3(-0.5f64..0.5),
+        ) {
+            use rapier3d_f64::math::{Pose, Rotation, Vector};
+            use rapier3d_f64::parry::shape::{Cylinder, Shape, SupportMap};
+            let axis = Vector::new(axis[0], axis[1], axis[2]);
+            proptest::prop_assume!(axis.length() > 1e-3);
+            let pos = Pose::from_parts(
+                Vector::new(t[0], t[1], t[2]),
+                Rotation::from_axis_angle(axis.normalize(), angle),
+            );
+            let c = Cylinder::new(half_height, radius);
+            let closed = rapier3d_f64::geometry::shape_aabb(&c, &pos);
+            let support = c.aabb(&pos);
+            let tol = 8.0 * f64::EPSILON * (0.5 + half_height + radius);
+            for d in 0..3 {
+                let mut basis = [0.0; 3];
+                basis[d] = 1.0;
+                let e = Vector::from_array(basis);
+                let (hi, lo) = (c.support_point(&pos, e), c.support_point(&pos, -e));
+                proptest::prop_assert!((closed.maxs[d] - support.maxs[d]).abs() <= tol);
+                proptest::prop_assert!((closed.mins[d] - support.mins[d]).abs() <= tol);
+                proptest::prop_assert!(hi[d] <= closed.maxs[d] + tol && lo[d] >= closed.mins[d] - tol);
+            }
+            // Other shapes are parry's, bit for bit.
+            let ball = rapier3d_f64::parry::shape::Ball::new(radius);
+            proptest::prop_assert_eq!(
+                rapier3d_f64::geometry::shape_aabb(&ball, &pos),
+                ball.compute_aabb(&pos)
+            );
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! One loop drives the immutable robot and the mutable world: actuator servos, spring
 //! re-anchoring, a Rapier step, health checks.
 
-use super::actuation::{actuator_paths, calibrated_lengths_on_m, ActuatorPath};
+use super::actuation::{actuator_paths, calibrated_lengths_on_m, ActuatorPath, PathsAt};
 use super::build::{build, Layout};
 use super::config::{LineFriction, SimConfig};
 use super::contacts::{touching, ContactTruth};
@@ -61,6 +61,18 @@ pub struct Simulator {
     /// The commanded base joints (zero for a fixed base).
     base: BaseJoints,
     t_s: f64,
+    /// The disks' poses as the last step left them and the paths at them (`Geometry`).
+    geometry: Geometry,
+}
+
+/// The disks' poses at some instant, as Rapier holds them and converted, and the actuators'
+/// paths at them: what the end of a step works out, a snapshot and the next step's servo read.
+/// Current only while every body is where `rapier` says (`Simulator::is_current`).
+#[derive(Debug, Clone, Default)]
+struct Geometry {
+    rapier: Vec<Pose>,
+    poses: Vec<Iso3>,
+    paths: PathsAt,
 }
 
 /// A joint whose two halves drift apart by more than this has left the multibody's
@@ -161,6 +173,7 @@ impl Simulator {
             max_penetration_m,
             base: BaseJoints::default(),
             t_s: 0.0,
+            geometry: Geometry::default(),
         })
     }
 
@@ -220,6 +233,7 @@ impl Simulator {
             max_penetration_m: self.max_penetration_m.clone(),
             base: self.base,
             t_s: self.t_s,
+            geometry: self.geometry.clone(),
         }
     }
 
@@ -353,12 +367,40 @@ impl Simulator {
             .collect()
     }
 
+    /// Whether every body is where `geometry` has it (bit for bit).
+    fn is_current(&self, geometry: &Geometry) -> bool {
+        geometry.rapier.len() == self.bodies.len()
+            && self
+                .bodies
+                .iter()
+                .zip(&geometry.rapier)
+                .all(|(h, p)| self.world.bodies[*h].position() == p)
+    }
+
+    /// Works `geometry` out at the bodies' poses now (reusing its buffers).
+    fn refresh(&self, geometry: &mut Geometry) {
+        geometry.rapier.clear();
+        geometry.rapier.extend(
+            self.bodies
+                .iter()
+                .map(|h| *self.world.bodies[*h].position()),
+        );
+        geometry.poses.clear();
+        geometry.poses.extend(geometry.rapier.iter().map(to_na_iso));
+        geometry
+            .paths
+            .update(&self.paths, &self.layout, &geometry.poses);
+    }
+
     /// Advances one physics step.
     pub fn step(&mut self) -> Result<(), SimError> {
         if let Some(shadow) = &mut self.shadow {
             shadow.step()?;
         }
-        let poses = self.poses();
+        let mut geometry = std::mem::take(&mut self.geometry);
+        if !self.is_current(&geometry) {
+            self.refresh(&mut geometry);
+        }
         for &h in &self.bodies[1..] {
             let body = &mut self.world.bodies[h];
             body.reset_forces(false);
@@ -366,7 +408,7 @@ impl Simulator {
         }
         self.reanchor_springs();
         if self.actuation {
-            self.apply_actuators(&poses);
+            self.apply_actuators(&geometry);
         }
         for s in &self.soft {
             s.apply(&mut self.world, self.config.dt_s);
@@ -382,6 +424,8 @@ impl Simulator {
         }
         self.world.step();
         self.t_s += self.config.dt_s;
+        self.refresh(&mut geometry);
+        self.geometry = geometry;
         self.check_health()?;
         if !self.obstacles.is_empty() {
             let contacts = self.contacts();
@@ -437,7 +481,7 @@ impl Simulator {
     /// bounds, its joint closed. O(disks), with no allocation beyond the poses; the first
     /// disk that fails names the step's divergence.
     fn check_health(&self) -> Result<(), SimError> {
-        let poses = self.poses();
+        let poses = &self.geometry.poses;
         let diverged = |g: usize, cause: Divergence| {
             let (segment, disk) = self.layout.owner[g];
             Err(SimError::Diverged {
@@ -515,7 +559,16 @@ impl Simulator {
 
     /// The state now.
     pub fn snapshot(&self) -> Snapshot {
-        let poses = self.poses();
+        let fresh;
+        let geometry = if self.is_current(&self.geometry) {
+            &self.geometry
+        } else {
+            let mut g = Geometry::default();
+            self.refresh(&mut g);
+            fresh = g;
+            &fresh
+        };
+        let poses = &geometry.poses;
         let disks = (1..=self.robot.n_segments())
             .map(|k| {
                 let n = self.robot.segments[k - 1].disks;
@@ -530,7 +583,7 @@ impl Simulator {
                 segment: p.segment,
                 index: p.index,
                 commanded_m: self.commanded_m[a],
-                length_m: p.length_m(&self.layout, &poses),
+                length_m: geometry.paths.lengths_m()[a],
                 tension_n: self.tension_n[a],
             })
             .collect();

@@ -1,11 +1,12 @@
 //! The actuators' length servos and the forces their tensions put on the disks.
 
-use super::Simulator;
-use crate::math::{Iso3, Vec3};
+use super::{Geometry, Simulator};
+use crate::math::Vec3;
 use crate::robot::Drive;
-use crate::sim::actuation::chord;
 use crate::sim::convert::to_glam_vec;
 use crate::sim::line_friction::{line_loads, tensions_n};
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::prelude::{RigidBodyHandle, RigidBodySet};
 
 impl Simulator {
     /// Each actuator's length servo, and its tension acting on every disk along its path.
@@ -18,14 +19,11 @@ impl Simulator {
     /// incompressible it is statically indeterminate, and an integrator on it winds up a
     /// prestress that buckles the chain (measured: 13.6 N of compression on segment 1 at
     /// 45°, against a buckling load near k_gap/pitch ≈ 12 N).
-    pub(super) fn apply_actuators(&mut self, poses: &[Iso3]) {
+    pub(super) fn apply_actuators(&mut self, geometry: &Geometry) {
         let dt = self.config.dt_s;
-        let lengths: Vec<f64> = self
-            .paths
-            .iter()
-            .map(|p| p.length_m(&self.layout, poses))
-            .collect();
-        self.lengths_m.clone_from(&lengths);
+        let lengths = geometry.paths.lengths_m();
+        self.lengths_m.clear();
+        self.lengths_m.extend_from_slice(lengths);
         if let (Some(shadow), Some(c)) = (&self.shadow, self.config.actuation_yield) {
             // Compliant actuation: the tension free motion needs here (the shadow's, at the
             // shadow's length) plus a spring on how far this robot's path is from the
@@ -40,7 +38,7 @@ impl Simulator {
                     t.clamp(-max, max)
                 };
             }
-            self.apply_tensions(poses);
+            self.apply_tensions(geometry);
             return;
         }
         let errors: Vec<f64> = lengths
@@ -84,20 +82,22 @@ impl Simulator {
             }
             self.tension_n[a] = tension;
         }
-        self.apply_tensions(poses);
+        self.apply_tensions(geometry);
     }
 
     /// Each actuator's tension (`tension_n`, at the actuation unit) acting on every disk along
     /// its path: one tension along an ideal line, a tension per piece where the line has
     /// friction (`line_friction`).
-    fn apply_tensions(&mut self, poses: &[Iso3]) {
-        let mut loads: Vec<(usize, Vec3, Vec3)> = Vec::new();
+    fn apply_tensions(&mut self, geometry: &Geometry) {
+        let poses = &geometry.poses;
+        let mut loads = Loads::new(&self.world.bodies, &self.bodies);
         let (presliding_m, dt_s) = (self.config.line_presliding_m, self.config.dt_s);
-        for ((path, &tension), friction) in self
+        for (a, ((path, &tension), friction)) in self
             .paths
             .iter()
             .zip(&self.tension_n)
             .zip(&mut self.friction)
+            .enumerate()
         {
             if let Some(line) = friction {
                 let bends = path.bends(&self.layout, poses);
@@ -111,44 +111,79 @@ impl Simulator {
                     path.drive == Drive::PullOnly,
                 );
                 if tension != 0.0 || line.after_n.iter().any(|t| *t != 0.0) {
-                    loads.extend(line_loads(
-                        path,
-                        &self.layout,
-                        poses,
-                        &bends,
-                        tension,
-                        &line.after_n,
-                    ));
+                    for (g, force, point) in
+                        line_loads(path, &self.layout, poses, &bends, tension, &line.after_n)
+                    {
+                        loads.add(g, force, point);
+                    }
                 }
                 continue;
             }
             if tension == 0.0 {
                 continue;
             }
-            for (lower, a_pt, upper, b_pt) in path.pieces(&self.layout, poses) {
-                let (u, _) = chord(poses, lower, a_pt, upper, b_pt);
-                loads.push((lower, tension * u, a_pt));
-                loads.push((upper, -tension * u, b_pt));
+            for p in geometry.paths.pieces(a) {
+                loads.add(p.lower, tension * p.u, p.a);
+                loads.add(p.upper, -tension * p.u, p.b);
             }
             if let Some(g) = path.tube_exit {
                 // Out of the central tube: the tension also pulls the exit disk down the tube.
-                let down = poses[g].rotation * Vec3::z();
-                loads.push((g, -tension * down, poses[g].translation.vector));
+                let down = geometry.paths.z_axis(g);
+                let point = poses[g].translation.vector;
+                loads.add(g, -tension * down, point);
             }
         }
-        for (g, force, point) in loads {
-            self.push(g, force, point);
+        for (g, load) in loads.per_disk.iter().enumerate() {
+            let Some((force, torque)) = load else {
+                continue;
+            };
+            let body = &mut self.world.bodies[self.bodies[g]];
+            body.add_force(*force, true);
+            body.add_torque(*torque, true);
+            body.wake_up(true);
+        }
+    }
+}
+
+/// The loads of one step on every disk, summed as Rapier's `add_force_at_point` sums them
+/// (force, and torque `(point − centre of mass) × force`, in the order they come, zero forces
+/// and the fixed base skipped), so that each disk is handed one force and one torque: the same
+/// bits as a call per load, for a tenth of the calls.
+struct Loads {
+    /// Per global disk: its centre of mass (world), `None` for the fixed base and any body that
+    /// is not dynamic (Rapier ignores forces on them).
+    com: Vec<Option<Vector>>,
+    /// Per global disk: its force and torque so far, `None` while nothing acts on it.
+    per_disk: Vec<Option<(Vector, Vector)>>,
+}
+
+impl Loads {
+    fn new(bodies: &RigidBodySet, handles: &[RigidBodyHandle]) -> Self {
+        let com = handles
+            .iter()
+            .enumerate()
+            .map(|(g, h)| {
+                let body = &bodies[*h];
+                (g != 0 && body.is_dynamic()).then(|| body.center_of_mass())
+            })
+            .collect();
+        Self {
+            com,
+            per_disk: vec![None; handles.len()],
         }
     }
 
-    fn push(&mut self, g: usize, force: Vec3, point: Vec3) {
-        if g == 0 {
+    fn add(&mut self, g: usize, f: Vec3, p: Vec3) {
+        let force = to_glam_vec(&f);
+        let Some(com) = self.com[g] else {
             return; // the fixed base takes it
+        };
+        if force == Vector::ZERO {
+            return;
         }
-        self.world.bodies[self.bodies[g]].add_force_at_point(
-            to_glam_vec(&force),
-            to_glam_vec(&point),
-            true,
-        );
+        let torque = (to_glam_vec(&p) - com).cross(force);
+        let (sum_f, sum_t) = self.per_disk[g].get_or_insert((Vector::ZERO, Vector::ZERO));
+        *sum_f += force;
+        *sum_t += torque;
     }
 }
