@@ -1,12 +1,12 @@
 //! The vendored Rapier's composite-rigid-body mass matrix and its articulated-body solve
 //! (vendor/rapier3d-f64/AXODE.md) against independent routes: the published per-link quadratic
-//! forms and their LU decomposition, and Σ JᵀAJ summed here from the public body Jacobians and
-//! mass properties.
+//! forms and their LU decomposition, Σ JᵀAJ summed here from the public body Jacobians and
+//! mass properties, and those Jacobians against differences of the links' poses.
 
 use super::build::{build, Built};
 use super::config::SimConfig;
 use crate::robot::Robot;
-use nalgebra::{DMatrix, LU};
+use nalgebra::{DMatrix, Matrix6xX, LU};
 use rapier3d_f64::prelude::*;
 
 fn robot(name: &str) -> Robot {
@@ -124,6 +124,60 @@ fn the_composite_mass_matrix_is_the_sum_of_the_links_jt_a_j() {
     let got = mb.augmented_mass_matrix(false);
     let gap = relative_gap(&expected, &got);
     assert!(gap < 1e-12, "differs by {gap:e} of the largest entry");
+}
+
+#[test]
+fn the_public_body_jacobians_are_the_links_velocities_per_coordinate() {
+    // After a step on the articulated route (which reads only the joints' own columns) the
+    // public Jacobians are built on first read. Column k of link i's is the velocity of its
+    // centre of mass and its angular velocity per unit rate of coordinate k: central
+    // differences of the link's pose over a displacement of that coordinate, and the Jacobian
+    // Rapier's single-branch forward kinematics builds on its own.
+    for name in ["bajo2012", "desectbot", "desectbot-ball"] {
+        let r = robot(name);
+        let b = bent_and_moving(&r, &SimConfig::default(), false, 0.1, 2.0);
+        let handle = b.joints[1].expect("gap 1 has a joint");
+        let mb = b.world.multibody_joints.get(handle).expect("in the set").0;
+        assert!(
+            matches!(mb.acc_inv_augmented_mass(), MassSolver::Articulated(_)),
+            "{name}: the step took the articulated route"
+        );
+        let copy = mb.clone();
+        let bodies = &b.world.bodies;
+        let n = mb.ndofs();
+        let eps = 1e-6;
+        for (i, &h) in b.bodies.iter().enumerate() {
+            let j = mb.body_jacobian(i);
+            assert_eq!(j, copy.body_jacobian(i), "{name}: a clone's, link {i}");
+            let mut branch = Matrix6xX::zeros(n);
+            mb.forward_kinematics_single_link(bodies, i, None, Some(&mut branch));
+            let gap = (j - &branch).amax();
+            assert!(
+                gap <= 1e-12 * branch.amax().max(1.0),
+                "{name}: link {i} differs from the single-branch Jacobian by {gap:e}"
+            );
+            let com = bodies[h].mass_properties().local_mprops.local_com;
+            let mut differences = Matrix6xX::zeros(n);
+            for k in 0..n {
+                let pose = |sign: f64| {
+                    let mut disp = vec![0.0; n];
+                    disp[k] = sign * eps;
+                    mb.forward_kinematics_single_link(bodies, i, Some(&disp), None)
+                };
+                let (plus, minus) = (pose(1.0), pose(-1.0));
+                let v = (plus * com - minus * com) / (2.0 * eps);
+                let w = (plus.rotation * minus.rotation.inverse()).to_scaled_axis() / (2.0 * eps);
+                for (r, x) in [v.x, v.y, v.z, w.x, w.y, w.z].into_iter().enumerate() {
+                    differences[(r, k)] = x;
+                }
+            }
+            let gap = (j - &differences).amax();
+            assert!(
+                gap <= 1e-7 * differences.amax().max(1.0),
+                "{name}: link {i} differs from its poses' differences by {gap:e}"
+            );
+        }
+    }
 }
 
 /// `‖m‖∞`, the largest row sum of magnitudes.
