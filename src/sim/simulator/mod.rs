@@ -15,6 +15,8 @@ use crate::robot::{Robot, Skeleton};
 use crate::sample::{BaseJoints, Psi};
 use rapier3d_f64::prelude::*;
 
+#[cfg(test)]
+mod geometry_tests;
 mod servo;
 
 /// A simulated robot.

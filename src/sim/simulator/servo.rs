@@ -133,15 +133,7 @@ impl Simulator {
                 loads.add(g, -tension * down, point);
             }
         }
-        for (g, load) in loads.per_disk.iter().enumerate() {
-            let Some((force, torque)) = load else {
-                continue;
-            };
-            let body = &mut self.world.bodies[self.bodies[g]];
-            body.add_force(*force, true);
-            body.add_torque(*torque, true);
-            body.wake_up(true);
-        }
+        loads.apply(&mut self.world.bodies, &self.bodies);
     }
 }
 
@@ -149,7 +141,7 @@ impl Simulator {
 /// (force, and torque `(point − centre of mass) × force`, in the order they come, zero forces
 /// and the fixed base skipped), so that each disk is handed one force and one torque: the same
 /// bits as a call per load, for a tenth of the calls.
-struct Loads {
+pub(super) struct Loads {
     /// Per global disk: its centre of mass (world), `None` for the fixed base and any body that
     /// is not dynamic (Rapier ignores forces on them).
     com: Vec<Option<Vector>>,
@@ -158,7 +150,8 @@ struct Loads {
 }
 
 impl Loads {
-    fn new(bodies: &RigidBodySet, handles: &[RigidBodyHandle]) -> Self {
+    /// No load yet on the disks `handles` (global order) of `bodies`.
+    pub(super) fn new(bodies: &RigidBodySet, handles: &[RigidBodyHandle]) -> Self {
         let com = handles
             .iter()
             .enumerate()
@@ -173,7 +166,8 @@ impl Loads {
         }
     }
 
-    fn add(&mut self, g: usize, f: Vec3, p: Vec3) {
+    /// Force `f` at the world point `p` on disk g.
+    pub(super) fn add(&mut self, g: usize, f: Vec3, p: Vec3) {
         let force = to_glam_vec(&f);
         let Some(com) = self.com[g] else {
             return; // the fixed base takes it
@@ -185,5 +179,18 @@ impl Loads {
         let (sum_f, sum_t) = self.per_disk[g].get_or_insert((Vector::ZERO, Vector::ZERO));
         *sum_f += force;
         *sum_t += torque;
+    }
+
+    /// Hands each disk its summed force and torque (and wakes it, as every load would have).
+    pub(super) fn apply(self, bodies: &mut RigidBodySet, handles: &[RigidBodyHandle]) {
+        for (g, load) in self.per_disk.iter().enumerate() {
+            let Some((force, torque)) = load else {
+                continue;
+            };
+            let body = &mut bodies[handles[g]];
+            body.add_force(*force, true);
+            body.add_torque(*torque, true);
+            body.wake_up(true);
+        }
     }
 }
