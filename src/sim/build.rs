@@ -190,8 +190,8 @@ mod tests {
     proptest::proptest! {
         /// The patched Rapier's closed-form cylinder box (`shape_aabb`, vendor/rapier3d-f64
         /// AXODE.md) against parry's from six support points, at any pose: the same box to
-        /// rounding (a few ulps of the pose's scale), and it holds the support points, the
-        /// cylinder's farthest points along each world axis.
+        /// rounding (an ulp of the pose's scale and ten of the cylinder's), and it holds the
+        /// support points, the cylinder's farthest points along each world axis.
         #[test]
         fn a_cylinders_box_in_closed_form_is_the_support_points_box(
             half_height in 1e-4f64..0.05,
@@ -211,7 +211,13 @@ mod tests {
             let c = Cylinder::new(half_height, radius);
             let closed = rapier3d_f64::geometry::shape_aabb(&c, &pos);
             let support = c.aabb(&pos);
-            let tol = 8.0 * f64::EPSILON * (0.5 + half_height + radius);
+            // Every coordinate is t ± extent with |t| ≤ 0.5: the two routes' final roundings
+            // differ by at most an ulp of 0.5 + h + r, and their extents, each some ten
+            // roundings of terms at most h and r (a rotation's entries, a square root, products),
+            // by at most 10 ε (h + r). (Over 200 000 random cases the largest difference was
+            // 0.97 ε (0.5 + h + r).)
+            let tol = f64::EPSILON * (0.5 + half_height + radius)
+                + 10.0 * f64::EPSILON * (half_height + radius);
             for d in 0..3 {
                 let mut basis = [0.0; 3];
                 basis[d] = 1.0;

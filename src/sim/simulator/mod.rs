@@ -333,7 +333,13 @@ impl Simulator {
 
     /// The touching contacts now.
     pub fn contacts(&self) -> Vec<ContactTruth> {
-        let poses = self.poses();
+        let fresh;
+        let poses = if self.is_current(&self.geometry) {
+            &self.geometry.poses
+        } else {
+            fresh = self.poses();
+            &fresh
+        };
         let disk_of = |c: ColliderHandle| self.disk_colliders.iter().position(|&d| d == c);
         let obstacle_of = |c: ColliderHandle| {
             self.obstacles
@@ -346,7 +352,7 @@ impl Simulator {
             &self.layout,
             &disk_of,
             &obstacle_of,
-            &poses,
+            poses,
             self.config.dt_s,
         )
     }
